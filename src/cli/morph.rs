@@ -1,0 +1,156 @@
+//! `warpmorph morph`.
+
+use super::{print_warnings, with_threads, Common, SamplingArgs};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use warpmorph::ease::Ease;
+use warpmorph::io::frames::{write_sequence, SequenceOutput};
+use warpmorph::job::{morph_inputs, PointOptions};
+use warpmorph::morph::{Morph, MorphSettings};
+use warpmorph::raster::BlendSpace;
+
+/// Morph image A into image B.
+///
+/// Frame k of N is at t = k/(N-1): the points move to P(t) = (1-b(t))·Pa + b(t)·Pb, both images
+/// are warped onto P(t) through one Delaunay triangulation of the mean points, and mixed as
+/// (1-d(t))·A' + d(t)·B'. Frame 0 is A and frame N-1 is B, byte for byte. Frames are written as
+/// DIR/frame_0000.png, frame_0001.png, ... each atomically.
+///
+/// Eases: linear, smooth (3v²(1-v)+v³), ease-in, ease-out, ease-in-out, cubic-bezier(x1,y1,x2,y2).
+#[derive(Args, Debug)]
+#[command(
+    after_help = "Example:\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt --frames 30 --out frames/"
+)]
+pub struct MorphArgs {
+    /// Image A (t = 0).
+    pub a: PathBuf,
+    /// Image B (t = 1), of A's size unless --resize.
+    pub b: PathBuf,
+    /// Feature points in A.
+    #[arg(long, value_name = "FILE")]
+    pub points_a: PathBuf,
+    /// The same features in B, in the same order.
+    #[arg(long, value_name = "FILE")]
+    pub points_b: PathBuf,
+    /// Number of frames, both ends included (at least 2).
+    #[arg(long, short = 'n', default_value_t = 30, value_parser = clap::value_parser!(u32).range(2..))]
+    pub frames: u32,
+    /// Folder for the frames (created if missing).
+    #[arg(
+        long,
+        value_name = "DIR",
+        default_value = "frames",
+        conflicts_with = "at"
+    )]
+    pub out: PathBuf,
+    /// Render only the frame at time T in [0, 1] into the file given by -o.
+    #[arg(long, value_name = "T", requires = "output")]
+    pub at: Option<f64>,
+    /// Output file of --at.
+    #[arg(short = 'o', long = "output", value_name = "FILE", requires = "at")]
+    pub output: Option<PathBuf>,
+    /// Warp curve b(t): how the points move.
+    #[arg(long, default_value = "linear", value_name = "EASE")]
+    pub warp_ease: Ease,
+    /// Dissolve curve d(t): how the colours mix.
+    #[arg(long, default_value = "linear", value_name = "EASE")]
+    pub dissolve_ease: Ease,
+    /// Mix the colours in linear light instead of sRGB.
+    #[arg(long)]
+    pub linear: bool,
+    /// Scale B (and its points) to A's size when the sizes differ.
+    #[arg(long)]
+    pub resize: bool,
+    /// Also write an animated GIF of the sequence.
+    #[arg(long, value_name = "FILE", conflicts_with = "at")]
+    pub gif: Option<PathBuf>,
+    /// Frame rate of the GIF.
+    #[arg(long, default_value_t = 25.0, value_name = "FPS")]
+    pub fps: f64,
+    #[command(flatten)]
+    pub sampling: SamplingArgs,
+    #[command(flatten)]
+    pub common: Common,
+}
+
+/// Runs `warpmorph morph`.
+pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
+    if let Some(t) = args.at {
+        if !(0.0..=1.0).contains(&t) {
+            anyhow::bail!("--at {t}: the time must lie in [0, 1]");
+        }
+    }
+    if !(args.fps.is_finite() && args.fps > 0.0) {
+        anyhow::bail!("--fps {}: must be a positive number", args.fps);
+    }
+    let inputs = morph_inputs(
+        &args.a,
+        &args.b,
+        &args.points_a,
+        &args.points_b,
+        PointOptions {
+            border: !args.sampling.no_border,
+            resize: args.resize,
+        },
+    )?;
+    print_warnings(&inputs.warnings);
+    let alpha = inputs.a.has_alpha
+        || inputs.b.has_alpha
+        || args.sampling.no_border
+        || args.sampling.edge == warpmorph::raster::EdgeMode::Transparent;
+    let settings = MorphSettings {
+        warp_ease: args.warp_ease,
+        dissolve_ease: args.dissolve_ease,
+        sampling: args.sampling.sampling(),
+        blend: if args.linear {
+            BlendSpace::Linear
+        } else {
+            BlendSpace::Srgb
+        },
+    };
+    let morph = Morph::new(
+        &inputs.a.image,
+        &inputs.b.image,
+        alpha,
+        inputs.mesh.clone(),
+        settings,
+    )?;
+
+    if let (Some(t), Some(out)) = (args.at, &args.output) {
+        let frame = with_threads(args.common.threads, || morph.frame_at(t))?;
+        warpmorph::io::image::save_png(out, &frame, alpha)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+
+    let n = args.frames as usize;
+    let bar = if args.common.quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(n as u64).with_style(
+            ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} frames, {eta} left")
+                .expect("valid template")
+                .progress_chars("=> "),
+        )
+    };
+    bar.set_message("morphing");
+    let out = SequenceOutput {
+        dir: &args.out,
+        alpha,
+        gif: args.gif.as_deref(),
+        fps: args.fps,
+    };
+    let progress = |done: usize| bar.set_position(done as u64);
+    with_threads(args.common.threads, || {
+        write_sequence(
+            n,
+            &out,
+            |k| morph.frame_at(k as f64 / (n - 1) as f64),
+            &progress,
+        )
+    })??;
+    bar.finish_and_clear();
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,222 @@
+//! Correspondences to a triangle mesh: spade's Delaunay triangulation, validated, one topology
+//! shared by both point sets.
+
+use crate::geom::{orient, Orientation, Point};
+use spade::{DelaunayTriangulation, Point2, Triangulation};
+use std::collections::HashMap;
+
+/// Why a set of points cannot be triangulated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MeshError {
+    /// Fewer than three points.
+    #[error("{count} point(s) given; a mesh needs at least 3")]
+    TooFew {
+        /// How many there were.
+        count: usize,
+    },
+    /// A coordinate is NaN or infinite.
+    #[error("point {index} is not finite")]
+    NotFinite {
+        /// Index of the point.
+        index: usize,
+    },
+    /// Two points share a position.
+    #[error("points {first} and {second} have the same position")]
+    SamePosition {
+        /// Index of the first point.
+        first: usize,
+        /// Index of the second point.
+        second: usize,
+    },
+    /// Every point lies on one line: no triangle has area.
+    #[error("all {count} points lie on one line; a mesh needs points that span an area")]
+    Collinear {
+        /// How many points.
+        count: usize,
+    },
+    /// The two point sets have different lengths.
+    #[error("the two point sets have {a} and {b} points")]
+    CountMismatch {
+        /// Length of the first set.
+        a: usize,
+        /// Length of the second set.
+        b: usize,
+    },
+}
+
+/// Delaunay triangles of `points` (indices into `points`), each with positive signed area
+/// (clockwise on screen), in spade's deterministic order.
+pub fn delaunay(points: &[Point]) -> Result<Vec<[u32; 3]>, MeshError> {
+    if points.len() < 3 {
+        return Err(MeshError::TooFew {
+            count: points.len(),
+        });
+    }
+    if let Some(index) = points.iter().position(|p| !p.is_finite()) {
+        return Err(MeshError::NotFinite { index });
+    }
+    let mut seen: HashMap<(u64, u64), usize> = HashMap::new();
+    for (i, p) in points.iter().enumerate() {
+        // +0.0 and -0.0 are one position.
+        let key = ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits());
+        if let Some(&first) = seen.get(&key) {
+            return Err(MeshError::SamePosition { first, second: i });
+        }
+        seen.insert(key, i);
+    }
+    let verts: Vec<Point2<f64>> = points.iter().map(|p| Point2::new(p.x, p.y)).collect();
+    let dt = DelaunayTriangulation::<Point2<f64>>::bulk_load_stable(verts)
+        .map_err(|_| MeshError::NotFinite { index: 0 })?;
+    debug_assert_eq!(dt.num_vertices(), points.len());
+    if dt.num_inner_faces() == 0 {
+        return Err(MeshError::Collinear {
+            count: points.len(),
+        });
+    }
+    Ok(dt
+        .inner_faces()
+        .map(|f| {
+            let [a, b, c] = f.vertices().map(|v| v.fix().index() as u32);
+            let tri = [points[a as usize], points[b as usize], points[c as usize]];
+            if orient(tri) == Orientation::Negative {
+                [a, c, b]
+            } else {
+                [a, b, c]
+            }
+        })
+        .collect())
+}
+
+/// Two corresponding point sets and one triangulation over their indices.
+#[derive(Clone, Debug)]
+pub struct Mesh {
+    /// Positions in the first image (the source of a warp).
+    pub points_a: Vec<Point>,
+    /// Positions in the second image (the destination of a warp).
+    pub points_b: Vec<Point>,
+    /// Triangles, positively oriented in the set that was triangulated.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Mesh {
+    /// The morph mesh: Delaunay of the mean of the two sets, so the topology is the same at every t.
+    pub fn for_morph(a: Vec<Point>, b: Vec<Point>) -> Result<Mesh, MeshError> {
+        check_lengths(&a, &b)?;
+        delaunay(&a)?;
+        delaunay(&b)?;
+        let mean: Vec<Point> = a.iter().zip(&b).map(|(p, q)| p.midpoint(*q)).collect();
+        let triangles = delaunay(&mean)?;
+        Ok(Mesh {
+            points_a: a,
+            points_b: b,
+            triangles,
+        })
+    }
+
+    /// The warp mesh: Delaunay of the destination set `b`, which is what gets rasterised.
+    pub fn for_warp(a: Vec<Point>, b: Vec<Point>) -> Result<Mesh, MeshError> {
+        check_lengths(&a, &b)?;
+        delaunay(&a)?;
+        let triangles = delaunay(&b)?;
+        Ok(Mesh {
+            points_a: a,
+            points_b: b,
+            triangles,
+        })
+    }
+
+    /// The in-between positions `(1 - s)·a + s·b`; exactly `a` at s = 0 and `b` at s = 1.
+    pub fn points_at(&self, s: f64) -> Vec<Point> {
+        self.points_a
+            .iter()
+            .zip(&self.points_b)
+            .map(|(p, q)| p.lerp(*q, s))
+            .collect()
+    }
+
+    /// Triangles whose orientation differs between the two sets, or that collapse in one of them:
+    /// where the mesh folds over itself during the morph.
+    pub fn fold_overs(&self) -> Vec<[u32; 3]> {
+        self.triangles
+            .iter()
+            .copied()
+            .filter(|t| {
+                let get = |ps: &[Point]| t.map(|i| ps[i as usize]);
+                let (oa, ob) = (orient(get(&self.points_a)), orient(get(&self.points_b)));
+                oa != ob || oa == Orientation::Degenerate
+            })
+            .collect()
+    }
+}
+
+fn check_lengths(a: &[Point], b: &[Point]) -> Result<(), MeshError> {
+    if a.len() != b.len() {
+        return Err(MeshError::CountMismatch {
+            a: a.len(),
+            b: b.len(),
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn square_with_centre_gives_four_positive_triangles() {
+        let p = vec![
+            Point::new(0.0, 0.0),
+            Point::new(10.0, 0.0),
+            Point::new(10.0, 10.0),
+            Point::new(0.0, 10.0),
+            Point::new(5.0, 5.0),
+        ];
+        let t = delaunay(&p).unwrap();
+        assert_eq!(t.len(), 4);
+        for tri in t {
+            assert_eq!(orient(tri.map(|i| p[i as usize])), Orientation::Positive);
+        }
+    }
+
+    #[test]
+    fn bad_sets_are_named() {
+        let l = |v: &[(f64, f64)]| v.iter().map(|&(x, y)| Point::new(x, y)).collect::<Vec<_>>();
+        assert_eq!(
+            delaunay(&l(&[(0., 0.), (1., 1.)])),
+            Err(MeshError::TooFew { count: 2 })
+        );
+        assert_eq!(
+            delaunay(&l(&[(0., 0.), (1., 1.), (2., 2.), (3., 3.)])),
+            Err(MeshError::Collinear { count: 4 })
+        );
+        assert_eq!(
+            delaunay(&l(&[(0., 0.), (1., 0.), (0., 1.), (1., 0.)])),
+            Err(MeshError::SamePosition {
+                first: 1,
+                second: 3
+            })
+        );
+        assert_eq!(
+            delaunay(&l(&[(0., 0.), (f64::NAN, 0.), (0., 1.)])),
+            Err(MeshError::NotFinite { index: 1 })
+        );
+    }
+
+    #[test]
+    fn a_swapped_pair_is_a_fold_over() {
+        let a = vec![
+            Point::new(0.0, 0.0),
+            Point::new(10.0, 0.0),
+            Point::new(0.0, 10.0),
+            Point::new(10.0, 10.0),
+        ];
+        let mut b = a.clone();
+        b.swap(1, 2);
+        let m = Mesh::for_warp(a.clone(), a.clone()).unwrap();
+        assert!(m.fold_overs().is_empty());
+        let m = Mesh { points_b: b, ..m };
+        assert!(!m.fold_overs().is_empty());
+    }
+}

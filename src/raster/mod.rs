@@ -1,0 +1,13 @@
+//! The one raster engine: a seam-free mesh rasteriser, sampling filters and edge modes, blending.
+//!
+//! Inverse mapping only: for every destination pixel the engine finds where it comes from and
+//! samples there. It knows no file formats.
+
+pub mod rasterize;
+pub mod render;
+pub mod sample;
+pub mod srgb;
+
+pub use rasterize::{MeshRaster, BAND_ROWS};
+pub use render::{render, render_into, BlendSpace, Layer, Layers, Sampling, Source};
+pub use sample::{EdgeMode, Filter};

@@ -1,0 +1,340 @@
+//! Scanline rasterisation of a triangle mesh onto pixel centres, exactly once per pixel.
+//!
+//! Vertices are snapped to a 1/256-pixel fixed-point grid, so every edge test is exact integer
+//! arithmetic and a shared edge gives both of its triangles exactly opposite answers. A pixel centre
+//! on an edge belongs to the triangle the centre would enter if moved by an infinitesimal step right
+//! (then down): the classic top-left rule. Centres on the mesh's outer boundary whose step leaves
+//! the mesh (the right and bottom sides of the default border rectangle, for instance) are owned by
+//! the boundary edge they lie on, each edge taken half-open from its start vertex. Together: every
+//! pixel centre of the closed mesh is visited exactly once when no triangle is folded over.
+
+use crate::geom::Point;
+use std::collections::HashMap;
+
+/// Sub-pixel resolution of vertex positions: 1/256 px.
+const FIX: i64 = 256;
+
+/// Rows per band. Fixed, so that the work split (and so the bytes) never depend on thread count.
+pub const BAND_ROWS: usize = 32;
+
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    ax: i64,
+    ay: i64,
+    dx: i64,
+    dy: i64,
+    /// 0 when centres on the edge are inside (the step enters the triangle), 1 otherwise.
+    bias: i64,
+}
+
+impl Edge {
+    fn new(a: (i64, i64), b: (i64, i64)) -> Edge {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let enters = dy < 0 || (dy == 0 && dx > 0);
+        Edge {
+            ax: a.0,
+            ay: a.1,
+            dx,
+            dy,
+            bias: if enters { 0 } else { 1 },
+        }
+    }
+
+    /// The edge function at fixed-point p: positive on the triangle's side.
+    fn eval(&self, px: i64, py: i64) -> i64 {
+        self.dx * (py - self.ay) - self.dy * (px - self.ax)
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Tri {
+    edges: [Edge; 3],
+    y0: i64,
+    y1: i64,
+}
+
+/// A destination mesh prepared for rasterisation into a `width` x `height` pixel grid.
+#[derive(Clone, Debug)]
+pub struct MeshRaster {
+    width: usize,
+    height: usize,
+    tris: Vec<Option<Tri>>,
+    /// Triangle indices crossing each band, in index order.
+    bands: Vec<Vec<u32>>,
+    /// Boundary pixels (y, x, triangle) not reached by the fill rule, sorted.
+    extra: Vec<(u32, u32, u32)>,
+}
+
+fn fix(p: Point) -> (i64, i64) {
+    (
+        (p.x * FIX as f64).round() as i64,
+        (p.y * FIX as f64).round() as i64,
+    )
+}
+
+fn floor_div(a: i64, b: i64) -> i64 {
+    a.div_euclid(b)
+}
+
+fn ceil_div(a: i64, b: i64) -> i64 {
+    -(-a).div_euclid(b)
+}
+
+impl MeshRaster {
+    /// Prepares `triangles` (indices into `points`, destination positions) for a pixel grid.
+    /// Triangles may come in either orientation; degenerate ones cover nothing.
+    pub fn new(points: &[Point], triangles: &[[u32; 3]], width: usize, height: usize) -> Self {
+        let fixed: Vec<(i64, i64)> = points.iter().map(|&p| fix(p)).collect();
+        let mut tris = Vec::with_capacity(triangles.len());
+        // Directed boundary candidates: edge (a, b) in the triangle's positive winding.
+        let mut edge_count: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut oriented = Vec::with_capacity(triangles.len());
+        for &[i, j, k] in triangles {
+            let (a, b, c) = (fixed[i as usize], fixed[j as usize], fixed[k as usize]);
+            let area = (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0);
+            let idx = match area.signum() {
+                1 => [i, j, k],
+                -1 => [i, k, j],
+                _ => {
+                    tris.push(None);
+                    oriented.push(None);
+                    continue;
+                }
+            };
+            let p = idx.map(|v| fixed[v as usize]);
+            for e in 0..3 {
+                let (u, v) = (idx[e], idx[(e + 1) % 3]);
+                *edge_count.entry((u.min(v), u.max(v))).or_insert(0) += 1;
+            }
+            let ys = [p[0].1, p[1].1, p[2].1];
+            tris.push(Some(Tri {
+                edges: [
+                    Edge::new(p[0], p[1]),
+                    Edge::new(p[1], p[2]),
+                    Edge::new(p[2], p[0]),
+                ],
+                y0: ceil_div(*ys.iter().min().unwrap(), FIX).max(0),
+                y1: floor_div(*ys.iter().max().unwrap(), FIX).min(height as i64 - 1),
+            }));
+            oriented.push(Some(idx));
+        }
+
+        let n_bands = height.div_ceil(BAND_ROWS);
+        let mut bands = vec![Vec::new(); n_bands];
+        for (t, tri) in tris.iter().enumerate() {
+            if let Some(tri) = tri {
+                if tri.y0 > tri.y1 {
+                    continue;
+                }
+                let (b0, b1) = (tri.y0 as usize / BAND_ROWS, tri.y1 as usize / BAND_ROWS);
+                for band in &mut bands[b0..=b1] {
+                    band.push(t as u32);
+                }
+            }
+        }
+
+        let mut raster = MeshRaster {
+            width,
+            height,
+            tris,
+            bands,
+            extra: Vec::new(),
+        };
+        raster.extra = raster.boundary_pixels(&fixed, &oriented, &edge_count);
+        raster
+    }
+
+    /// Pixels on the mesh boundary that the fill rule leaves out.
+    fn boundary_pixels(
+        &self,
+        fixed: &[(i64, i64)],
+        oriented: &[Option<[u32; 3]>],
+        edge_count: &HashMap<(u32, u32), u32>,
+    ) -> Vec<(u32, u32, u32)> {
+        // Boundary edges, directed with their triangle's positive winding.
+        let mut by_end: HashMap<u32, (u32, u32)> = HashMap::new();
+        let mut boundary = Vec::new();
+        for (t, idx) in oriented.iter().enumerate() {
+            let Some(idx) = idx else { continue };
+            for e in 0..3 {
+                let (u, v) = (idx[e], idx[(e + 1) % 3]);
+                if edge_count[&(u.min(v), u.max(v))] == 1 {
+                    boundary.push((u, v, t as u32));
+                    by_end.insert(v, (u, v));
+                }
+            }
+        }
+        let (w, h) = (self.width as i64, self.height as i64);
+        let mut out = Vec::new();
+        for &(u, v, t) in &boundary {
+            let (a, b) = (fixed[u as usize], fixed[v as usize]);
+            let edge = Edge::new(a, b);
+            let leaves_mid = edge.bias == 1;
+            // Does the step from the start vertex leave the mesh?
+            let leaves_start = match by_end.get(&u) {
+                Some(&(pu, _)) => {
+                    let prev = Edge::new(fixed[pu as usize], a);
+                    let turn = prev.dx * edge.dy - prev.dy * edge.dx;
+                    let (lp, le) = (prev.bias == 1, edge.bias == 1);
+                    if turn >= 0 {
+                        lp || le
+                    } else {
+                        lp && le
+                    }
+                }
+                None => leaves_mid,
+            };
+            let mut visit = |px: i64, py: i64| {
+                if px < 0 || py < 0 || px >= w || py >= h {
+                    return;
+                }
+                let (fx, fy) = (px * FIX, py * FIX);
+                if (fx, fy) == b {
+                    return;
+                }
+                let leaves = if (fx, fy) == a {
+                    leaves_start
+                } else {
+                    leaves_mid
+                };
+                if leaves {
+                    out.push((py as u32, px as u32, t));
+                }
+            };
+            if edge.dy == 0 {
+                if a.1 % FIX == 0 {
+                    let (lo, hi) = (a.0.min(b.0), a.0.max(b.0));
+                    for px in ceil_div(lo, FIX)..=floor_div(hi, FIX) {
+                        visit(px, a.1 / FIX);
+                    }
+                }
+            } else {
+                let (lo, hi) = (a.1.min(b.1), a.1.max(b.1));
+                for py in ceil_div(lo, FIX)..=floor_div(hi, FIX) {
+                    // Solve eval(x, py) == 0 for an integer pixel x.
+                    let num = edge.dx * (py * FIX - edge.ay) + edge.dy * edge.ax;
+                    let den = edge.dy * FIX;
+                    if num % den == 0 {
+                        visit(num / den, py);
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup_by_key(|e| (e.0, e.1));
+        out
+    }
+
+    /// Width of the pixel grid.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Height of the pixel grid.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Number of bands of [`BAND_ROWS`] rows.
+    pub fn band_count(&self) -> usize {
+        self.bands.len()
+    }
+
+    /// Calls `span(triangle, y, x0, x1)` for every run of pixels `x0..x1` (exclusive) of row `y`
+    /// inside band `band` that `triangle` owns, triangles in index order, then the boundary pixels.
+    pub fn for_each_span(&self, band: usize, mut span: impl FnMut(usize, usize, usize, usize)) {
+        let r0 = band * BAND_ROWS;
+        let r1 = (r0 + BAND_ROWS).min(self.height);
+        for &t in &self.bands[band] {
+            let tri = self.tris[t as usize].as_ref().unwrap();
+            let ya = tri.y0.max(r0 as i64);
+            let yb = tri.y1.min(r1 as i64 - 1);
+            for y in ya..=yb {
+                if let Some((x0, x1)) = self.row_span(tri, y) {
+                    span(t as usize, y as usize, x0, x1);
+                }
+            }
+        }
+        let start = self.extra.partition_point(|e| (e.0 as usize) < r0);
+        for &(y, x, t) in self.extra[start..]
+            .iter()
+            .take_while(|e| (e.0 as usize) < r1)
+        {
+            span(t as usize, y as usize, x as usize, x as usize + 1);
+        }
+    }
+
+    /// The pixel run of row `y` inside `tri`, clipped to the grid.
+    fn row_span(&self, tri: &Tri, y: i64) -> Option<(usize, usize)> {
+        let py = y * FIX;
+        let (mut lo, mut hi) = (0i64, self.width as i64 - 1);
+        for e in &tri.edges {
+            // eval(x) = c - dy·FIX·x must be >= bias.
+            let c = e.dx * (py - e.ay) + e.dy * e.ax;
+            if e.dy == 0 {
+                if c < e.bias {
+                    return None;
+                }
+            } else if e.dy < 0 {
+                lo = lo.max(ceil_div(e.bias - c, -e.dy * FIX));
+            } else {
+                hi = hi.min(floor_div(c - e.bias, e.dy * FIX));
+            }
+        }
+        debug_assert!(
+            tri.edges
+                .iter()
+                .all(|e| lo > hi
+                    || (e.eval(lo * FIX, py) >= e.bias && e.eval(hi * FIX, py) >= e.bias))
+        );
+        (lo <= hi).then(|| (lo as usize, hi as usize + 1))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn coverage(points: &[Point], tris: &[[u32; 3]], w: usize, h: usize) -> Vec<u32> {
+        let r = MeshRaster::new(points, tris, w, h);
+        let mut count = vec![0u32; w * h];
+        for b in 0..r.band_count() {
+            r.for_each_span(b, |_, y, x0, x1| {
+                for c in &mut count[y * w + x0..y * w + x1] {
+                    *c += 1;
+                }
+            });
+        }
+        count
+    }
+
+    #[test]
+    fn two_triangles_of_a_rectangle_cover_each_centre_once() {
+        let (w, h) = (7usize, 5usize);
+        let p = [
+            Point::new(0.0, 0.0),
+            Point::new(6.0, 0.0),
+            Point::new(6.0, 4.0),
+            Point::new(0.0, 4.0),
+        ];
+        for tris in [[[0, 1, 2], [0, 2, 3]], [[0, 1, 3], [1, 2, 3]]] {
+            assert!(coverage(&p, &tris, w, h).iter().all(|&c| c == 1));
+        }
+    }
+
+    #[test]
+    fn a_lone_triangle_keeps_its_closed_boundary() {
+        // Right triangle with legs on pixel centres: every centre with x + y <= 4 is inside.
+        let p = [
+            Point::new(0.0, 0.0),
+            Point::new(4.0, 0.0),
+            Point::new(0.0, 4.0),
+        ];
+        let c = coverage(&p, &[[0, 1, 2]], 6, 6);
+        for y in 0..6 {
+            for x in 0..6 {
+                assert_eq!(c[y * 6 + x], (x + y <= 4) as u32, "({x},{y})");
+            }
+        }
+    }
+}

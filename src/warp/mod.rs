@@ -1,0 +1,5 @@
+//! Maps that move points. Images are deformed through them by the raster engine.
+
+pub mod piecewise;
+
+pub use piecewise::PiecewiseAffine;
