@@ -29,13 +29,9 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Morph image A into image B: a PNG frame sequence (or one frame with --at).
     Morph(morph::MorphArgs),
-    /// Warp one image so that its --from points move to its --to points.
     Warp(warp::WarpArgs),
-    /// Compare two images pixel by pixel (exit 0 same within tolerance, 1 different, 2 bad input).
     Diff(diff::DiffArgs),
-    /// Draw the points (numbered) and their Delaunay mesh over an image, to check them.
     Overlay(overlay::OverlayArgs),
 }
 

@@ -12,7 +12,7 @@ use warpmorph::job::{morph_inputs, PointOptions};
 use warpmorph::morph::{Morph, MorphSettings};
 use warpmorph::raster::BlendSpace;
 
-/// Morph image A into image B.
+/// Morph image A into image B: a PNG frame sequence (or one frame with --at).
 ///
 /// Frame k of N is at t = k/(N-1): the points move to P(t) = (1-b(t))·Pa + b(t)·Pb, both images
 /// are warped onto P(t) through one Delaunay triangulation of the mean points, and mixed as

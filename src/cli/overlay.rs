@@ -7,8 +7,9 @@ use warpmorph::io::image::{load, save_png};
 use warpmorph::io::points::{Correspondence, PointFile};
 use warpmorph::job::{build_mesh, fold_warnings, MeshKind};
 
-/// Draw an image's points (numbered from 1 in file order) and their Delaunay mesh over it.
+/// Draw an image's points (numbered) and their Delaunay mesh over it, to check them.
 ///
+/// Points are numbered from 1 in file order.
 /// With --points-b, the mesh drawn is the one `morph` uses (Delaunay of the mean of both sets,
 /// drawn at this image's positions) and triangles that fold over between the two are drawn red.
 /// Border points are drawn blue, unnumbered.

@@ -34,9 +34,9 @@ pub fn blend_linear(a: Rgbaf, b: Rgbaf, d: f32) -> Rgbaf {
     if alpha <= 0.0 {
         return [0.0; 4];
     }
-    for c in 0..3 {
+    for (c, o) in out.iter_mut().take(3).enumerate() {
         let l = lin(a, c) + (lin(b, c) - lin(a, c)) * d;
-        out[c] = from_linear((l / alpha).clamp(0.0, 1.0)) * alpha;
+        *o = from_linear((l / alpha).clamp(0.0, 1.0)) * alpha;
     }
     out
 }

@@ -1,0 +1,104 @@
+//! Morph sequences: end frames equal the inputs; in-betweens blend and move as specified.
+
+use crate::common::{on_threads, pattern, random_points, Rng};
+use warpmorph::ease::Ease;
+use warpmorph::geom::Point;
+use warpmorph::io::points::border_points;
+use warpmorph::mesh::Mesh;
+use warpmorph::morph::{Morph, MorphSettings};
+use warpmorph::raster::{BlendSpace, Filter, Sampling};
+
+fn setup(alpha: bool) -> (image::RgbaImage, image::RgbaImage, Mesh) {
+    let (w, h) = (120u32, 90u32);
+    let a = pattern(w, h, alpha);
+    let mut b = pattern(w, h, alpha);
+    image::imageops::flip_horizontal_in_place(&mut b);
+    let mut rng = Rng::new(21);
+    let mut pa = random_points(&mut rng, 20, w, h, 4.0);
+    let mut pb: Vec<Point> = pa
+        .iter()
+        .map(|p| Point::new(p.x + rng.range(-3.0, 3.0), p.y + rng.range(-3.0, 3.0)))
+        .map(|p| {
+            Point::new(
+                p.x.clamp(1.0, w as f64 - 2.0),
+                p.y.clamp(1.0, h as f64 - 2.0),
+            )
+        })
+        .collect();
+    pa.extend(border_points(w, h));
+    pb.extend(border_points(w, h));
+    (a, b, Mesh::for_morph(pa, pb).unwrap())
+}
+
+#[test]
+fn end_frames_equal_the_inputs_byte_for_byte() {
+    for alpha in [false, true] {
+        for (warp_ease, dissolve_ease) in [
+            (Ease::Linear, Ease::Linear),
+            (Ease::Smooth, Ease::EASE_IN_OUT),
+            (
+                "cubic-bezier(0.2,-0.5,0.8,1.5)".parse().unwrap(),
+                Ease::EASE_OUT,
+            ),
+        ] {
+            let (a, b, mesh) = setup(alpha);
+            let settings = MorphSettings {
+                warp_ease,
+                dissolve_ease,
+                sampling: Sampling {
+                    filter: Filter::Bicubic,
+                    ..Sampling::default()
+                },
+                blend: BlendSpace::Linear,
+            };
+            let m = Morph::new(&a, &b, alpha, mesh, settings).unwrap();
+            assert!(m.frame_at(0.0) == a, "t=0, alpha {alpha}");
+            assert!(m.frame_at(1.0) == b, "t=1, alpha {alpha}");
+        }
+    }
+}
+
+#[test]
+fn a_morph_between_equal_point_sets_is_a_cross_dissolve() {
+    let (a, b, mesh) = setup(false);
+    let fixed = Mesh {
+        points_b: mesh.points_a.clone(),
+        ..mesh
+    };
+    let m = Morph::new(&a, &b, false, fixed, MorphSettings::default()).unwrap();
+    let t = 0.3;
+    let f = m.frame_at(t);
+    for (x, y, p) in f.enumerate_pixels() {
+        for c in 0..3 {
+            let want = (1.0 - t) * a.get_pixel(x, y)[c] as f64 + t * b.get_pixel(x, y)[c] as f64;
+            assert!(
+                (p[c] as f64 - want).abs() <= 0.5 + 1e-4,
+                "({x},{y}) c{c}: {} vs {want}",
+                p[c]
+            );
+        }
+    }
+}
+
+#[test]
+fn frames_are_identical_on_one_and_two_threads() {
+    let (a, b, mesh) = setup(true);
+    let m = Morph::new(&a, &b, true, mesh, MorphSettings::default()).unwrap();
+    for t in [0.25, 0.5, 0.77] {
+        let one = on_threads(1, || m.frame_at(t));
+        let two = on_threads(2, || m.frame_at(t));
+        assert!(one == two, "t={t}");
+    }
+}
+
+#[test]
+fn in_between_points_follow_the_warp_ease() {
+    let (_, _, mesh) = setup(false);
+    let e = Ease::Smooth;
+    let t = 0.2;
+    let p = mesh.points_at(e.apply(t));
+    let (a, b) = (mesh.points_a[0], mesh.points_b[0]);
+    let bt = 3.0 * t * t * (1.0 - t) + t * t * t;
+    let want = Point::new(a.x + (b.x - a.x) * bt, a.y + (b.y - a.y) * bt);
+    assert!(p[0].distance(want) < 1e-12);
+}

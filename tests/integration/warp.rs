@@ -1,0 +1,155 @@
+//! Warps checked against mathematics: the identity, a global affine map, premultiplied alpha.
+
+use crate::common::{on_threads, pattern, random_points, Rng};
+use image::{Rgba, RgbaImage};
+use warpmorph::diff::compare;
+use warpmorph::geom::{Affine, Point};
+use warpmorph::io::points::border_points;
+use warpmorph::mesh::Mesh;
+use warpmorph::raster::{EdgeMode, Filter, Sampling};
+use warpmorph::warp::PiecewiseAffine;
+
+fn with_border(mut pts: Vec<Point>, w: u32, h: u32) -> Vec<Point> {
+    pts.extend(border_points(w, h));
+    pts
+}
+
+#[test]
+fn identity_warp_returns_the_input_bit_for_bit() {
+    let mut rng = Rng::new(3);
+    for (alpha, filter) in [
+        (false, Filter::Bilinear),
+        (true, Filter::Bilinear),
+        (true, Filter::Bicubic),
+        (false, Filter::Nearest),
+    ] {
+        let (w, h) = (97, 61);
+        let mut img = pattern(w, h, alpha);
+        if alpha {
+            // Fully transparent pixels keep their hidden colour too.
+            img.put_pixel(10, 10, Rgba([200, 100, 50, 0]));
+        }
+        let pts = with_border(random_points(&mut rng, 25, w, h, 2.0), w, h);
+        let warp = PiecewiseAffine::new(Mesh::for_warp(pts.clone(), pts).unwrap());
+        let sampling = Sampling {
+            filter,
+            edge: EdgeMode::Clamp,
+        };
+        let out = warp.apply(&img, alpha, sampling);
+        assert!(out == img, "alpha {alpha}, {filter}");
+    }
+}
+
+/// Bilinear sampling written from its definition, clamped at the edge, for an opaque image.
+fn reference_bilinear(img: &RgbaImage, x: f64, y: f64) -> [f64; 4] {
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let px = |i: i64, j: i64| img.get_pixel(i.clamp(0, w - 1) as u32, j.clamp(0, h - 1) as u32);
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let (i, j) = (x0 as i64, y0 as i64);
+    let mut out = [0.0; 4];
+    for (c, o) in out.iter_mut().enumerate() {
+        let v = |a: i64, b: i64| px(a, b)[c] as f64;
+        *o = (1.0 - fy) * ((1.0 - fx) * v(i, j) + fx * v(i + 1, j))
+            + fy * ((1.0 - fx) * v(i, j + 1) + fx * v(i + 1, j + 1));
+    }
+    out
+}
+
+#[test]
+fn a_mesh_moved_by_one_affine_map_warps_like_that_map() {
+    // Every point (border included) moved by one affine map: the piecewise map is that map
+    // everywhere, so each pixel must equal a direct bilinear read at the inverse-mapped position.
+    let (w, h) = (80u32, 60u32);
+    let img = pattern(w, h, false);
+    let mut rng = Rng::new(5);
+    let dst = with_border(random_points(&mut rng, 30, w, h, 2.0), w, h);
+    let m = Affine::new([0.9, 0.15, 3.2, -0.1, 1.05, -2.7]);
+    let back = m.inverse().unwrap();
+    let src: Vec<Point> = dst.iter().map(|&p| back.apply(p)).collect();
+    let warp = PiecewiseAffine::new(Mesh::for_warp(src, dst).unwrap());
+    let out = warp.apply(&img, false, Sampling::default());
+    let mut worst = 0.0f64;
+    for y in 0..h {
+        for x in 0..w {
+            let s = back.apply(Point::new(x as f64, y as f64));
+            let want = reference_bilinear(&img, s.x, s.y);
+            for (c, w) in want.iter().enumerate() {
+                worst = worst.max((out.get_pixel(x, y)[c] as f64 - w).abs());
+            }
+        }
+    }
+    // Rounding to 8 bits gives at most 0.5; float stepping along rows adds far less than 0.01.
+    assert!(
+        worst <= 0.51,
+        "largest difference from the exact map: {worst}"
+    );
+}
+
+#[test]
+fn premultiplied_sampling_leaves_no_dark_fringe() {
+    // Opaque red beside fully transparent green: halfway between them must be half-transparent
+    // red, not a red-green mix.
+    let img = RgbaImage::from_fn(8, 4, |x, _| {
+        if x < 4 {
+            Rgba([255, 0, 0, 255])
+        } else {
+            Rgba([0, 255, 0, 0])
+        }
+    });
+    let pts = border_points(8, 4).to_vec();
+    let shifted: Vec<Point> = pts.iter().map(|p| Point::new(p.x + 0.5, p.y)).collect();
+    // Destination x reads source x + 0.5.
+    let warp = PiecewiseAffine::new(Mesh::for_warp(shifted, pts).unwrap());
+    let out = warp.apply(&img, true, Sampling::default());
+    let p = out.get_pixel(3, 1).0;
+    assert_eq!((p[0], p[1], p[2]), (255, 0, 0), "{p:?}");
+    assert!((127..=128).contains(&p[3]), "{p:?}");
+}
+
+#[test]
+fn output_bytes_do_not_depend_on_the_thread_count() {
+    let (w, h) = (150u32, 130u32);
+    let img = pattern(w, h, true);
+    let mut rng = Rng::new(9);
+    let src = with_border(random_points(&mut rng, 40, w, h, 3.0), w, h);
+    let dst: Vec<Point> = src
+        .iter()
+        .map(|p| {
+            let on_edge =
+                p.x == 0.0 || p.y == 0.0 || p.x == (w - 1) as f64 || p.y == (h - 1) as f64;
+            if on_edge {
+                *p
+            } else {
+                Point::new(p.x + rng.range(-2.0, 2.0), p.y + rng.range(-2.0, 2.0))
+            }
+        })
+        .collect();
+    let warp = PiecewiseAffine::new(Mesh::for_warp(src, dst).unwrap());
+    for filter in [Filter::Nearest, Filter::Bilinear, Filter::Bicubic] {
+        let s = Sampling {
+            filter,
+            edge: EdgeMode::Reflect,
+        };
+        let one = on_threads(1, || warp.apply(&img, true, s));
+        let two = on_threads(2, || warp.apply(&img, true, s));
+        let three = on_threads(3, || warp.apply(&img, true, s));
+        assert!(one == two && two == three, "{filter}");
+    }
+}
+
+#[test]
+fn uncovered_pixels_are_transparent_without_the_border() {
+    let img = pattern(40, 40, false);
+    let tri = vec![
+        Point::new(5.0, 5.0),
+        Point::new(30.0, 5.0),
+        Point::new(5.0, 30.0),
+    ];
+    let warp = PiecewiseAffine::new(Mesh::for_warp(tri.clone(), tri).unwrap());
+    let out = warp.apply(&img, true, Sampling::default());
+    assert_eq!(out.get_pixel(35, 35).0, [0, 0, 0, 0]);
+    assert_eq!(out.get_pixel(10, 10), img.get_pixel(10, 10));
+    let r = compare(&img, &out, 0).unwrap();
+    assert!(r.differing > 0);
+}
