@@ -3,6 +3,7 @@
 //! Inverse mapping only: for every destination pixel the engine finds where it comes from and
 //! samples there. It knows no file formats.
 
+pub mod fast;
 pub mod rasterize;
 pub mod render;
 pub mod sample;

@@ -1,6 +1,7 @@
 //! Rendering a destination mesh: each pixel is pulled from one or two source images through its
 //! triangle's inverse affine map, and the two are blended.
 
+use super::fast::{self, SpanSource};
 use super::rasterize::{MeshRaster, BAND_ROWS};
 use super::sample::{
     to_rgba8, EdgeMode, Filter, OpaqueTexels, PremulTexels, Rgbaf, Sampler, Texels,
@@ -114,6 +115,32 @@ pub fn render_into(raster: &MeshRaster, layers: &Layers, sampling: Sampling, out
             a.source.premul.is_some()
         }
     };
+    let (sw, sh) = match layers {
+        Layers::One(l) => l.source.image.dimensions(),
+        Layers::Two(a, ..) => a.source.image.dimensions(),
+    };
+    let fast_blend = !matches!(layers, Layers::Two(_, _, _, BlendSpace::Linear));
+    if sampling.filter == Filter::Bilinear
+        && sampling.edge == EdgeMode::Clamp
+        && !premul
+        && fast_blend
+        && sw >= 2
+        && sh >= 2
+    {
+        return fast_bands(raster, layers, out);
+    }
+    render_general(raster, layers, sampling, premul, out)
+}
+
+/// The general path (any filter, edge mode, alpha, blend), which [`render_into`] bypasses for
+/// the default settings.
+fn render_general(
+    raster: &MeshRaster,
+    layers: &Layers,
+    sampling: Sampling,
+    premul: bool,
+    out: &mut RgbaImage,
+) {
     match (sampling.filter, premul) {
         (Filter::Nearest, false) => run::<NearestK, false>(raster, layers, sampling.edge, out),
         (Filter::Nearest, true) => run::<NearestK, true>(raster, layers, sampling.edge, out),
@@ -200,6 +227,46 @@ fn bands<K: Kernel, T: Texels>(
         });
 }
 
+/// The default case, bilinear with clamped edges on opaque images: the vector span kernel.
+fn fast_bands<'a>(raster: &MeshRaster, layers: &'a Layers<'a>, out: &mut RgbaImage) {
+    let stride = raster.width() * 4;
+    let (one, two, d) = match layers {
+        Layers::One(l) => (l, None, 0.0),
+        Layers::Two(a, b, d, _) => (a, Some(b), *d),
+    };
+    let (w, h) = one.source.image.dimensions();
+    let (w, h) = (w as usize, h as usize);
+    let buf: &mut [u8] = out.as_mut();
+    buf.par_chunks_mut(stride * BAND_ROWS)
+        .enumerate()
+        .for_each(|(band, chunk)| {
+            let y_base = band * BAND_ROWS;
+            raster.for_each_span(band, |tri, y, x0, x1| {
+                let row = &mut chunk[(y - y_base) * stride..][..stride];
+                let out = &mut row[x0 * 4..x1 * 4];
+                let src = |l: &'a Layer<'a>| -> SpanSource<'a> {
+                    let m = &l.maps[tri];
+                    let (sx, sy, dx, dy) = row_start(m, x0, y);
+                    SpanSource {
+                        raw: l.source.image.as_raw(),
+                        start: (sx as f32, sy as f32),
+                        step: (dx as f32, dy as f32),
+                    }
+                };
+                match two {
+                    None if one.maps[tri] == Affine::IDENTITY && w * 4 == stride && y < h => {
+                        // An identity triangle copies its bytes exactly.
+                        out.copy_from_slice(
+                            &one.source.image.as_raw()[(y * w + x0) * 4..(y * w + x1) * 4],
+                        );
+                    }
+                    None => fast::span(src(one), None, w, h, out),
+                    Some(b) => fast::span(src(one), Some((src(b), d)), w, h, out),
+                }
+            });
+        });
+}
+
 /// Source positions along a row, stepped incrementally: (x, y) then (x + a, y + d), ...
 #[inline(always)]
 fn row_start(m: &Affine, x0: usize, y: usize) -> (f64, f64, f64, f64) {
@@ -267,5 +334,66 @@ fn span_two<K: Kernel, T: Texels>(
         ay += ady;
         bx += bdx;
         by += bdy;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Point;
+    use crate::mesh::delaunay;
+
+    #[test]
+    fn the_fast_path_agrees_with_the_general_sampler() {
+        let (w, h) = (70u32, 50u32);
+        let a = RgbaImage::from_fn(w, h, |x, y| {
+            image::Rgba([(x * 3) as u8, (y * 5) as u8, ((x * y) % 251) as u8, 255])
+        });
+        let b = RgbaImage::from_fn(w, h, |x, y| {
+            image::Rgba([((x + y) * 2) as u8, 90, (x * 7 % 256) as u8, 255])
+        });
+        let mut dst = vec![
+            Point::new(0.0, 0.0),
+            Point::new(69.0, 0.0),
+            Point::new(0.0, 49.0),
+            Point::new(69.0, 49.0),
+        ];
+        for i in 0..30 {
+            dst.push(Point::new(
+                3.0 + (i * 37 % 63) as f64 + 0.3,
+                2.0 + (i * 17 % 45) as f64 + 0.7,
+            ));
+        }
+        let tris = delaunay(&dst).unwrap();
+        let src_a: Vec<Point> = dst
+            .iter()
+            .map(|p| Point::new(p.x * 0.93 + 2.1, p.y * 1.04 - 1.3))
+            .collect();
+        let src_b: Vec<Point> = dst
+            .iter()
+            .map(|p| Point::new(p.x + (p.y * 0.2).sin() * 3.0, p.y))
+            .collect();
+        let maps_a = crate::warp::piecewise::triangle_maps(&tris, &dst, &src_a);
+        let maps_b = crate::warp::piecewise::triangle_maps(&tris, &dst, &src_b);
+        let raster = MeshRaster::new(&dst, &tris, w as usize, h as usize);
+        let (sa, sb) = (Source::new(&a, false), Source::new(&b, false));
+        let la = || Layer {
+            source: &sa,
+            maps: &maps_a,
+        };
+        let lb = || Layer {
+            source: &sb,
+            maps: &maps_b,
+        };
+        for layers in [
+            Layers::One(la()),
+            Layers::Two(la(), lb(), 0.35, BlendSpace::Srgb),
+        ] {
+            let fast = render(&raster, &layers, Sampling::default());
+            let mut general = RgbaImage::new(w, h);
+            render_general(&raster, &layers, Sampling::default(), false, &mut general);
+            let r = crate::diff::compare(&general, &fast, 1).unwrap();
+            assert_eq!(r.differing, 0, "{r:?}");
+        }
     }
 }

@@ -138,6 +138,16 @@ fn lerp(a: Rgbaf, b: Rgbaf, t: f32) -> Rgbaf {
     ]
 }
 
+/// `x.floor()` as an integer and the fraction `x - floor(x)`, without a libm call (x86-64's
+/// baseline has no rounding instruction). Positions beyond ±2^31 saturate, which only ever reads
+/// beyond the edge.
+#[inline(always)]
+fn split(x: f64) -> (isize, f32) {
+    let t = x as i64;
+    let i = t - ((t as f64) > x) as i64;
+    (i as isize, (x - i as f64) as f32)
+}
+
 fn reflect(i: isize, n: usize) -> usize {
     let n = n as isize;
     if n == 1 {
@@ -172,15 +182,13 @@ impl<T: Texels> Sampler<'_, T> {
     /// Nearest-neighbour sample (ties round up, as `floor(x + 0.5)`).
     #[inline(always)]
     pub fn nearest(&self, x: f64, y: f64) -> Rgbaf {
-        self.at((x + 0.5).floor() as isize, (y + 0.5).floor() as isize)
+        self.at(split(x + 0.5).0, split(y + 0.5).0)
     }
 
     /// Bilinear sample.
     #[inline(always)]
     pub fn bilinear(&self, x: f64, y: f64) -> Rgbaf {
-        let (fx0, fy0) = (x.floor(), y.floor());
-        let (fx, fy) = ((x - fx0) as f32, (y - fy0) as f32);
-        let (ix, iy) = (fx0 as isize, fy0 as isize);
+        let ((ix, fx), (iy, fy)) = (split(x), split(y));
         let (w, h) = (self.width as isize, self.height as isize);
         let (p00, p10, p01, p11) = if ix >= 0 && iy >= 0 && ix + 1 < w && iy + 1 < h {
             let i = iy as usize * self.width + ix as usize;
@@ -204,10 +212,9 @@ impl<T: Texels> Sampler<'_, T> {
     /// Bicubic (Catmull-Rom) sample; the result is clamped to a valid premultiplied value.
     #[inline(always)]
     pub fn bicubic(&self, x: f64, y: f64) -> Rgbaf {
-        let (fx0, fy0) = (x.floor(), y.floor());
-        let wx = keys_weights((x - fx0) as f32);
-        let wy = keys_weights((y - fy0) as f32);
-        let (ix, iy) = (fx0 as isize - 1, fy0 as isize - 1);
+        let ((ix, fx), (iy, fy)) = (split(x), split(y));
+        let (wx, wy) = (keys_weights(fx), keys_weights(fy));
+        let (ix, iy) = (ix - 1, iy - 1);
         let mut acc = [0.0f32; 4];
         for (j, &wyj) in wy.iter().enumerate() {
             let mut row = [0.0f32; 4];
