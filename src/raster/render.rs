@@ -1,5 +1,7 @@
-//! Rendering a destination mesh: each pixel is pulled from one or two source images through its
-//! triangle's inverse affine map, and the two are blended.
+//! Rendering: runs of destination pixels ("spans") pulled from one or two source images and
+//! blended. A span's source positions are linear along it (`start + k·step`), which covers both
+//! drivers: a triangle mesh (one affine map per triangle) and a dense field interpolated between
+//! grid nodes (linear along a row inside a cell).
 
 use super::fast::{self, SpanSource};
 use super::rasterize::{MeshRaster, BAND_ROWS};
@@ -31,14 +33,10 @@ impl<'a> Source<'a> {
     pub fn image(&self) -> &RgbaImage {
         self.image
     }
-}
 
-/// One warped image: its source and, per destination triangle, the map from destination to source.
-pub struct Layer<'a> {
-    /// The image read from.
-    pub source: &'a Source<'a>,
-    /// Destination-to-source map of each triangle.
-    pub maps: &'a [Affine],
+    fn dims(&self) -> (usize, usize) {
+        (self.image.width() as usize, self.image.height() as usize)
+    }
 }
 
 /// How two layers are mixed.
@@ -51,14 +49,6 @@ pub enum BlendSpace {
     Linear,
 }
 
-/// What is drawn through the mesh.
-pub enum Layers<'a> {
-    /// One warped image.
-    One(Layer<'a>),
-    /// `(1 - d)·first + d·second`.
-    Two(Layer<'a>, Layer<'a>, f32, BlendSpace),
-}
-
 /// Sampling settings.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Sampling {
@@ -66,6 +56,212 @@ pub struct Sampling {
     pub filter: Filter,
     /// What is read beyond the source edge.
     pub edge: EdgeMode,
+}
+
+/// The source positions of a span: `start` for its first pixel, `step` per pixel after it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpanMap {
+    /// Source (x, y) of the first pixel.
+    pub start: (f64, f64),
+    /// Source step per destination pixel.
+    pub step: (f64, f64),
+}
+
+impl SpanMap {
+    /// The span of row `y` from column `x0` under the destination-to-source map `m`.
+    #[inline]
+    pub fn of_affine(m: &Affine, x0: usize, y: usize) -> SpanMap {
+        let [a, b, c, d, e, f] = m.m;
+        let (x, yf) = (x0 as f64, y as f64);
+        SpanMap {
+            start: (a * x + b * yf + c, d * x + e * yf + f),
+            step: (a, d),
+        }
+    }
+}
+
+/// Paints spans from one source, or two blended as `(1 - d)·a + d·b`. The kernel (filter, alpha,
+/// the vector fast path) is chosen once here.
+pub struct Painter<'a> {
+    a: &'a Source<'a>,
+    b: Option<(&'a Source<'a>, f32, BlendSpace)>,
+    sampling: Sampling,
+    premul: bool,
+    fast: bool,
+}
+
+impl<'a> Painter<'a> {
+    /// Paints from `a` alone.
+    pub fn one(a: &'a Source<'a>, sampling: Sampling) -> Self {
+        Painter::new(a, None, sampling)
+    }
+
+    /// Paints `(1 - d)·a + d·b`, mixed in `space`. Both sources must be of one size and kind.
+    pub fn two(
+        a: &'a Source<'a>,
+        b: &'a Source<'a>,
+        d: f32,
+        space: BlendSpace,
+        sampling: Sampling,
+    ) -> Self {
+        assert_eq!(a.dims(), b.dims(), "sources of one size");
+        assert_eq!(
+            a.premul.is_some(),
+            b.premul.is_some(),
+            "sources of one kind"
+        );
+        Painter::new(a, Some((b, d, space)), sampling)
+    }
+
+    fn new(
+        a: &'a Source<'a>,
+        b: Option<(&'a Source<'a>, f32, BlendSpace)>,
+        sampling: Sampling,
+    ) -> Self {
+        let (w, h) = a.dims();
+        let premul = a.premul.is_some();
+        let fast = sampling.filter == Filter::Bilinear
+            && sampling.edge == EdgeMode::Clamp
+            && !premul
+            && !matches!(b, Some((_, _, BlendSpace::Linear)))
+            && w >= 2
+            && h >= 2;
+        Painter {
+            a,
+            b,
+            sampling,
+            premul,
+            fast,
+        }
+    }
+
+    /// The first source.
+    pub fn first(&self) -> &Source<'a> {
+        self.a
+    }
+
+    /// Whether a second source is blended in.
+    pub fn blends(&self) -> bool {
+        self.b.is_some()
+    }
+
+    /// Fills `out` (RGBA8, `out.len() / 4` pixels) along the span: `ma` in the first source,
+    /// `mb` in the second (ignored without one).
+    #[inline]
+    pub fn paint(&self, ma: SpanMap, mb: SpanMap, out: &mut [u8]) {
+        if self.fast {
+            let (w, h) = self.a.dims();
+            let src = |s: &'a Source<'a>, m: SpanMap| SpanSource {
+                raw: s.image.as_raw(),
+                start: (m.start.0 as f32, m.start.1 as f32),
+                step: (m.step.0 as f32, m.step.1 as f32),
+            };
+            let b = self.b.map(|(b, d, _)| (src(b, mb), d));
+            return fast::span(src(self.a, ma), b, w, h, out);
+        }
+        match (self.sampling.filter, self.premul) {
+            (Filter::Nearest, false) => {
+                self.general::<NearestK, _>(ma, mb, out, |s| OpaqueTexels(s.image.as_raw()))
+            }
+            (Filter::Bilinear, false) => {
+                self.general::<BilinearK, _>(ma, mb, out, |s| OpaqueTexels(s.image.as_raw()))
+            }
+            (Filter::Bicubic, false) => {
+                self.general::<BicubicK, _>(ma, mb, out, |s| OpaqueTexels(s.image.as_raw()))
+            }
+            (Filter::Nearest, true) => self.general::<NearestK, _>(ma, mb, out, premul_ref),
+            (Filter::Bilinear, true) => self.general::<BilinearK, _>(ma, mb, out, premul_ref),
+            (Filter::Bicubic, true) => self.general::<BicubicK, _>(ma, mb, out, premul_ref),
+        }
+    }
+
+    #[inline(always)]
+    fn general<K: Kernel, T: Texels>(
+        &self,
+        ma: SpanMap,
+        mb: SpanMap,
+        out: &mut [u8],
+        texels: impl Fn(&'a Source<'a>) -> T,
+    ) where
+        T: TexelRef,
+    {
+        let (w, h) = self.a.dims();
+        let ta = texels(self.a);
+        let sa = Sampler {
+            texels: ta.get(),
+            width: w,
+            height: h,
+            edge: self.sampling.edge,
+        };
+        let opaque = !self.premul;
+        let (mut ax, mut ay) = ma.start;
+        match self.b {
+            None => {
+                for px in out.chunks_exact_mut(4) {
+                    px.copy_from_slice(&to_rgba8(K::sample(&sa, ax, ay), opaque));
+                    ax += ma.step.0;
+                    ay += ma.step.1;
+                }
+            }
+            Some((b, d, space)) => {
+                let tb = texels(b);
+                let sb = Sampler {
+                    texels: tb.get(),
+                    ..sa
+                };
+                let (mut bx, mut by) = mb.start;
+                for px in out.chunks_exact_mut(4) {
+                    let va = K::sample(&sa, ax, ay);
+                    let vb = K::sample(&sb, bx, by);
+                    let v = match space {
+                        BlendSpace::Srgb => [
+                            va[0] + (vb[0] - va[0]) * d,
+                            va[1] + (vb[1] - va[1]) * d,
+                            va[2] + (vb[2] - va[2]) * d,
+                            va[3] + (vb[3] - va[3]) * d,
+                        ],
+                        BlendSpace::Linear => srgb::blend_linear(va, vb, d),
+                    };
+                    px.copy_from_slice(&to_rgba8(v, opaque));
+                    ax += ma.step.0;
+                    ay += ma.step.1;
+                    bx += mb.step.0;
+                    by += mb.step.1;
+                }
+            }
+        }
+    }
+}
+
+/// Texels held by value (opaque views) or borrowed (premultiplied copies).
+trait TexelRef {
+    type Target: Texels;
+    fn get(&self) -> &Self::Target;
+}
+
+impl<'b> TexelRef for OpaqueTexels<'b> {
+    type Target = OpaqueTexels<'b>;
+    fn get(&self) -> &Self::Target {
+        self
+    }
+}
+
+impl TexelRef for &PremulTexels {
+    type Target = PremulTexels;
+    fn get(&self) -> &Self::Target {
+        self
+    }
+}
+
+impl Texels for &PremulTexels {
+    const OPAQUE: bool = false;
+    fn texel(&self, i: usize) -> Rgbaf {
+        (**self).texel(i)
+    }
+}
+
+fn premul_ref<'a>(s: &'a Source<'a>) -> &'a PremulTexels {
+    s.premul.as_ref().expect("premultiplied source")
 }
 
 trait Kernel: Sync {
@@ -93,6 +289,23 @@ impl Kernel for BicubicK {
     }
 }
 
+/// One warped image of a mesh render: its source and, per destination triangle, the map from
+/// destination to source.
+pub struct Layer<'a> {
+    /// The image read from.
+    pub source: &'a Source<'a>,
+    /// Destination-to-source map of each triangle.
+    pub maps: &'a [Affine],
+}
+
+/// What is drawn through the mesh.
+pub enum Layers<'a> {
+    /// One warped image.
+    One(Layer<'a>),
+    /// `(1 - d)·first + d·second`.
+    Two(Layer<'a>, Layer<'a>, f32, BlendSpace),
+}
+
 /// Renders `layers` through `raster` into a new image of the raster's size. Pixels outside the
 /// mesh are transparent. The result does not depend on the number of threads.
 pub fn render(raster: &MeshRaster, layers: &Layers, sampling: Sampling) -> RgbaImage {
@@ -108,134 +321,28 @@ pub fn render_into(raster: &MeshRaster, layers: &Layers, sampling: Sampling, out
         (out.width() as usize, out.height() as usize),
         (raster.width(), raster.height())
     );
-    let premul = match layers {
-        Layers::One(l) => l.source.premul.is_some(),
-        Layers::Two(a, b, ..) => {
-            assert_eq!(a.source.premul.is_some(), b.source.premul.is_some());
-            a.source.premul.is_some()
-        }
+    let (painter, maps_a, maps_b) = match layers {
+        Layers::One(l) => (Painter::one(l.source, sampling), l.maps, l.maps),
+        Layers::Two(a, b, d, space) => (
+            Painter::two(a.source, b.source, *d, *space, sampling),
+            a.maps,
+            b.maps,
+        ),
     };
-    let (sw, sh) = match layers {
-        Layers::One(l) => l.source.image.dimensions(),
-        Layers::Two(a, ..) => a.source.image.dimensions(),
-    };
-    let fast_blend = !matches!(layers, Layers::Two(_, _, _, BlendSpace::Linear));
-    if sampling.filter == Filter::Bilinear
-        && sampling.edge == EdgeMode::Clamp
-        && !premul
-        && fast_blend
-        && sw >= 2
-        && sh >= 2
-    {
-        return fast_bands(raster, layers, out);
-    }
-    render_general(raster, layers, sampling, premul, out)
+    mesh_bands(raster, &painter, maps_a, maps_b, out);
 }
 
-/// The general path (any filter, edge mode, alpha, blend), which [`render_into`] bypasses for
-/// the default settings.
-fn render_general(
+fn mesh_bands(
     raster: &MeshRaster,
-    layers: &Layers,
-    sampling: Sampling,
-    premul: bool,
+    painter: &Painter,
+    maps_a: &[Affine],
+    maps_b: &[Affine],
     out: &mut RgbaImage,
 ) {
-    match (sampling.filter, premul) {
-        (Filter::Nearest, false) => run::<NearestK, false>(raster, layers, sampling.edge, out),
-        (Filter::Nearest, true) => run::<NearestK, true>(raster, layers, sampling.edge, out),
-        (Filter::Bilinear, false) => run::<BilinearK, false>(raster, layers, sampling.edge, out),
-        (Filter::Bilinear, true) => run::<BilinearK, true>(raster, layers, sampling.edge, out),
-        (Filter::Bicubic, false) => run::<BicubicK, false>(raster, layers, sampling.edge, out),
-        (Filter::Bicubic, true) => run::<BicubicK, true>(raster, layers, sampling.edge, out),
-    }
-}
-
-fn run<K: Kernel, const PREMUL: bool>(
-    raster: &MeshRaster,
-    layers: &Layers,
-    edge: EdgeMode,
-    out: &mut RgbaImage,
-) {
-    if PREMUL {
-        match layers {
-            Layers::One(l) => bands::<K, _>(raster, out, edge, &[(l, premul_of(l))], None),
-            Layers::Two(a, b, d, space) => bands::<K, _>(
-                raster,
-                out,
-                edge,
-                &[(a, premul_of(a)), (b, premul_of(b))],
-                Some((*d, *space)),
-            ),
-        }
-    } else {
-        match layers {
-            Layers::One(l) => {
-                let t = OpaqueTexels(l.source.image.as_raw());
-                bands::<K, _>(raster, out, edge, &[(l, &t)], None)
-            }
-            Layers::Two(a, b, d, space) => {
-                let ta = OpaqueTexels(a.source.image.as_raw());
-                let tb = OpaqueTexels(b.source.image.as_raw());
-                bands::<K, _>(raster, out, edge, &[(a, &ta), (b, &tb)], Some((*d, *space)))
-            }
-        }
-    }
-}
-
-fn premul_of<'a>(l: &'a Layer) -> &'a PremulTexels {
-    l.source.premul.as_ref().expect("premultiplied source")
-}
-
-fn bands<K: Kernel, T: Texels>(
-    raster: &MeshRaster,
-    out: &mut RgbaImage,
-    edge: EdgeMode,
-    layers: &[(&Layer, &T)],
-    blend: Option<(f32, BlendSpace)>,
-) {
-    let w = raster.width();
-    let samplers: Vec<(Sampler<T>, &Layer)> = layers
-        .iter()
-        .map(|&(l, t)| {
-            let img = l.source.image;
-            let s = Sampler {
-                texels: t,
-                width: img.width() as usize,
-                height: img.height() as usize,
-                edge,
-            };
-            (s, l)
-        })
-        .collect();
-    let stride = w * 4;
-    let buf: &mut [u8] = out.as_mut();
-    buf.par_chunks_mut(stride * BAND_ROWS)
-        .enumerate()
-        .for_each(|(band, chunk)| {
-            let y_base = band * BAND_ROWS;
-            raster.for_each_span(band, |tri, y, x0, x1| {
-                let row = &mut chunk[(y - y_base) * stride..][..stride];
-                match (&samplers[..], blend) {
-                    ([(s, l)], _) => span_one::<K, T>(s, l, tri, y, x0, x1, row),
-                    ([(sa, la), (sb, lb)], Some((d, space))) => {
-                        span_two::<K, T>([sa, sb], [la, lb], d, space, tri, y, x0, x1, row)
-                    }
-                    _ => unreachable!("one layer, or two with a blend"),
-                }
-            });
-        });
-}
-
-/// The default case, bilinear with clamped edges on opaque images: the vector span kernel.
-fn fast_bands<'a>(raster: &MeshRaster, layers: &'a Layers<'a>, out: &mut RgbaImage) {
     let stride = raster.width() * 4;
-    let (one, two, d) = match layers {
-        Layers::One(l) => (l, None, 0.0),
-        Layers::Two(a, b, d, _) => (a, Some(b), *d),
-    };
-    let (w, h) = one.source.image.dimensions();
-    let (w, h) = (w as usize, h as usize);
+    let src = painter.first().image();
+    let same_size = src.width() as usize * 4 == stride;
+    let (src_raw, src_h) = (src.as_raw(), src.height() as usize);
     let buf: &mut [u8] = out.as_mut();
     buf.par_chunks_mut(stride * BAND_ROWS)
         .enumerate()
@@ -243,98 +350,17 @@ fn fast_bands<'a>(raster: &MeshRaster, layers: &'a Layers<'a>, out: &mut RgbaIma
             let y_base = band * BAND_ROWS;
             raster.for_each_span(band, |tri, y, x0, x1| {
                 let row = &mut chunk[(y - y_base) * stride..][..stride];
-                let out = &mut row[x0 * 4..x1 * 4];
-                let src = |l: &'a Layer<'a>| -> SpanSource<'a> {
-                    let m = &l.maps[tri];
-                    let (sx, sy, dx, dy) = row_start(m, x0, y);
-                    SpanSource {
-                        raw: l.source.image.as_raw(),
-                        start: (sx as f32, sy as f32),
-                        step: (dx as f32, dy as f32),
-                    }
-                };
-                match two {
-                    None if one.maps[tri] == Affine::IDENTITY && w * 4 == stride && y < h => {
-                        // An identity triangle copies its bytes exactly.
-                        out.copy_from_slice(
-                            &one.source.image.as_raw()[(y * w + x0) * 4..(y * w + x1) * 4],
-                        );
-                    }
-                    None => fast::span(src(one), None, w, h, out),
-                    Some(b) => fast::span(src(one), Some((src(b), d)), w, h, out),
+                let px = &mut row[x0 * 4..x1 * 4];
+                if !painter.blends() && maps_a[tri] == Affine::IDENTITY && same_size && y < src_h {
+                    // An identity triangle copies its bytes: exact, alpha and hidden colour included.
+                    px.copy_from_slice(&src_raw[y * stride + x0 * 4..y * stride + x1 * 4]);
+                    return;
                 }
+                let ma = SpanMap::of_affine(&maps_a[tri], x0, y);
+                let mb = SpanMap::of_affine(&maps_b[tri], x0, y);
+                painter.paint(ma, mb, px);
             });
         });
-}
-
-/// Source positions along a row, stepped incrementally: (x, y) then (x + a, y + d), ...
-#[inline(always)]
-fn row_start(m: &Affine, x0: usize, y: usize) -> (f64, f64, f64, f64) {
-    let [a, b, c, d, e, f] = m.m;
-    let (x, yf) = (x0 as f64, y as f64);
-    (a * x + b * yf + c, d * x + e * yf + f, a, d)
-}
-
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn span_one<K: Kernel, T: Texels>(
-    s: &Sampler<T>,
-    l: &Layer,
-    tri: usize,
-    y: usize,
-    x0: usize,
-    x1: usize,
-    row: &mut [u8],
-) {
-    let m = &l.maps[tri];
-    if *m == Affine::IDENTITY && s.width * 4 == row.len() && y < s.height {
-        // An identity triangle copies its source bytes: exact, alpha and hidden colour included.
-        let src = l.source.image.as_raw();
-        row[x0 * 4..x1 * 4].copy_from_slice(&src[(y * s.width + x0) * 4..(y * s.width + x1) * 4]);
-        return;
-    }
-    let (mut sx, mut sy, dx, dy) = row_start(m, x0, y);
-    for px in row[x0 * 4..x1 * 4].chunks_exact_mut(4) {
-        let v = K::sample(s, sx, sy);
-        px.copy_from_slice(&to_rgba8(v, T::OPAQUE));
-        sx += dx;
-        sy += dy;
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn span_two<K: Kernel, T: Texels>(
-    s: [&Sampler<T>; 2],
-    l: [&Layer; 2],
-    d: f32,
-    space: BlendSpace,
-    tri: usize,
-    y: usize,
-    x0: usize,
-    x1: usize,
-    row: &mut [u8],
-) {
-    let (mut ax, mut ay, adx, ady) = row_start(&l[0].maps[tri], x0, y);
-    let (mut bx, mut by, bdx, bdy) = row_start(&l[1].maps[tri], x0, y);
-    for px in row[x0 * 4..x1 * 4].chunks_exact_mut(4) {
-        let va = K::sample(s[0], ax, ay);
-        let vb = K::sample(s[1], bx, by);
-        let v = match space {
-            BlendSpace::Srgb => [
-                va[0] + (vb[0] - va[0]) * d,
-                va[1] + (vb[1] - va[1]) * d,
-                va[2] + (vb[2] - va[2]) * d,
-                va[3] + (vb[3] - va[3]) * d,
-            ],
-            BlendSpace::Linear => srgb::blend_linear(va, vb, d),
-        };
-        px.copy_from_slice(&to_rgba8(v, T::OPAQUE));
-        ax += adx;
-        ay += ady;
-        bx += bdx;
-        by += bdy;
-    }
 }
 
 #[cfg(test)]
@@ -390,8 +416,18 @@ mod tests {
             Layers::Two(la(), lb(), 0.35, BlendSpace::Srgb),
         ] {
             let fast = render(&raster, &layers, Sampling::default());
+            let (pa, ma, mb) = match &layers {
+                Layers::One(l) => (Painter::one(l.source, Sampling::default()), l.maps, l.maps),
+                Layers::Two(a, b, d, s) => (
+                    Painter::two(a.source, b.source, *d, *s, Sampling::default()),
+                    a.maps,
+                    b.maps,
+                ),
+            };
+            assert!(pa.fast, "the default settings take the fast path");
+            let slow = Painter { fast: false, ..pa };
             let mut general = RgbaImage::new(w, h);
-            render_general(&raster, &layers, Sampling::default(), false, &mut general);
+            mesh_bands(&raster, &slow, ma, mb, &mut general);
             let r = crate::diff::compare(&general, &fast, 1).unwrap();
             assert_eq!(r.differing, 0, "{r:?}");
         }
