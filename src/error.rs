@@ -1,5 +1,6 @@
 //! The library's error type: everything a user can get wrong, told in one line.
 
+use crate::io::grid::GridError;
 use crate::io::image::ImageIoError;
 use crate::io::points::PointsError;
 
@@ -13,6 +14,9 @@ pub enum Error {
     /// An image file.
     #[error(transparent)]
     Image(#[from] ImageIoError),
+    /// A control-grid file.
+    #[error(transparent)]
+    Grid(#[from] GridError),
     /// Inputs that do not fit together.
     #[error("{0}")]
     Input(String),

@@ -1,9 +1,12 @@
 //! Whole operations as the command line runs them: files in, checked library values out.
 
 use crate::error::Error;
+use crate::io::grid::Grid;
 use crate::io::image::{load, Loaded};
 use crate::io::points::{Correspondence, PointFile, Which};
 use crate::mesh::{Mesh, MeshError};
+use crate::warp::scattered::{Scattered, ScatteredMap};
+use crate::warp::spline::{folded_cells, sampled_mesh, subdivisions};
 use image::imageops::FilterType;
 use std::path::Path;
 
@@ -39,24 +42,14 @@ pub fn morph_inputs(
     pb_path: &Path,
     opts: PointOptions,
 ) -> Result<MorphInputs, Error> {
-    let a = load(a_path)?;
-    let mut b = load(b_path)?;
+    let (a, b) = image_pair(a_path, b_path, opts.resize)?;
     let pa = PointFile::read(pa_path)?;
     let mut pb = PointFile::read(pb_path)?;
-    if a.image.dimensions() != b.image.dimensions() {
-        let (aw, ah) = a.image.dimensions();
-        let (bw, bh) = b.image.dimensions();
-        if !opts.resize {
-            return Err(Error::Input(format!(
-                "{} is {aw}x{ah} but {} is {bw}x{bh}: give images of one size, or --resize to scale B to A",
-                a_path.display(),
-                b_path.display()
-            )));
-        }
-        pb.check_inside(bw, bh)?;
-        pb.rescale((bw, bh), (aw, ah));
-        b.image = image::imageops::resize(&b.image, aw, ah, FilterType::CatmullRom);
+    if let Some((from, to)) = b.1 {
+        pb.check_inside(from.0, from.1)?;
+        pb.rescale(from, to);
     }
+    let b = b.0;
     let (w, h) = a.image.dimensions();
     pa.check_inside(w, h)?;
     pb.check_inside(w, h)?;
@@ -73,6 +66,122 @@ pub fn morph_inputs(
         mesh,
         warnings,
     })
+}
+
+/// Loads A and B; B of another size is refused, or with `resize` scaled to A's size (then the
+/// scaling `(from, to)` is returned for B's points).
+#[allow(clippy::type_complexity)]
+fn image_pair(
+    a_path: &Path,
+    b_path: &Path,
+    resize: bool,
+) -> Result<(Loaded, (Loaded, Option<((u32, u32), (u32, u32))>)), Error> {
+    let a = load(a_path)?;
+    let mut b = load(b_path)?;
+    let (aw, ah) = a.image.dimensions();
+    let (bw, bh) = b.image.dimensions();
+    if (aw, ah) == (bw, bh) {
+        return Ok((a, (b, None)));
+    }
+    if !resize {
+        return Err(Error::Input(format!(
+            "{} is {aw}x{ah} but {} is {bw}x{bh}: give images of one size, or --resize to scale B to A",
+            a_path.display(),
+            b_path.display()
+        )));
+    }
+    b.image = image::imageops::resize(&b.image, aw, ah, FilterType::CatmullRom);
+    Ok((a, (b, Some(((bw, bh), (aw, ah))))))
+}
+
+/// Checks that a scattered method can be fitted to a correspondence, both ways.
+pub fn check_scattered(points: &Correspondence, method: Scattered) -> Result<(), Error> {
+    for (from, to) in [(&points.a, &points.b), (&points.b, &points.a)] {
+        ScatteredMap::fit(method, from, to).map_err(|e| Error::Input(format!("{method}: {e}")))?;
+    }
+    Ok(())
+}
+
+/// Sub-cell size of the triangle mesh that renders a spline grid warp, in pixels. Measured
+/// against the exact spline on the samples, this keeps the mesh within 0.1 px of it.
+pub const GRID_MESH_PX: f64 = 8.0;
+
+/// A spline-grid warp or morph's inputs: images, the two grids, the fine mesh, fold warnings.
+pub struct GridInputs {
+    /// The (first) image.
+    pub a: Loaded,
+    /// The second image of a morph.
+    pub b: Option<Loaded>,
+    /// The mesh sampled from both grid surfaces (`points_a` on the first grid).
+    pub mesh: Mesh,
+    /// Whether the destination grid's border runs along the image border (so every pixel is
+    /// covered at every t).
+    pub covers: bool,
+    /// Fold warnings.
+    pub warnings: Vec<String>,
+}
+
+/// Reads the grids (and images) of a grid warp (`b_path` None) or grid morph.
+pub fn grid_inputs(
+    a_path: &Path,
+    b_path: Option<&Path>,
+    ga_path: &Path,
+    gb_path: &Path,
+    resize: bool,
+) -> Result<GridInputs, Error> {
+    let (a, b) = match b_path {
+        Some(bp) => {
+            let (a, (b, scale)) = image_pair(a_path, bp, resize)?;
+            (a, Some((b, scale)))
+        }
+        None => (load(a_path)?, None),
+    };
+    let ga = Grid::read(ga_path)?;
+    let mut gb = Grid::read(gb_path)?;
+    ga.check_same_size(
+        &ga_path.display().to_string(),
+        &gb,
+        &gb_path.display().to_string(),
+    )?;
+    let b = b.map(|(b, scale)| {
+        if let Some((from, to)) = scale {
+            let sx = to.0 as f64 / from.0 as f64;
+            let sy = to.1 as f64 / from.1 as f64;
+            for p in &mut gb.points {
+                *p = crate::geom::Point::new((p.x + 0.5) * sx - 0.5, (p.y + 0.5) * sy - 0.5);
+            }
+        }
+        b
+    });
+    let (w, h) = a.image.dimensions();
+    let warnings = folded_cells(&ga, &gb)
+        .into_iter()
+        .map(|(i, j)| {
+            format!(
+                "grid cell (column {i}, row {j}) between points ({i},{j}) and ({},{}) turns over between {} and {}",
+                i + 1,
+                j + 1,
+                ga_path.display(),
+                gb_path.display()
+            )
+        })
+        .collect();
+    let covers = [&ga, &gb].iter().all(|g| grid_on_border(g, w, h));
+    let sub = subdivisions(&ga, &gb, GRID_MESH_PX);
+    Ok(GridInputs {
+        a,
+        b,
+        mesh: sampled_mesh(&ga, &gb, sub),
+        covers,
+        warnings,
+    })
+}
+
+/// Whether the grid's outer points lie on the image's outer pixel centres, side by side.
+fn grid_on_border(g: &Grid, w: u32, h: u32) -> bool {
+    let (r, b) = ((w - 1) as f64, (h - 1) as f64);
+    (0..g.rows).all(|j| g.at(0, j).x == 0.0 && g.at(g.cols - 1, j).x == r)
+        && (0..g.cols).all(|i| g.at(i, 0).y == 0.0 && g.at(i, g.rows - 1).y == b)
 }
 
 /// A warp's inputs: the image, its source-to-destination correspondence, the mesh over the

@@ -5,10 +5,31 @@
 //! through one triangulation (of the mean points) shared by every frame.
 
 use crate::ease::Ease;
+use crate::geom::Point;
 use crate::mesh::Mesh;
-use crate::raster::{render, BlendSpace, Layer, Layers, MeshRaster, Sampling, Source};
+use crate::raster::field::{render_fields, DenseField};
+use crate::raster::{render, BlendSpace, Layer, Layers, MeshRaster, Painter, Sampling, Source};
 use crate::warp::piecewise::triangle_maps;
+use crate::warp::scattered::{Scattered, ScatteredMap};
 use image::RgbaImage;
+
+/// What moves the pixels of a morph.
+#[derive(Clone, Debug)]
+pub enum MorphMap {
+    /// A triangle mesh (feature-point Delaunay, or a spline grid sampled finely): piecewise affine.
+    Mesh(Mesh),
+    /// Scattered points interpolated by TPS or MLS, evaluated every `grid_step` pixels.
+    Scattered {
+        /// Points in A.
+        a: Vec<Point>,
+        /// The same points in B.
+        b: Vec<Point>,
+        /// The interpolation.
+        method: Scattered,
+        /// Node spacing of the evaluated field (1 = exact per pixel).
+        grid_step: usize,
+    },
+}
 
 /// How a morph is rendered.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,7 +73,7 @@ pub struct SizeMismatch {
 pub struct Morph<'a> {
     a: Source<'a>,
     b: Source<'a>,
-    mesh: Mesh,
+    map: MorphMap,
     settings: MorphSettings,
 }
 
@@ -66,6 +87,17 @@ impl<'a> Morph<'a> {
         mesh: Mesh,
         settings: MorphSettings,
     ) -> Result<Morph<'a>, SizeMismatch> {
+        Morph::with_map(a, b, alpha, MorphMap::Mesh(mesh), settings)
+    }
+
+    /// A morph of `a` into `b` moved by `map`.
+    pub fn with_map(
+        a: &'a RgbaImage,
+        b: &'a RgbaImage,
+        alpha: bool,
+        map: MorphMap,
+        settings: MorphSettings,
+    ) -> Result<Morph<'a>, SizeMismatch> {
         if a.dimensions() != b.dimensions() {
             return Err(SizeMismatch {
                 a_w: a.width(),
@@ -77,14 +109,14 @@ impl<'a> Morph<'a> {
         Ok(Morph {
             a: Source::new(a, alpha),
             b: Source::new(b, alpha),
-            mesh,
+            map,
             settings,
         })
     }
 
-    /// The mesh.
-    pub fn mesh(&self) -> &Mesh {
-        &self.mesh
+    /// What moves the pixels.
+    pub fn map(&self) -> &MorphMap {
+        &self.map
     }
 
     /// The frame at time `t` in [0, 1]. t = 0 gives A and t = 1 gives B, byte for byte.
@@ -92,7 +124,55 @@ impl<'a> Morph<'a> {
         let s = &self.settings;
         let bt = s.warp_ease.apply(t);
         let d = s.dissolve_ease.apply(t) as f32;
-        let m = &self.mesh;
+        match &self.map {
+            MorphMap::Mesh(m) => self.mesh_frame(m, bt, d),
+            MorphMap::Scattered {
+                a,
+                b,
+                method,
+                grid_step,
+            } => self.scattered_frame(a, b, *method, *grid_step, bt, d),
+        }
+    }
+
+    fn scattered_frame(
+        &self,
+        pa: &[Point],
+        pb: &[Point],
+        method: Scattered,
+        step: usize,
+        bt: f64,
+        d: f32,
+    ) -> RgbaImage {
+        // The ends are the inputs themselves (the fitted identity would only come close).
+        if bt == 0.0 && d == 0.0 {
+            return self.a.image().clone();
+        }
+        if bt == 1.0 && d == 1.0 {
+            return self.b.image().clone();
+        }
+        let dst: Vec<Point> = pa.iter().zip(pb).map(|(p, q)| p.lerp(*q, bt)).collect();
+        let (w, h) = self.a.image().dimensions();
+        let field = |src: &[Point]| {
+            // A fit can only fail where P(t) degenerates (all points on a line): hold still there.
+            let map = ScatteredMap::fit(method, &dst, src).ok();
+            DenseField::evaluate(w as usize, h as usize, step, |p| {
+                map.as_ref().map_or(p, |m| m.apply(p))
+            })
+        };
+        let s = &self.settings;
+        if d == 0.0 {
+            return render_fields(&Painter::one(&self.a, s.sampling), &field(pa), None);
+        }
+        if d == 1.0 {
+            return render_fields(&Painter::one(&self.b, s.sampling), &field(pb), None);
+        }
+        let painter = Painter::two(&self.a, &self.b, d, s.blend, s.sampling);
+        render_fields(&painter, &field(pa), Some(&field(pb)))
+    }
+
+    fn mesh_frame(&self, m: &Mesh, bt: f64, d: f32) -> RgbaImage {
+        let s = &self.settings;
         let dst = m.points_at(bt);
         let (w, h) = self.a.image().dimensions();
         let raster = MeshRaster::new(&dst, &m.triangles, w as usize, h as usize);

@@ -1,6 +1,7 @@
 //! Command-line definitions (clap derive), one file per subcommand. No algorithms live here.
 
 pub mod diff;
+pub mod grid;
 pub mod morph;
 pub mod overlay;
 pub mod warp;
@@ -33,6 +34,7 @@ pub enum Command {
     Warp(warp::WarpArgs),
     Diff(diff::DiffArgs),
     Overlay(overlay::OverlayArgs),
+    Grid(grid::GridArgs),
 }
 
 /// Options every rendering command shares.
@@ -71,6 +73,89 @@ impl SamplingArgs {
     }
 }
 
+/// How the correspondences move the pixels.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Delaunay triangles of the points, each warped affinely (seam-free, exact at the points).
+    Triangles,
+    /// A spline (Catmull-Rom) through a control grid: a smooth field (grid files, not points).
+    Mesh,
+    /// Thin-plate spline through the points: the smoothest interpolating field.
+    Tps,
+    /// Moving least squares, local affine maps.
+    MlsAffine,
+    /// Moving least squares, local similarities.
+    MlsSimilarity,
+    /// Moving least squares, local rotations (as rigid as possible).
+    MlsRigid,
+}
+
+/// Options of the warp methods, shared by warp and morph.
+#[derive(Args, Debug, Clone)]
+pub struct MethodArgs {
+    /// How the points move the pixels (default: triangles, or mesh when grids are given).
+    #[arg(long, value_enum, value_name = "METHOD")]
+    pub method: Option<Method>,
+    /// Thin-plate smoothing λ (0 passes exactly through the points; larger is smoother), in
+    /// units of the problem normalised to unit RMS point radius.
+    #[arg(long, default_value_t = 0.0, value_name = "λ")]
+    pub smooth: f64,
+    /// Moving-least-squares weight exponent α: weights 1/d^(2α).
+    #[arg(long, default_value_t = 1.0, value_name = "α")]
+    pub alpha: f64,
+    /// Node spacing in pixels at which tps and mls are evaluated, bilinear in between; 1 is exact
+    /// at every pixel. At 8 the sample morphs stay within 0.05 px of exact (tps) and 0.3 px
+    /// (mls) — see README.
+    #[arg(long, default_value_t = 8, value_name = "PX", value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub grid_step: u32,
+}
+
+impl MethodArgs {
+    /// The method, given whether grid files were passed.
+    pub fn method(&self, grids: bool) -> anyhow::Result<Method> {
+        let m = self.method.unwrap_or(if grids {
+            Method::Mesh
+        } else {
+            Method::Triangles
+        });
+        if grids != (m == Method::Mesh) {
+            anyhow::bail!(if grids {
+                "grid files go with --method mesh; the other methods read point files"
+            } else {
+                "--method mesh reads control grids: give the two grid files (see `warpmorph grid`)"
+            });
+        }
+        if !(self.smooth.is_finite() && self.smooth >= 0.0) {
+            anyhow::bail!("--smooth {}: must be a number >= 0", self.smooth);
+        }
+        if !(self.alpha.is_finite() && self.alpha > 0.0) {
+            anyhow::bail!("--alpha {}: must be a number > 0", self.alpha);
+        }
+        Ok(m)
+    }
+
+    /// The scattered-point interpolation of a tps or mls method.
+    pub fn scattered(&self, m: Method) -> Option<warpmorph::warp::scattered::Scattered> {
+        use warpmorph::warp::mls::MlsKind;
+        use warpmorph::warp::scattered::Scattered;
+        let mls = |kind| {
+            Some(Scattered::Mls {
+                kind,
+                alpha: self.alpha,
+            })
+        };
+        match m {
+            Method::Tps => Some(Scattered::Tps {
+                smooth: self.smooth,
+            }),
+            Method::MlsAffine => mls(MlsKind::Affine),
+            Method::MlsSimilarity => mls(MlsKind::Similarity),
+            Method::MlsRigid => mls(MlsKind::Rigid),
+            Method::Triangles | Method::Mesh => None,
+        }
+    }
+}
+
 /// Runs `f` on a pool of `threads` workers (all cores when `None`).
 pub fn with_threads<T: Send>(
     threads: Option<u16>,
@@ -91,7 +176,7 @@ pub fn print_warnings(warnings: &[String]) {
     }
     if warnings.len() > SHOWN {
         eprintln!(
-            "warpmorph: warning: ... and {} more fold-over triangles (see them in red with `warpmorph overlay --points-b`)",
+            "warpmorph: warning: ... and {} more like these",
             warnings.len() - SHOWN
         );
     }
@@ -104,5 +189,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Warp(a) => warp::run(a),
         Command::Diff(a) => diff::run(a),
         Command::Overlay(a) => overlay::run(a),
+        Command::Grid(a) => grid::run(a),
     }
 }

@@ -1,6 +1,6 @@
 //! `warpmorph morph`.
 
-use super::{print_warnings, with_threads, Common, SamplingArgs};
+use super::{print_warnings, with_threads, Common, MethodArgs, SamplingArgs};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -8,8 +8,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use warpmorph::ease::Ease;
 use warpmorph::io::frames::{write_sequence, SequenceOutput};
-use warpmorph::job::{morph_inputs, PointOptions};
-use warpmorph::morph::{Morph, MorphSettings};
+use warpmorph::job::{check_scattered, grid_inputs, morph_inputs, PointOptions};
+use warpmorph::morph::{Morph, MorphMap, MorphSettings};
 use warpmorph::raster::BlendSpace;
 
 /// Morph image A into image B: a PNG frame sequence (or one frame with --at).
@@ -30,11 +30,17 @@ pub struct MorphArgs {
     /// Image B (t = 1), of A's size unless --resize.
     pub b: PathBuf,
     /// Feature points in A.
-    #[arg(long, value_name = "FILE")]
-    pub points_a: PathBuf,
+    #[arg(long, value_name = "FILE", required_unless_present_any = ["grid_a", "grid_b"])]
+    pub points_a: Option<PathBuf>,
     /// The same features in B, in the same order.
-    #[arg(long, value_name = "FILE")]
-    pub points_b: PathBuf,
+    #[arg(long, value_name = "FILE", required_unless_present_any = ["grid_a", "grid_b"])]
+    pub points_b: Option<PathBuf>,
+    /// Control grid over A (method mesh).
+    #[arg(long, value_name = "FILE", requires = "grid_b", conflicts_with_all = ["points_a", "points_b"])]
+    pub grid_a: Option<PathBuf>,
+    /// The same grid over B (method mesh).
+    #[arg(long, value_name = "FILE", requires = "grid_a")]
+    pub grid_b: Option<PathBuf>,
     /// Number of frames, both ends included (at least 2).
     #[arg(long, short = 'n', default_value_t = 30, value_parser = clap::value_parser!(u32).range(2..))]
     pub frames: u32,
@@ -71,6 +77,8 @@ pub struct MorphArgs {
     #[arg(long, default_value_t = 25.0, value_name = "FPS")]
     pub fps: f64,
     #[command(flatten)]
+    pub method: MethodArgs,
+    #[command(flatten)]
     pub sampling: SamplingArgs,
     #[command(flatten)]
     pub common: Common,
@@ -86,21 +94,48 @@ pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
     if !(args.fps.is_finite() && args.fps > 0.0) {
         anyhow::bail!("--fps {}: must be a positive number", args.fps);
     }
-    let inputs = morph_inputs(
-        &args.a,
-        &args.b,
-        &args.points_a,
-        &args.points_b,
-        PointOptions {
-            border: !args.sampling.no_border,
-            resize: args.resize,
-        },
-    )?;
-    print_warnings(&inputs.warnings);
-    let alpha = inputs.a.has_alpha
-        || inputs.b.has_alpha
-        || args.sampling.no_border
-        || args.sampling.edge == warpmorph::raster::EdgeMode::Transparent;
+    let method = args.method.method(args.grid_a.is_some())?;
+    let edge_alpha = args.sampling.edge == warpmorph::raster::EdgeMode::Transparent;
+    let (a, b, map, alpha) = if let (Some(ga), Some(gb)) = (&args.grid_a, &args.grid_b) {
+        let g = grid_inputs(&args.a, Some(&args.b), ga, gb, args.resize)?;
+        print_warnings(&g.warnings);
+        let b = g.b.expect("two images");
+        let alpha = g.a.has_alpha || b.has_alpha || !g.covers || edge_alpha;
+        (g.a, b, MorphMap::Mesh(g.mesh), alpha)
+    } else {
+        let (pa, pb) = (
+            args.points_a.as_ref().unwrap(),
+            args.points_b.as_ref().unwrap(),
+        );
+        let inputs = morph_inputs(
+            &args.a,
+            &args.b,
+            pa,
+            pb,
+            PointOptions {
+                border: !args.sampling.no_border,
+                resize: args.resize,
+            },
+        )?;
+        let in_alpha = inputs.a.has_alpha || inputs.b.has_alpha || edge_alpha;
+        match args.method.scattered(method) {
+            Some(scattered) => {
+                check_scattered(&inputs.points, scattered)?;
+                let map = MorphMap::Scattered {
+                    a: inputs.points.a.clone(),
+                    b: inputs.points.b.clone(),
+                    method: scattered,
+                    grid_step: args.method.grid_step as usize,
+                };
+                (inputs.a, inputs.b, map, in_alpha)
+            }
+            None => {
+                print_warnings(&inputs.warnings);
+                let alpha = in_alpha || args.sampling.no_border;
+                (inputs.a, inputs.b, MorphMap::Mesh(inputs.mesh), alpha)
+            }
+        }
+    };
     let settings = MorphSettings {
         warp_ease: args.warp_ease,
         dissolve_ease: args.dissolve_ease,
@@ -111,13 +146,7 @@ pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
             BlendSpace::Srgb
         },
     };
-    let morph = Morph::new(
-        &inputs.a.image,
-        &inputs.b.image,
-        alpha,
-        inputs.mesh.clone(),
-        settings,
-    )?;
+    let morph = Morph::with_map(&a.image, &b.image, alpha, map, settings)?;
 
     if let (Some(t), Some(out)) = (args.at, &args.output) {
         let frame = with_threads(args.common.threads, || morph.frame_at(t))?;

@@ -2,5 +2,6 @@
 
 pub mod atomic;
 pub mod frames;
+pub mod grid;
 pub mod image;
 pub mod points;

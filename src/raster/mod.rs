@@ -4,11 +4,14 @@
 //! samples there. It knows no file formats.
 
 pub mod fast;
+pub mod field;
 pub mod rasterize;
 pub mod render;
 pub mod sample;
 pub mod srgb;
 
 pub use rasterize::{MeshRaster, BAND_ROWS};
-pub use render::{render, render_into, BlendSpace, Layer, Layers, Sampling, Source};
+pub use render::{
+    render, render_into, BlendSpace, Layer, Layers, Painter, Sampling, Source, SpanMap,
+};
 pub use sample::{EdgeMode, Filter};

@@ -1,0 +1,196 @@
+//! Moving-least-squares warps (Schaefer, McPhail and Warren, "Image deformation using moving least
+//! squares", SIGGRAPH 2006): at every position v the best affine, similarity or rigid map of the
+//! control points, weighted by w_i = 1 / |p_i - v|^(2α), is applied to v.
+//!
+//! In 2D a similarity is a complex multiplication, so the similarity and rigid fits are closed
+//! forms: c = Σ w_i conj(p̂_i) q̂_i / Σ w_i |p̂_i|², f(v) = q* + (v - p*)·c (similarity) or
+//! q* + (v - p*)·c/|c| (rigid). At a control point the map is exactly its target (no division by
+//! zero, no NaN).
+
+use super::tps::FitError;
+use crate::geom::Point;
+
+/// Which family of local maps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MlsKind {
+    /// Local affine maps (may shear).
+    Affine,
+    /// Local similarities (rotation + uniform scale).
+    Similarity,
+    /// Local rotations (as rigid as possible).
+    Rigid,
+}
+
+/// A moving-least-squares map from `p` to `q`.
+#[derive(Clone, Debug)]
+pub struct Mls {
+    p: Vec<Point>,
+    q: Vec<Point>,
+    kind: MlsKind,
+    alpha: f64,
+}
+
+impl Mls {
+    /// The map sending `from[i]` to `to[i]`, with weight exponent `alpha` (> 0; 1 is usual).
+    pub fn new(from: &[Point], to: &[Point], kind: MlsKind, alpha: f64) -> Result<Mls, FitError> {
+        if from.len() != to.len() {
+            return Err(FitError::CountMismatch(from.len(), to.len()));
+        }
+        let need = if kind == MlsKind::Affine { 3 } else { 2 };
+        if from.len() < need {
+            return Err(FitError::TooFew {
+                got: from.len(),
+                need,
+            });
+        }
+        if kind == MlsKind::Affine {
+            // The points must span an area, or every local system is singular.
+            let a = from[0];
+            let spans = from
+                .iter()
+                .any(|p| from.iter().any(|q| (*p - a).cross(*q - a).abs() > 1e-9));
+            if !spans {
+                return Err(FitError::Singular);
+            }
+        }
+        Ok(Mls {
+            p: from.to_vec(),
+            q: to.to_vec(),
+            kind,
+            alpha,
+        })
+    }
+
+    /// The mapped position of `v`.
+    pub fn apply(&self, v: Point) -> Point {
+        let n = self.p.len();
+        let (mut sw, mut px, mut py, mut qx, mut qy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        // Weights are computed twice (centroids, then moments) rather than stored: no allocation.
+        let weight = |i: usize| -> Option<f64> {
+            let (dx, dy) = (self.p[i].x - v.x, self.p[i].y - v.y);
+            let d2 = dx * dx + dy * dy;
+            if d2 < 1e-18 {
+                return None;
+            }
+            Some(if self.alpha == 1.0 {
+                1.0 / d2
+            } else {
+                d2.powf(-self.alpha)
+            })
+        };
+        for i in 0..n {
+            let Some(w) = weight(i) else {
+                return self.q[i];
+            };
+            sw += w;
+            px += w * self.p[i].x;
+            py += w * self.p[i].y;
+            qx += w * self.q[i].x;
+            qy += w * self.q[i].y;
+        }
+        let (px, py, qx, qy) = (px / sw, py / sw, qx / sw, qy / sw);
+        let (vx, vy) = (v.x - px, v.y - py);
+        // Moments: similarity numerator c = Σ w conj(p̂) q̂, μ = Σ w |p̂|²; affine 2x2 systems.
+        let (mut cr, mut ci, mut mu) = (0.0, 0.0, 0.0);
+        let (mut a11, mut a12, mut a22) = (0.0, 0.0, 0.0);
+        let (mut b11, mut b12, mut b21, mut b22) = (0.0, 0.0, 0.0, 0.0);
+        for i in 0..n {
+            let w = weight(i).unwrap_or(0.0);
+            let (ax, ay) = (self.p[i].x - px, self.p[i].y - py);
+            let (bx, by) = (self.q[i].x - qx, self.q[i].y - qy);
+            cr += w * (ax * bx + ay * by);
+            ci += w * (ax * by - ay * bx);
+            mu += w * (ax * ax + ay * ay);
+            if self.kind == MlsKind::Affine {
+                a11 += w * ax * ax;
+                a12 += w * ax * ay;
+                a22 += w * ay * ay;
+                b11 += w * ax * bx;
+                b12 += w * ax * by;
+                b21 += w * ay * bx;
+                b22 += w * ay * by;
+            }
+        }
+        let similarity =
+            |cr: f64, ci: f64| Point::new(qx + vx * cr - vy * ci, qy + vx * ci + vy * cr);
+        match self.kind {
+            MlsKind::Affine => {
+                let det = a11 * a22 - a12 * a12;
+                if det.abs() <= 1e-12 * (a11 * a22).abs().max(1e-300) {
+                    // Locally collinear weights: fall back to the similarity fit.
+                    return if mu > 0.0 {
+                        similarity(cr / mu, ci / mu)
+                    } else {
+                        Point::new(qx, qy)
+                    };
+                }
+                // f(v) = v̂ A⁻¹ B + q* with row vector v̂.
+                let (i11, i12, i22) = (a22 / det, -a12 / det, a11 / det);
+                let (ux, uy) = (vx * i11 + vy * i12, vx * i12 + vy * i22);
+                Point::new(qx + ux * b11 + uy * b21, qy + ux * b12 + uy * b22)
+            }
+            MlsKind::Similarity => {
+                if mu <= 0.0 {
+                    return Point::new(qx, qy);
+                }
+                similarity(cr / mu, ci / mu)
+            }
+            MlsKind::Rigid => {
+                let m = cr.hypot(ci);
+                if m <= 0.0 {
+                    return Point::new(v.x - px + qx, v.y - py + qy);
+                }
+                similarity(cr / m, ci / m)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ring() -> Vec<Point> {
+        (0..12)
+            .map(|i| {
+                let a = i as f64 * 0.5236 + 0.1;
+                Point::new(
+                    200.0 + 80.0 * a.cos() + (i % 3) as f64 * 7.0,
+                    150.0 + 60.0 * a.sin(),
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn rigid_mls_of_a_rotated_set_is_that_rotation() {
+        let p = ring();
+        let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+        let rot = |v: Point| Point::new(c * v.x - s * v.y + 17.0, s * v.x + c * v.y - 4.0);
+        let q: Vec<Point> = p.iter().map(|&v| rot(v)).collect();
+        for kind in [MlsKind::Rigid, MlsKind::Similarity, MlsKind::Affine] {
+            let m = Mls::new(&p, &q, kind, 1.0).unwrap();
+            for v in [
+                Point::new(10.0, 20.0),
+                Point::new(210.0, 160.0),
+                Point::new(333.3, 77.7),
+            ] {
+                assert!(m.apply(v).distance(rot(v)) < 1e-6, "{kind:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn control_points_map_exactly_and_nearby_stays_finite() {
+        let p = ring();
+        let q: Vec<Point> = p.iter().map(|v| Point::new(v.x + 5.0, v.y * 1.1)).collect();
+        for kind in [MlsKind::Rigid, MlsKind::Similarity, MlsKind::Affine] {
+            let m = Mls::new(&p, &q, kind, 1.0).unwrap();
+            for (a, b) in p.iter().zip(&q) {
+                assert_eq!(m.apply(*a), *b);
+                let near = m.apply(Point::new(a.x + 1e-8, a.y));
+                assert!(near.is_finite() && near.distance(*b) < 1e-3, "{kind:?}");
+            }
+        }
+    }
+}
