@@ -103,8 +103,9 @@ pub fn check_scattered(points: &Correspondence, method: Scattered) -> Result<(),
 }
 
 /// Sub-cell size of the triangle mesh that renders a spline grid warp, in pixels. Measured
-/// against the exact spline on the samples, this keeps the mesh within 0.1 px of it.
-pub const GRID_MESH_PX: f64 = 8.0;
+/// against the exact spline on the sample grids, this keeps the mesh within 0.1 px of it
+/// (8 px gives 0.11 px).
+pub const GRID_MESH_PX: f64 = 6.0;
 
 /// A spline-grid warp or morph's inputs: images, the two grids, the fine mesh, fold warnings.
 pub struct GridInputs {

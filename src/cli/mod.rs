@@ -98,16 +98,27 @@ pub struct MethodArgs {
     pub method: Option<Method>,
     /// Thin-plate smoothing λ (0 passes exactly through the points; larger is smoother), in
     /// units of the problem normalised to unit RMS point radius.
-    #[arg(long, default_value_t = 0.0, value_name = "λ")]
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "λ",
+        allow_negative_numbers = true
+    )]
     pub smooth: f64,
     /// Moving-least-squares weight exponent α: weights 1/d^(2α).
-    #[arg(long, default_value_t = 1.0, value_name = "α")]
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "α",
+        allow_negative_numbers = true
+    )]
     pub alpha: f64,
     /// Node spacing in pixels at which tps and mls are evaluated, bilinear in between; 1 is exact
-    /// at every pixel. At 8 the sample morphs stay within 0.05 px of exact (tps) and 0.3 px
-    /// (mls) — see README.
-    #[arg(long, default_value_t = 8, value_name = "PX", value_parser = clap::value_parser!(u32).range(1..=4096))]
-    pub grid_step: u32,
+    /// at every pixel. Default 4 for tps, 2 for mls: on the sample morph (a strong deformation)
+    /// positions then stay within 0.38 px (tps) and 0.48 px (mls-rigid) of exact, 99% of pixels
+    /// within 0.07 and 0.10 px. README has the whole table.
+    #[arg(long, value_name = "PX", value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub grid_step: Option<u32>,
 }
 
 impl MethodArgs {
@@ -132,6 +143,12 @@ impl MethodArgs {
             anyhow::bail!("--alpha {}: must be a number > 0", self.alpha);
         }
         Ok(m)
+    }
+
+    /// The node spacing of the evaluated field for method `m`.
+    pub fn grid_step(&self, m: Method) -> usize {
+        let default = if m == Method::Tps { 4 } else { 2 };
+        self.grid_step.map_or(default, |s| s as usize)
     }
 
     /// The scattered-point interpolation of a tps or mls method.

@@ -125,7 +125,7 @@ pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
                     a: inputs.points.a.clone(),
                     b: inputs.points.b.clone(),
                     method: scattered,
-                    grid_step: args.method.grid_step as usize,
+                    grid_step: args.method.grid_step(method),
                 };
                 (inputs.a, inputs.b, map, in_alpha)
             }

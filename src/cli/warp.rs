@@ -79,7 +79,7 @@ pub fn run(args: WarpArgs) -> anyhow::Result<ExitCode> {
                 check_scattered(&inputs.points, scattered)?;
                 let alpha = inputs.image.has_alpha || edge_alpha;
                 let (a, b) = (&inputs.points.a, &inputs.points.b);
-                let step = args.method.grid_step as usize;
+                let step = args.method.grid_step(method);
                 let out = with_threads(args.common.threads, || {
                     warp_scattered(img, alpha, scattered, a, b, step, sampling)
                 })??;

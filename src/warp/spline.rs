@@ -180,6 +180,7 @@ pub fn folded_cells(src: &Grid, dst: &Grid) -> Vec<(usize, usize)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::Vec2;
 
     fn bumped() -> Grid {
         let mut g = Grid::regular(201, 151, 5, 4);

@@ -9,20 +9,20 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_warpmorph"))
 }
 
-fn run(args: &[&str]) -> Output {
+pub(crate) fn run(args: &[&str]) -> Output {
     bin().args(args).output().unwrap()
 }
 
-fn tmp() -> tempfile::TempDir {
+pub(crate) fn tmp() -> tempfile::TempDir {
     tempfile::tempdir().unwrap()
 }
 
-fn s(p: &Path) -> &str {
+pub(crate) fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
 /// Asserts exit code 2, exactly one line on stderr containing every `needle`, and no `output`.
-fn assert_bad(out: &Output, needles: &[&str], output: &Path) {
+pub(crate) fn assert_bad(out: &Output, needles: &[&str], output: &Path) {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "stderr: {err}");
     assert_eq!(err.trim_end().lines().count(), 1, "stderr: {err}");

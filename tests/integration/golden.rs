@@ -81,3 +81,38 @@ fn sample_overlay_matches_its_golden_image() {
     );
     check_golden("overlay_cat", &img);
 }
+
+#[test]
+fn sample_grid_warp_and_tps_morph_match_their_golden_images() {
+    use warpmorph::morph::MorphMap;
+    use warpmorph::warp::scattered::Scattered;
+    let g = warpmorph::job::grid_inputs(
+        &sample("astronaut.png"),
+        None,
+        &sample("astronaut-grid.txt"),
+        &sample("cat-grid.txt"),
+        false,
+    )
+    .unwrap();
+    assert!(g.warnings.is_empty() && g.covers);
+    let warped =
+        warpmorph::warp::PiecewiseAffine::new(g.mesh).apply(&g.a.image, false, Default::default());
+    check_golden("mesh_warp_astronaut_to_cat_grid", &warped);
+
+    let inputs = sample_inputs();
+    let map = MorphMap::Scattered {
+        a: inputs.points.a.clone(),
+        b: inputs.points.b.clone(),
+        method: Scattered::Tps { smooth: 0.0 },
+        grid_step: 4,
+    };
+    let m = Morph::with_map(
+        &inputs.a.image,
+        &inputs.b.image,
+        false,
+        map,
+        MorphSettings::default(),
+    )
+    .unwrap();
+    check_golden("tps_morph_astronaut_cat_t050", &m.frame_at(0.5));
+}
