@@ -52,5 +52,93 @@ fn morph_frame(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, morph_frame);
+/// One warp of a 1024² image on one thread, map building included: a 9x9 spline grid, and TPS /
+/// MLS through 70 points (62 random + 8 border) at their default node spacing.
+fn dense_warps(c: &mut Criterion) {
+    use warpmorph::geom::Point;
+    use warpmorph::io::grid::Grid;
+    use warpmorph::raster::Sampling;
+    use warpmorph::warp::mls::MlsKind;
+    use warpmorph::warp::scattered::{warp_scattered, Scattered};
+    use warpmorph::warp::spline::{sampled_mesh, subdivisions};
+    use warpmorph::warp::PiecewiseAffine;
+    let size = 1024u32;
+    let (img, _) = scaled("astronaut", size);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut g = c.benchmark_group("warp_1024px_1t");
+    g.sample_size(10).measurement_time(Duration::from_secs(4));
+
+    let rest = Grid::regular(size, size, 9, 9);
+    let mut moved = rest.clone();
+    for j in 1..8 {
+        for i in 1..8 {
+            let p = moved.points[j * 9 + i];
+            moved.points[j * 9 + i] =
+                Point::new(p.x + 20.0 * (j as f64).sin(), p.y + 15.0 * (i as f64).cos());
+        }
+    }
+    g.bench_function("mesh_9x9", |b| {
+        b.iter(|| {
+            pool.install(|| {
+                let sub = subdivisions(&rest, &moved, warpmorph::job::GRID_MESH_TOLERANCE);
+                PiecewiseAffine::new(sampled_mesh(&moved, &rest, sub)).apply(
+                    &img,
+                    false,
+                    Sampling::default(),
+                )
+            })
+        })
+    });
+
+    let mut k = 99u64;
+    let mut rnd = || {
+        k = k
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (k >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut src: Vec<Point> = (0..62)
+        .map(|_| Point::new(40.0 + rnd() * 944.0, 40.0 + rnd() * 944.0))
+        .collect();
+    let mut dst: Vec<Point> = src
+        .iter()
+        .map(|p| Point::new(p.x + (rnd() - 0.5) * 30.0, p.y + (rnd() - 0.5) * 30.0))
+        .collect();
+    src.extend(border_points(size, size));
+    dst.extend(border_points(size, size));
+    for (name, method, step) in [
+        ("tps_70pts_step4", Scattered::Tps { smooth: 0.0 }, 4),
+        (
+            "mls_rigid_70pts_step2",
+            Scattered::Mls {
+                kind: MlsKind::Rigid,
+                alpha: 1.0,
+            },
+            2,
+        ),
+        (
+            "mls_affine_70pts_step2",
+            Scattered::Mls {
+                kind: MlsKind::Affine,
+                alpha: 1.0,
+            },
+            2,
+        ),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    warp_scattered(&img, false, method, &src, &dst, step, Sampling::default())
+                        .unwrap()
+                })
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, morph_frame, dense_warps);
 criterion_main!(benches);

@@ -102,10 +102,9 @@ pub fn check_scattered(points: &Correspondence, method: Scattered) -> Result<(),
     Ok(())
 }
 
-/// Sub-cell size of the triangle mesh that renders a spline grid warp, in pixels. Measured
-/// against the exact spline on the sample grids, this keeps the mesh within 0.1 px of it
-/// (8 px gives 0.11 px).
-pub const GRID_MESH_PX: f64 = 6.0;
+/// How far, in pixels, the triangle mesh that renders a spline grid warp may stray from the
+/// exact spline (the mesh is refined until it does not).
+pub const GRID_MESH_TOLERANCE: f64 = 0.1;
 
 /// A spline-grid warp or morph's inputs: images, the two grids, the fine mesh, fold warnings.
 pub struct GridInputs {
@@ -168,7 +167,7 @@ pub fn grid_inputs(
         })
         .collect();
     let covers = [&ga, &gb].iter().all(|g| grid_on_border(g, w, h));
-    let sub = subdivisions(&ga, &gb, GRID_MESH_PX);
+    let sub = subdivisions(&ga, &gb, GRID_MESH_TOLERANCE);
     Ok(GridInputs {
         a,
         b,

@@ -9,7 +9,6 @@
 //! pixel centre of the closed mesh is visited exactly once when no triangle is folded over.
 
 use crate::geom::Point;
-use std::collections::HashMap;
 
 /// Sub-pixel resolution of vertex positions: 1/256 px.
 const FIX: i64 = 256;
@@ -86,8 +85,6 @@ impl MeshRaster {
     pub fn new(points: &[Point], triangles: &[[u32; 3]], width: usize, height: usize) -> Self {
         let fixed: Vec<(i64, i64)> = points.iter().map(|&p| fix(p)).collect();
         let mut tris = Vec::with_capacity(triangles.len());
-        // Directed boundary candidates: edge (a, b) in the triangle's positive winding.
-        let mut edge_count: HashMap<(u32, u32), u32> = HashMap::new();
         let mut oriented = Vec::with_capacity(triangles.len());
         for &[i, j, k] in triangles {
             let (a, b, c) = (fixed[i as usize], fixed[j as usize], fixed[k as usize]);
@@ -102,10 +99,6 @@ impl MeshRaster {
                 }
             };
             let p = idx.map(|v| fixed[v as usize]);
-            for e in 0..3 {
-                let (u, v) = (idx[e], idx[(e + 1) % 3]);
-                *edge_count.entry((u.min(v), u.max(v))).or_insert(0) += 1;
-            }
             let ys = [p[0].1, p[1].1, p[2].1];
             tris.push(Some(Tri {
                 edges: [
@@ -140,33 +133,24 @@ impl MeshRaster {
             bands,
             extra: Vec::new(),
         };
-        raster.extra = raster.boundary_pixels(&fixed, &oriented, &edge_count);
+        let boundary = boundary_edges(points.len(), &oriented);
+        raster.extra = raster.boundary_pixels(&fixed, &boundary);
         raster
     }
 
-    /// Pixels on the mesh boundary that the fill rule leaves out.
+    /// Pixels on the mesh boundary that the fill rule leaves out. `boundary` holds the edges
+    /// (u, v, triangle) used by one triangle only, directed with that triangle's positive winding.
     fn boundary_pixels(
         &self,
         fixed: &[(i64, i64)],
-        oriented: &[Option<[u32; 3]>],
-        edge_count: &HashMap<(u32, u32), u32>,
+        boundary: &[(u32, u32, u32)],
     ) -> Vec<(u32, u32, u32)> {
-        // Boundary edges, directed with their triangle's positive winding.
-        let mut by_end: HashMap<u32, (u32, u32)> = HashMap::new();
-        let mut boundary = Vec::new();
-        for (t, idx) in oriented.iter().enumerate() {
-            let Some(idx) = idx else { continue };
-            for e in 0..3 {
-                let (u, v) = (idx[e], idx[(e + 1) % 3]);
-                if edge_count[&(u.min(v), u.max(v))] == 1 {
-                    boundary.push((u, v, t as u32));
-                    by_end.insert(v, (u, v));
-                }
-            }
-        }
+        let mut by_end: std::collections::HashMap<u32, (u32, u32)> =
+            boundary.iter().map(|&(u, v, _)| (v, (u, v))).collect();
+        by_end.shrink_to_fit();
         let (w, h) = (self.width as i64, self.height as i64);
         let mut out = Vec::new();
-        for &(u, v, t) in &boundary {
+        for &(u, v, t) in boundary {
             let (a, b) = (fixed[u as usize], fixed[v as usize]);
             let edge = Edge::new(a, b);
             let leaves_mid = edge.bias == 1;
@@ -289,6 +273,47 @@ impl MeshRaster {
         );
         (lo <= hi).then(|| (lo as usize, hi as usize + 1))
     }
+}
+
+/// Edges used by exactly one (non-degenerate) triangle, as (u, v, triangle) in the triangle's
+/// winding. Edges are bucketed by their lower vertex (a counting sort), so this is linear in the
+/// number of triangles.
+fn boundary_edges(n_points: usize, oriented: &[Option<[u32; 3]>]) -> Vec<(u32, u32, u32)> {
+    let mut start = vec![0u32; n_points + 1];
+    for idx in oriented.iter().flatten() {
+        for e in 0..3 {
+            start[idx[e].min(idx[(e + 1) % 3]) as usize + 1] += 1;
+        }
+    }
+    for i in 0..n_points {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut slots = vec![(0u32, 0u32, 0u32); start[n_points] as usize];
+    for (t, idx) in oriented.iter().enumerate() {
+        let Some(idx) = idx else { continue };
+        for e in 0..3 {
+            let (u, v) = (idx[e], idx[(e + 1) % 3]);
+            let lo = u.min(v) as usize;
+            slots[fill[lo] as usize] = (u, v, t as u32);
+            fill[lo] += 1;
+        }
+    }
+    let mut out = Vec::new();
+    for lo in 0..n_points {
+        let bucket = &slots[start[lo] as usize..start[lo + 1] as usize];
+        for (k, &(u, v, t)) in bucket.iter().enumerate() {
+            let other = u.max(v);
+            let shared = bucket
+                .iter()
+                .enumerate()
+                .any(|(m, &(a, b, _))| m != k && a.max(b) == other);
+            if !shared {
+                out.push((u, v, t));
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]

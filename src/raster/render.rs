@@ -176,15 +176,13 @@ impl<'a> Painter<'a> {
     }
 
     #[inline(always)]
-    fn general<K: Kernel, T: Texels>(
+    fn general<K: Kernel, T: TexelRef>(
         &self,
         ma: SpanMap,
         mb: SpanMap,
         out: &mut [u8],
         texels: impl Fn(&'a Source<'a>) -> T,
-    ) where
-        T: TexelRef,
-    {
+    ) {
         let (w, h) = self.a.dims();
         let ta = texels(self.a);
         let sa = Sampler {
@@ -250,13 +248,6 @@ impl TexelRef for &PremulTexels {
     type Target = PremulTexels;
     fn get(&self) -> &Self::Target {
         self
-    }
-}
-
-impl Texels for &PremulTexels {
-    const OPAQUE: bool = false;
-    fn texel(&self, i: usize) -> Rgbaf {
-        (**self).texel(i)
     }
 }
 

@@ -63,54 +63,49 @@ impl Mls {
 
     /// The mapped position of `v`.
     pub fn apply(&self, v: Point) -> Point {
-        let n = self.p.len();
+        // One pass over the points gathers raw weighted moments; the centred moments follow from
+        // Σ w·p̂·q̂ = Σ w·p·q - (Σ w)·p*·q* (ample precision in f64 at image scales).
         let (mut sw, mut px, mut py, mut qx, mut qy) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        // Weights are computed twice (centroids, then moments) rather than stored: no allocation.
-        let weight = |i: usize| -> Option<f64> {
-            let (dx, dy) = (self.p[i].x - v.x, self.p[i].y - v.y);
+        let (mut pxx, mut pxy, mut pyy) = (0.0, 0.0, 0.0);
+        let (mut pxqx, mut pxqy, mut pyqx, mut pyqy) = (0.0, 0.0, 0.0, 0.0);
+        for (p, q) in self.p.iter().zip(&self.q) {
+            let (dx, dy) = (p.x - v.x, p.y - v.y);
             let d2 = dx * dx + dy * dy;
             if d2 < 1e-18 {
-                return None;
+                return *q;
             }
-            Some(if self.alpha == 1.0 {
+            let w = if self.alpha == 1.0 {
                 1.0 / d2
             } else {
                 d2.powf(-self.alpha)
-            })
-        };
-        for i in 0..n {
-            let Some(w) = weight(i) else {
-                return self.q[i];
             };
+            // Moments are taken relative to v (p - v), which keeps them small near v.
+            let (ax, ay) = (-dx, -dy);
             sw += w;
-            px += w * self.p[i].x;
-            py += w * self.p[i].y;
-            qx += w * self.q[i].x;
-            qy += w * self.q[i].y;
+            px += w * ax;
+            py += w * ay;
+            qx += w * q.x;
+            qy += w * q.y;
+            pxx += w * ax * ax;
+            pxy += w * ax * ay;
+            pyy += w * ay * ay;
+            pxqx += w * ax * q.x;
+            pxqy += w * ax * q.y;
+            pyqx += w * ay * q.x;
+            pyqy += w * ay * q.y;
         }
         let (px, py, qx, qy) = (px / sw, py / sw, qx / sw, qy / sw);
-        let (vx, vy) = (v.x - px, v.y - py);
-        // Moments: similarity numerator c = Σ w conj(p̂) q̂, μ = Σ w |p̂|²; affine 2x2 systems.
-        let (mut cr, mut ci, mut mu) = (0.0, 0.0, 0.0);
-        let (mut a11, mut a12, mut a22) = (0.0, 0.0, 0.0);
-        let (mut b11, mut b12, mut b21, mut b22) = (0.0, 0.0, 0.0, 0.0);
-        for i in 0..n {
-            let w = weight(i).unwrap_or(0.0);
-            let (ax, ay) = (self.p[i].x - px, self.p[i].y - py);
-            let (bx, by) = (self.q[i].x - qx, self.q[i].y - qy);
-            cr += w * (ax * bx + ay * by);
-            ci += w * (ax * by - ay * bx);
-            mu += w * (ax * ax + ay * ay);
-            if self.kind == MlsKind::Affine {
-                a11 += w * ax * ax;
-                a12 += w * ax * ay;
-                a22 += w * ay * ay;
-                b11 += w * ax * bx;
-                b12 += w * ax * by;
-                b21 += w * ay * bx;
-                b22 += w * ay * by;
-            }
-        }
+        // Centred: a11 = Σ w p̂x², b11 = Σ w p̂x q̂x, ...
+        let a11 = pxx - sw * px * px;
+        let a12 = pxy - sw * px * py;
+        let a22 = pyy - sw * py * py;
+        let b11 = pxqx - sw * px * qx;
+        let b12 = pxqy - sw * px * qy;
+        let b21 = pyqx - sw * py * qx;
+        let b22 = pyqy - sw * py * qy;
+        // v relative to p* (p was taken relative to v, so v itself sits at the origin).
+        let (vx, vy) = (-px, -py);
+        let (cr, ci, mu) = (b11 + b22, b12 - b21, a11 + a22);
         let similarity =
             |cr: f64, ci: f64| Point::new(qx + vx * cr - vy * ci, qy + vx * ci + vy * cr);
         match self.kind {
@@ -138,7 +133,7 @@ impl Mls {
             MlsKind::Rigid => {
                 let m = cr.hypot(ci);
                 if m <= 0.0 {
-                    return Point::new(v.x - px + qx, v.y - py + qy);
+                    return Point::new(qx + vx, qy + vy);
                 }
                 similarity(cr / m, ci / m)
             }
@@ -153,7 +148,7 @@ mod tests {
     fn ring() -> Vec<Point> {
         (0..12)
             .map(|i| {
-                let a = i as f64 * 0.5236 + 0.1;
+                let a = i as f64 * std::f64::consts::FRAC_PI_6 + 0.1;
                 Point::new(
                     200.0 + 80.0 * a.cos() + (i % 3) as f64 * 7.0,
                     150.0 + 60.0 * a.sin(),

@@ -53,12 +53,19 @@ fn extended(g: &Grid, i: isize, j: isize) -> Point {
 #[derive(Clone, Debug)]
 pub struct SplineSurface {
     grid: Grid,
+    /// The grid with one extrapolated point on every side, (cols + 2) x (rows + 2).
+    ext: Vec<Point>,
 }
 
 impl SplineSurface {
     /// The surface through `grid`.
     pub fn new(grid: Grid) -> Self {
-        SplineSurface { grid }
+        let (c, r) = (grid.cols as isize, grid.rows as isize);
+        let ext = (-1..=r)
+            .flat_map(|j| (-1..=c).map(move |i| (i, j)))
+            .map(|(i, j)| extended(&grid, i, j))
+            .collect();
+        SplineSurface { grid, ext }
     }
 
     /// The control grid.
@@ -72,14 +79,18 @@ impl SplineSurface {
         let i = (u.floor() as isize).clamp(0, g.cols as isize - 2);
         let j = (v.floor() as isize).clamp(0, g.rows as isize - 2);
         let (wu, wv) = (weights(u - i as f64), weights(v - j as f64));
+        let stride = g.cols + 2;
         let (mut x, mut y) = (0.0, 0.0);
         for (b, wvb) in wv.iter().enumerate() {
-            for (a, wua) in wu.iter().enumerate() {
-                let p = extended(g, i - 1 + a as isize, j - 1 + b as isize);
-                let w = wua * wvb;
-                x += w * p.x;
-                y += w * p.y;
+            // Extended row j + b holds grid row j - 1 + b; its column i + a holds i - 1 + a.
+            let row = &self.ext[(j as usize + b) * stride + i as usize..][..4];
+            let (mut rx, mut ry) = (0.0, 0.0);
+            for (p, wua) in row.iter().zip(&wu) {
+                rx += wua * p.x;
+                ry += wua * p.y;
             }
+            x += wvb * rx;
+            y += wvb * ry;
         }
         Point::new(x, y)
     }
@@ -127,9 +138,41 @@ pub fn sampled_mesh(src: &Grid, dst: &Grid, sub: usize) -> Mesh {
     }
 }
 
-/// Samples per grid cell so that no cell edge of either grid spans more than `max_px` pixels
-/// in a sub-cell.
-pub fn subdivisions(src: &Grid, dst: &Grid, max_px: f64) -> usize {
+/// The largest distance, over both surfaces, between the surface at the centre of each sub-cell
+/// and the mean of that sub-cell's corners: how far the fine mesh strays from the spline.
+pub fn mesh_error(src: &Grid, dst: &Grid, sub: usize) -> f64 {
+    let surfaces = [
+        SplineSurface::new(src.clone()),
+        SplineSurface::new(dst.clone()),
+    ];
+    let mut worst: f64 = 0.0;
+    let f = sub as f64;
+    for s in &surfaces {
+        let g = s.grid();
+        for jv in 0..(g.rows - 1) * sub {
+            for iu in 0..(g.cols - 1) * sub {
+                let (u, v) = (iu as f64 / f, jv as f64 / f);
+                let c = [
+                    s.eval(u, v),
+                    s.eval(u + 1.0 / f, v),
+                    s.eval(u, v + 1.0 / f),
+                    s.eval(u + 1.0 / f, v + 1.0 / f),
+                ];
+                let mean = Point::new(
+                    0.25 * (c[0].x + c[1].x + c[2].x + c[3].x),
+                    0.25 * (c[0].y + c[1].y + c[2].y + c[3].y),
+                );
+                worst = worst.max(mean.distance(s.eval(u + 0.5 / f, v + 0.5 / f)));
+            }
+        }
+    }
+    worst
+}
+
+/// Samples per grid cell so that the mesh stays within `tolerance` pixels of both spline
+/// surfaces: the error is measured once at one sample every 32 px of the longest cell edge, and
+/// the count scaled by the h² law of linear interpolation (with a 15 % margin).
+pub fn subdivisions(src: &Grid, dst: &Grid, tolerance: f64) -> usize {
     let mut longest: f64 = 1.0;
     for g in [src, dst] {
         for j in 0..g.rows {
@@ -143,7 +186,12 @@ pub fn subdivisions(src: &Grid, dst: &Grid, max_px: f64) -> usize {
             }
         }
     }
-    ((longest / max_px).ceil() as usize).clamp(1, 256)
+    let coarse = ((longest / 32.0).ceil() as usize).clamp(1, 256);
+    let e = mesh_error(src, dst, coarse);
+    if e <= tolerance {
+        return coarse;
+    }
+    ((coarse as f64 * (e / tolerance).sqrt() * 1.15).ceil() as usize).clamp(coarse, 256)
 }
 
 /// Cells (column, row) that turn over between the two grids: whichever diagonal splits the

@@ -132,12 +132,15 @@ fn morph_ends_are_the_inputs_for_every_method() {
 
 #[test]
 fn the_rendered_mesh_warp_follows_the_spline_within_a_tenth_of_a_pixel() {
-    // The fine triangle mesh that draws a spline grid warp (8 px sub-cells) against the exact
-    // spline surface, at the centres of its sub-cells, for the sample grids.
+    // The fine triangle mesh that draws a spline grid warp against the exact spline surface, at
+    // the centres of its sub-cells, for the sample grids.
     use warpmorph::warp::spline::SplineSurface;
     let ga = Grid::read(&sample("astronaut-grid.txt")).unwrap();
     let gb = Grid::read(&sample("cat-grid.txt")).unwrap();
-    let sub = warpmorph::warp::spline::subdivisions(&ga, &gb, warpmorph::job::GRID_MESH_PX);
+    let sub = warpmorph::warp::spline::subdivisions(&ga, &gb, warpmorph::job::GRID_MESH_TOLERANCE);
+    assert!(
+        warpmorph::warp::spline::mesh_error(&ga, &gb, sub) <= warpmorph::job::GRID_MESH_TOLERANCE
+    );
     let mesh: Mesh = sampled_mesh(&ga, &gb, sub);
     let sb = SplineSurface::new(gb.clone());
     let nu = (ga.cols - 1) * sub + 1;
