@@ -137,6 +137,38 @@ fn dense_warps(c: &mut Criterion) {
             })
         });
     }
+
+    // A 5x5 control-point FFD (degree 4) over the whole image, inner control points moved,
+    // end to end: the mesh step choice, the vertex map and the render.
+    use warpmorph::deform::{deform_image, image_mesh, Chain, Deformer, Ffd, Frame};
+    let frame = Frame::new(
+        Point::new(0.0, 0.0),
+        warpmorph::geom::Vec2::new(1023.0, 0.0),
+        warpmorph::geom::Vec2::new(0.0, 1023.0),
+    )
+    .unwrap();
+    let mut control = Ffd::rest_lattice(&frame, 4, 4);
+    for (k, p) in control.iter_mut().enumerate() {
+        let (i, j) = (k % 5, k / 5);
+        if (1..4).contains(&i) && (1..4).contains(&j) {
+            *p = Point::new(
+                p.x + 60.0 * ((k % 3) as f64 - 1.0),
+                p.y + 50.0 * ((k % 2) as f64 - 0.5),
+            );
+        }
+    }
+    let chain = Chain(vec![Deformer::Ffd(Ffd::new(frame, 4, 4, control))]);
+    let (mesh, _) = image_mesh(&chain, size as usize, size as usize, None, 0.25).unwrap();
+    eprintln!("ffd bench: mesh of {} nodes", mesh.points.len());
+    g.bench_function("ffd_5x5_end_to_end", |b| {
+        b.iter(|| {
+            pool.install(|| {
+                let (mesh, moved) =
+                    image_mesh(&chain, size as usize, size as usize, None, 0.25).unwrap();
+                deform_image(&img, false, &mesh, &moved, Sampling::default())
+            })
+        })
+    });
     g.finish();
 }
 

@@ -19,6 +19,7 @@
 
 #![warn(missing_docs)]
 
+pub mod deform;
 pub mod diff;
 pub mod ease;
 pub mod error;

@@ -1,5 +1,6 @@
 //! Command-line definitions (clap derive), one file per subcommand. No algorithms live here.
 
+pub mod deform;
 pub mod diff;
 pub mod grid;
 pub mod morph;
@@ -35,6 +36,7 @@ pub enum Command {
     Diff(diff::DiffArgs),
     Overlay(overlay::OverlayArgs),
     Grid(grid::GridArgs),
+    Deform(deform::DeformArgs),
 }
 
 /// Options every rendering command shares.
@@ -207,5 +209,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Diff(a) => diff::run(a),
         Command::Overlay(a) => overlay::run(a),
         Command::Grid(a) => grid::run(a),
+        Command::Deform(a) => deform::run(a),
     }
 }

@@ -14,7 +14,7 @@ use warpmorph::overlay::draw_overlay;
 
 const TOLERANCE: u8 = 1;
 
-fn check_golden(name: &str, actual: &RgbaImage) {
+pub(crate) fn check_golden(name: &str, actual: &RgbaImage) {
     let path = root().join("tests/golden").join(format!("{name}.png"));
     if std::env::var_os("WARPMORPH_BLESS").is_some() {
         save_png(&path, actual, false).unwrap();

@@ -3,6 +3,7 @@
 mod cli;
 mod common;
 mod coverage;
+mod deform;
 mod dense;
 mod golden;
 mod morph;

@@ -1,0 +1,280 @@
+//! Free-form deformation (Sederberg and Parry) in 2D. A local frame P0, S, T (not necessarily
+//! unit or orthogonal) gives every point local coordinates by the lecture's cross products,
+//! s = (T x (P - P0)) / (T x S) and t = (S x (P - P0)) / (S x T); a control lattice
+//! P_ij = P0 + (i/l)S + (j/m)T of degrees l, m is moved, and a point inside the frame goes to the
+//! Bernstein sum Σ_i Σ_j C(l,i)(1-s)^(l-i)s^i · C(m,j)(1-t)^(m-j)t^j · P_ij. Points outside the
+//! frame (s or t outside [0, 1]) stay where they are.
+//!
+//! Nesting (hierarchical FFD): a child FFD whose frame and lattice are given in the parent's
+//! local (s, t) coordinates deforms those coordinates before the parent's sum, so it moves with
+//! the parent.
+
+use crate::geom::{Point, Vec2};
+
+/// The frame of an FFD.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// Origin.
+    pub p0: Point,
+    /// First axis.
+    pub s: Vec2,
+    /// Second axis.
+    pub t: Vec2,
+}
+
+/// A frame that spans no area.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "the FFD frame is degenerate: S = ({sx}, {sy}) and T = ({tx}, {ty}) are parallel (or zero)"
+)]
+pub struct DegenerateFrame {
+    /// S.x.
+    pub sx: f64,
+    /// S.y.
+    pub sy: f64,
+    /// T.x.
+    pub tx: f64,
+    /// T.y.
+    pub ty: f64,
+}
+
+impl Frame {
+    /// The frame, refused when S and T are parallel.
+    pub fn new(p0: Point, s: Vec2, t: Vec2) -> Result<Frame, DegenerateFrame> {
+        if s.cross(t).abs() <= 1e-12 * (s.length() * t.length()).max(1e-300) {
+            return Err(DegenerateFrame {
+                sx: s.x,
+                sy: s.y,
+                tx: t.x,
+                ty: t.y,
+            });
+        }
+        Ok(Frame { p0, s, t })
+    }
+
+    /// Local coordinates (s, t) of `p`: P = P0 + sS + tT.
+    pub fn local(&self, p: Point) -> (f64, f64) {
+        let d = p - self.p0;
+        (
+            self.t.cross(d) / self.t.cross(self.s),
+            self.s.cross(d) / self.s.cross(self.t),
+        )
+    }
+
+    /// The global point of local (s, t).
+    pub fn global(&self, s: f64, t: f64) -> Point {
+        self.p0 + self.s * s + self.t * t
+    }
+}
+
+/// A 2D free-form deformation.
+#[derive(Clone, Debug)]
+pub struct Ffd {
+    frame: Frame,
+    /// Degree along S (l) and along T (m).
+    degree: (usize, usize),
+    /// Moved control points, (l + 1) x (m + 1), row by row (j outer, i inner).
+    control: Vec<Point>,
+    /// Children in this FFD's local coordinates, applied before its own sum.
+    children: Vec<Ffd>,
+}
+
+fn binomial(n: usize, k: usize) -> f64 {
+    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
+}
+
+/// Largest supported degree along each axis.
+pub const MAX_DEGREE: usize = 31;
+
+/// Bernstein weights of degree `n` at `x` into `out[..=n]`.
+fn bernstein(n: usize, x: f64, out: &mut [f64; MAX_DEGREE + 1]) {
+    for (i, o) in out.iter_mut().enumerate().take(n + 1) {
+        *o = binomial(n, i) * (1.0 - x).powi((n - i) as i32) * x.powi(i as i32);
+    }
+}
+
+impl Ffd {
+    /// The undisplaced lattice of degrees (l, m) on `frame`: P_ij = P0 + (i/l)S + (j/m)T.
+    pub fn rest_lattice(frame: &Frame, l: usize, m: usize) -> Vec<Point> {
+        (0..=m)
+            .flat_map(|j| {
+                (0..=l).map(move |i| frame.global(i as f64 / l as f64, j as f64 / m as f64))
+            })
+            .collect()
+    }
+
+    /// An FFD with moved control points `control` ((l+1)(m+1) of them, row by row).
+    pub fn new(frame: Frame, l: usize, m: usize, control: Vec<Point>) -> Ffd {
+        assert!(l >= 1 && m >= 1 && l <= MAX_DEGREE && m <= MAX_DEGREE);
+        assert_eq!(control.len(), (l + 1) * (m + 1));
+        Ffd {
+            frame,
+            degree: (l, m),
+            control,
+            children: Vec::new(),
+        }
+    }
+
+    /// Nests `child` (frame and lattice in this FFD's local coordinates).
+    pub fn with_child(mut self, child: Ffd) -> Ffd {
+        self.children.push(child);
+        self
+    }
+
+    /// The FFD a fraction `t` of the way from its rest lattice to its moved one (children too).
+    pub fn at(&self, t: f64) -> Ffd {
+        let rest = Ffd::rest_lattice(&self.frame, self.degree.0, self.degree.1);
+        Ffd {
+            frame: self.frame,
+            degree: self.degree,
+            control: rest
+                .iter()
+                .zip(&self.control)
+                .map(|(r, c)| r.lerp(*c, t))
+                .collect(),
+            children: self.children.iter().map(|c| c.at(t)).collect(),
+        }
+    }
+
+    /// Whether the lattice is undisplaced (and so are the children): the map is the identity.
+    pub fn is_identity(&self) -> bool {
+        self.control == Ffd::rest_lattice(&self.frame, self.degree.0, self.degree.1)
+            && self.children.iter().all(Ffd::is_identity)
+    }
+
+    /// The deformed position of `p`; points outside the frame are returned unchanged.
+    pub fn apply(&self, p: Point) -> Point {
+        let (mut s, mut t) = self.frame.local(p);
+        if !(0.0..=1.0).contains(&s) || !(0.0..=1.0).contains(&t) {
+            return p;
+        }
+        for child in &self.children {
+            let q = child.apply(Point::new(s, t));
+            (s, t) = (q.x, q.y);
+        }
+        let (l, m) = self.degree;
+        let (mut bs, mut bt) = ([0.0; MAX_DEGREE + 1], [0.0; MAX_DEGREE + 1]);
+        bernstein(l, s, &mut bs);
+        bernstein(m, t, &mut bt);
+        let (mut x, mut y) = (0.0, 0.0);
+        for (j, wj) in bt.iter().enumerate().take(m + 1) {
+            for (i, wi) in bs.iter().enumerate().take(l + 1) {
+                let c = self.control[j * (l + 1) + i];
+                x += wi * wj * c.x;
+                y += wi * wj * c.y;
+            }
+        }
+        Point::new(x, y)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame() -> Frame {
+        Frame::new(
+            Point::new(10.0, 20.0),
+            Vec2::new(80.0, 10.0),
+            Vec2::new(-15.0, 60.0),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn local_coordinates_invert_the_frame() {
+        let f = frame();
+        let (s, t) = f.local(f.global(0.3, 0.8));
+        assert!((s - 0.3).abs() < 1e-12 && (t - 0.8).abs() < 1e-12);
+        assert!(Frame::new(
+            Point::new(0.0, 0.0),
+            Vec2::new(1.0, 2.0),
+            Vec2::new(2.0, 4.0)
+        )
+        .is_err());
+    }
+
+    #[test]
+    fn the_undisplaced_lattice_is_the_identity_and_a_shift_translates() {
+        let f = frame();
+        let rest = Ffd::rest_lattice(&f, 3, 2);
+        let id = Ffd::new(f, 3, 2, rest.clone());
+        let shift = Ffd::new(
+            f,
+            3,
+            2,
+            rest.iter().map(|p| *p + Vec2::new(4.0, -3.0)).collect(),
+        );
+        for p in [f.global(0.1, 0.9), f.global(0.5, 0.5), f.global(1.0, 0.0)] {
+            assert!(id.apply(p).distance(p) < 1e-9);
+            assert!(shift.apply(p).distance(p + Vec2::new(4.0, -3.0)) < 1e-9);
+        }
+        let outside = Point::new(500.0, 500.0);
+        assert_eq!(shift.apply(outside), outside);
+    }
+
+    #[test]
+    fn degree_one_is_the_bilinear_grid_map_of_the_same_corners() {
+        use crate::deform::lattice::Lattice;
+        use crate::io::grid::Grid;
+        let f = Frame::new(
+            Point::new(0.0, 0.0),
+            Vec2::new(100.0, 0.0),
+            Vec2::new(0.0, 50.0),
+        )
+        .unwrap();
+        let moved = vec![
+            Point::new(3.0, -2.0),
+            Point::new(104.0, 6.0),
+            Point::new(-5.0, 47.0),
+            Point::new(98.0, 55.0),
+        ];
+        let ffd = Ffd::new(f, 1, 1, moved.clone());
+        let rest = Grid {
+            cols: 2,
+            rows: 2,
+            points: Ffd::rest_lattice(&f, 1, 1),
+        };
+        let lat = Lattice::new(
+            rest,
+            Grid {
+                cols: 2,
+                rows: 2,
+                points: moved,
+            },
+        );
+        for p in [
+            Point::new(10.0, 5.0),
+            Point::new(77.0, 31.0),
+            Point::new(50.0, 25.0),
+        ] {
+            assert!(ffd.apply(p).distance(lat.apply(p).unwrap()) < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_nested_ffd_moves_with_its_parent() {
+        // Child: a bump in the middle of the parent's unit square; parent: a pure translation.
+        let unit = Frame::new(
+            Point::new(0.25, 0.25),
+            Vec2::new(0.5, 0.0),
+            Vec2::new(0.0, 0.5),
+        )
+        .unwrap();
+        let mut bump = Ffd::rest_lattice(&unit, 2, 2);
+        bump[4] += Vec2::new(0.1, 0.0);
+        let child = Ffd::new(unit, 2, 2, bump);
+        let f = frame();
+        let shifted: Vec<Point> = Ffd::rest_lattice(&f, 2, 2)
+            .iter()
+            .map(|p| *p + Vec2::new(7.0, 0.0))
+            .collect();
+        let parent = Ffd::new(f, 2, 2, shifted).with_child(child.clone());
+        let p = f.global(0.5, 0.5);
+        // Child first in local coordinates, then the parent's translation.
+        let q = child.apply(Point::new(0.5, 0.5));
+        let want = f.global(q.x, q.y) + Vec2::new(7.0, 0.0);
+        assert!(parent.apply(p).distance(want) < 1e-9);
+        assert!((q.x - 0.5).abs() > 0.01);
+    }
+}
