@@ -30,6 +30,7 @@ pub mod mesh;
 pub mod morph;
 pub mod overlay;
 pub mod raster;
+pub mod shape;
 pub mod warp;
 
 pub use error::Error;

@@ -28,15 +28,18 @@ use warpmorph::io::points::PointFile;
 /// (1 - (i/(n+1))^k)·D (rings of the image mesh, or pixels with --euclidean).
 ///
 /// The image is laid on a fine mesh whose vertices the deformers move, drawn by the seam-free
-/// piecewise-affine engine; --mesh-step sets its spacing (default: the coarsest of 16..1 px
-/// within 0.25 px of the exact map; 4 px when a pull is involved). --frames N --out DIR animates
-/// from rest (t = 0) to the full deformation (t = 1) with --ease.
+/// piecewise-affine engine; --mesh-step sets its spacing (default: predicted from the measured
+/// error so it stays within 0.25 px of a smooth map; 4 px for pulls and maps with jumps). An SVG
+/// drawing has its outline vertices moved instead, edges split adaptively (--tolerance), and is
+/// rendered (tiny-skia) or written as SVG. --frames N --out DIR animates from rest (t = 0) to the
+/// full deformation (t = 1) with --ease.
 #[derive(Args, Debug)]
 #[command(
     after_help = "Examples:\n  warpmorph deform face.png --lattice g.txt g-moved.txt -o out.png\n  warpmorph deform face.png --ffd c.txt --frame 100,80,300,0,0,200 --pull 250,180 --by 0,-30 --range 6 --power 2 -o out.png\n  warpmorph deform snake.png --polyline spine.txt spine-bent.txt --frames 24 --out frames/"
 )]
 pub struct DeformArgs {
-    /// The image (PNG or any format the image crate reads). SVG shapes are not supported yet.
+    /// The image (PNG or any format the image crate reads), or an SVG drawing (its coordinates,
+    /// and the deformers', are then SVG user units).
     pub input: PathBuf,
     /// 2D grid deformation: rest grid file, moved grid file.
     #[arg(long, num_args = 2, value_names = ["REST", "MOVED"], action = clap::ArgAction::Append)]
@@ -44,7 +47,11 @@ pub struct DeformArgs {
     /// Free-form deformation: grid file of the moved control lattice ((l+1) x (m+1)).
     #[arg(long, value_name = "LATTICE", action = clap::ArgAction::Append)]
     pub ffd: Vec<PathBuf>,
-    /// The frame of each --ffd, in order: x0,y0,sx,sy,tx,ty (origin, S axis, T axis).
+    /// A hierarchical FFD nested in the --ffd before it: its control lattice, with its --frame in
+    /// that FFD's local (s, t) units (0..1), so it moves with its parent.
+    #[arg(long, value_name = "LATTICE", action = clap::ArgAction::Append)]
+    pub ffd_inner: Vec<PathBuf>,
+    /// The frame of each --ffd and --ffd-inner, in order: x0,y0,sx,sy,tx,ty (origin, S, T).
     #[arg(long, value_name = "X0,Y0,SX,SY,TX,TY", action = clap::ArgAction::Append, allow_negative_numbers = true)]
     pub frame: Vec<String>,
     /// Polyline deformation: rest polyline, moved polyline (point files, same count).
@@ -66,7 +73,7 @@ pub struct DeformArgs {
     /// Pulls fall off with Euclidean distance in pixels instead of mesh rings.
     #[arg(long)]
     pub euclidean: bool,
-    /// Output PNG (or use --frames and --out).
+    /// Output file: PNG, or for SVG input .png (rendered) or .svg (or use --frames and --out).
     #[arg(
         short = 'o',
         long = "output",
@@ -86,6 +93,16 @@ pub struct DeformArgs {
     /// Spacing of the image mesh in pixels.
     #[arg(long, value_name = "PX", value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub mesh_step: Option<u32>,
+    /// SVG input: also write every frame as SVG beside the PNG.
+    #[arg(long)]
+    pub svg: bool,
+    /// SVG input: how far, in user units, a deformed outline may stray from the exact deformed
+    /// shape (edges are split where they bend more).
+    #[arg(long, default_value_t = 0.25, value_name = "PX")]
+    pub tolerance: f64,
+    /// SVG input: background colour of rendered PNGs, #rrggbb (default transparent).
+    #[arg(long, value_name = "#RRGGBB")]
+    pub background: Option<String>,
     /// Reconstruction filter: nearest, bilinear or bicubic.
     #[arg(long, default_value = "bilinear", value_name = "NAME")]
     pub filter: warpmorph::raster::Filter,
@@ -97,6 +114,7 @@ pub struct DeformArgs {
 enum Kind {
     Lattice,
     Ffd,
+    FfdInner,
     Polyline,
     Pull,
 }
@@ -109,6 +127,7 @@ fn order() -> Vec<Kind> {
             match name.as_str() {
                 "--lattice" => Some(Kind::Lattice),
                 "--ffd" => Some(Kind::Ffd),
+                "--ffd-inner" => Some(Kind::FfdInner),
                 "--polyline" => Some(Kind::Polyline),
                 "--pull" => Some(Kind::Pull),
                 _ => None,
@@ -135,10 +154,10 @@ fn read_polyline(p: &Path) -> anyhow::Result<Vec<Point>> {
 fn build_chain(args: &DeformArgs) -> anyhow::Result<Chain> {
     let kinds = order();
     let count = |k| kinds.iter().filter(|&&x| x == k).count();
-    if count(Kind::Ffd) != args.frame.len() {
+    let ffds = count(Kind::Ffd) + count(Kind::FfdInner);
+    if ffds != args.frame.len() {
         bail!(
-            "{} --ffd but {} --frame: give one --frame x0,y0,sx,sy,tx,ty per --ffd",
-            count(Kind::Ffd),
+            "{ffds} --ffd/--ffd-inner but {} --frame: give one --frame x0,y0,sx,sy,tx,ty per FFD, in order",
             args.frame.len()
         );
     }
@@ -152,7 +171,7 @@ fn build_chain(args: &DeformArgs) -> anyhow::Result<Chain> {
     if kinds.is_empty() {
         bail!("no deformer given: use --lattice, --ffd, --polyline or --pull (see --help)");
     }
-    let (mut li, mut fi, mut pi, mut ui) = (0, 0, 0, 0);
+    let (mut li, mut fi, mut ii, mut ri, mut pi, mut ui) = (0, 0, 0, 0, 0, 0);
     let mut chain = Vec::new();
     for k in kinds {
         match k {
@@ -167,23 +186,35 @@ fn build_chain(args: &DeformArgs) -> anyhow::Result<Chain> {
                 )?;
                 chain.push(Deformer::Lattice(Lattice::new(rest, moved)));
             }
-            Kind::Ffd => {
-                let path = &args.ffd[fi];
-                let f = numbers(&args.frame[fi], 6, "--frame")?;
-                fi += 1;
+            Kind::Ffd | Kind::FfdInner => {
+                let path = if k == Kind::Ffd {
+                    &args.ffd[fi]
+                } else {
+                    &args.ffd_inner[ii]
+                };
+                let f = numbers(&args.frame[ri], 6, "--frame")?;
                 let frame = Frame::new(
                     Point::new(f[0], f[1]),
                     Vec2::new(f[2], f[3]),
                     Vec2::new(f[4], f[5]),
                 )
-                .with_context(|| format!("--frame {}", args.frame[fi - 1]))?;
+                .with_context(|| format!("--frame {}", args.frame[ri]))?;
+                ri += 1;
                 let g = Grid::read(path)?;
-                chain.push(Deformer::Ffd(Ffd::new(
-                    frame,
-                    g.cols - 1,
-                    g.rows - 1,
-                    g.points,
-                )));
+                let ffd = Ffd::new(frame, g.cols - 1, g.rows - 1, g.points);
+                if k == Kind::Ffd {
+                    fi += 1;
+                    chain.push(Deformer::Ffd(ffd));
+                } else {
+                    ii += 1;
+                    match chain.last_mut() {
+                        Some(Deformer::Ffd(parent)) => *parent = parent.clone().with_child(ffd),
+                        _ => bail!(
+                            "--ffd-inner {} must follow the --ffd it nests in",
+                            path.display()
+                        ),
+                    }
+                }
             }
             Kind::Polyline => {
                 let (rest_p, moved_p) = (&args.polyline[2 * pi], &args.polyline[2 * pi + 1]);
@@ -216,19 +247,80 @@ fn build_chain(args: &DeformArgs) -> anyhow::Result<Chain> {
     Ok(Chain(chain))
 }
 
+fn parse_colour(text: &str) -> anyhow::Result<[f32; 4]> {
+    let h = text.trim_start_matches('#');
+    let v = (h.len() == 6)
+        .then(|| u32::from_str_radix(h, 16).ok())
+        .flatten()
+        .with_context(|| format!("--background '{text}': expected #rrggbb"))?;
+    let c = |s: u32| ((v >> s) & 255) as f32 / 255.0;
+    Ok([c(16), c(8), c(0), 1.0])
+}
+
+/// `deform` of an SVG drawing.
+fn run_svg(args: &DeformArgs, chain: &Chain) -> anyhow::Result<ExitCode> {
+    use warpmorph::shape::{deform::deform_drawing, render::render, svg};
+    if !(args.tolerance.is_finite() && args.tolerance > 0.0) {
+        bail!("--tolerance {}: must be a positive number", args.tolerance);
+    }
+    let drawing = svg::read_svg(&args.input)?;
+    let background = args.background.as_deref().map(parse_colour).transpose()?;
+    let shapes_at = |t: f64| deform_drawing(&drawing, &chain.at(t), args.tolerance);
+    let full = shapes_at(1.0).map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
+    match (args.frames, &args.out, &args.output) {
+        (Some(n), Some(dir), _) => {
+            let n = n as usize;
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("{}: cannot create", dir.display()))?;
+            let out = SequenceOutput {
+                dir,
+                alpha: true,
+                gif: None,
+                fps: 25.0,
+            };
+            let frame = |k: usize| {
+                let t = args.ease.apply(k as f64 / (n - 1) as f64);
+                let d = shapes_at(t).expect("checked at t = 1");
+                if args.svg {
+                    let name = warpmorph::io::frames::frame_name(k, n).replace(".png", ".svg");
+                    // A failed SVG write shows up as a missing file; PNG errors are reported.
+                    let _ = warpmorph::io::atomic::write_atomic(
+                        &dir.join(name),
+                        svg::write_svg(&d).as_bytes(),
+                    );
+                }
+                render(&d, background)
+            };
+            with_threads(args.common.threads, || {
+                write_sequence(n, &out, frame, &|_| {})
+            })??;
+        }
+        (_, _, Some(path)) => {
+            if path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+            {
+                warpmorph::io::atomic::write_atomic(path, svg::write_svg(&full).as_bytes())
+                    .with_context(|| format!("{}: cannot write", path.display()))?;
+            } else {
+                warpmorph::io::image::save_png(path, &render(&full, background), true)?;
+            }
+        }
+        _ => bail!("give -o FILE, or --frames N with --out DIR"),
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Runs `warpmorph deform`.
 pub fn run(args: DeformArgs) -> anyhow::Result<ExitCode> {
+    let chain = build_chain(&args)?;
     if args
         .input
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
     {
-        bail!(
-            "{}: SVG shapes are not supported by deform yet; give a raster image",
-            args.input.display()
-        );
+        return run_svg(&args, &chain);
     }
-    let chain = build_chain(&args)?;
     let img = warpmorph::io::image::load(&args.input)?;
     let (w, h) = (img.image.width() as usize, img.image.height() as usize);
     let step = args.mesh_step.map(|s| s as usize);

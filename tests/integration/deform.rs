@@ -98,6 +98,10 @@ fn bad_deformers_are_refused_in_one_line() {
         ),
         (vec!["--pull", "3,3"], vec!["--by"]),
         (vec!["--pull", "3,x", "--by", "1,1"], vec!["--pull '3,x'"]),
+        (
+            vec!["--ffd-inner", s(&small), "--frame", "0,0,1,0,0,1"],
+            vec!["must follow the --ffd"],
+        ),
     ];
     for (extra, needles) in cases {
         let mut args = vec!["deform", s(&img)];

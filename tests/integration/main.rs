@@ -7,4 +7,5 @@ mod deform;
 mod dense;
 mod golden;
 mod morph;
+mod shapes;
 mod warp;
