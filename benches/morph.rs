@@ -172,5 +172,60 @@ fn dense_warps(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, morph_frame, dense_warps);
+/// Shapes: matching two 2000-vertex outlines (resampling + every cyclic start and direction), and
+/// rendering a 1024² tween frame of a few shapes.
+fn shapes(c: &mut Criterion) {
+    use warpmorph::geom::Point;
+    use warpmorph::shape::correspond::match_outlines;
+    use warpmorph::shape::{render::render, Seg, Subpath};
+    let outline = |n: usize, wobble: f64, phase: f64| {
+        let pts: Vec<Point> = (0..n)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / n as f64;
+                let r = 400.0 + wobble * (7.0 * a + phase).sin();
+                Point::new(512.0 + r * a.cos(), 512.0 + r * a.sin())
+            })
+            .collect();
+        Subpath {
+            start: pts[0],
+            segs: pts[1..].iter().map(|&p| Seg::Line(p)).collect(),
+            closed: true,
+        }
+    };
+    let (a, b) = (outline(2000, 40.0, 0.0), outline(1900, 90.0, 1.0));
+    let mut g = c.benchmark_group("shapes");
+    g.sample_size(10).measurement_time(Duration::from_secs(4));
+    // max_segment 1.3 gives ~2000 resampled vertices on these ~2600-unit outlines.
+    g.bench_function("match_2000_vertices", |bench| {
+        bench.iter(|| match_outlines(&a, &b, 1.3, true))
+    });
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/keys");
+    let keys: Vec<_> = ["circle.svg", "star.svg"]
+        .iter()
+        .map(|n| warpmorph::shape::svg::read_svg(&root.join(n)).unwrap())
+        .collect();
+    let scaled: Vec<_> = keys
+        .into_iter()
+        .map(|d| {
+            let mut d =
+                warpmorph::shape::tween::map_drawing(&d, |p| Point::new(p.x * 2.56, p.y * 2.56));
+            d.width = 1024.0;
+            d.height = 1024.0;
+            d
+        })
+        .collect();
+    let tw = warpmorph::shape::tween::Tween::new(
+        scaled,
+        vec![0.0, 1.0],
+        vec![warpmorph::ease::Ease::Linear],
+        Default::default(),
+    )
+    .unwrap();
+    g.bench_function("tween_frame_1024px", |bench| {
+        bench.iter(|| render(&tw.at(0.5), Some([1.0, 1.0, 1.0, 1.0])))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, morph_frame, dense_warps, shapes);
 criterion_main!(benches);

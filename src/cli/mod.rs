@@ -5,6 +5,7 @@ pub mod diff;
 pub mod grid;
 pub mod morph;
 pub mod overlay;
+pub mod tween;
 pub mod warp;
 
 use clap::{Args, Parser, Subcommand};
@@ -37,6 +38,8 @@ pub enum Command {
     Overlay(overlay::OverlayArgs),
     Grid(grid::GridArgs),
     Deform(deform::DeformArgs),
+    Tween(tween::TweenArgs),
+    Align(tween::AlignArgs),
 }
 
 /// Options every rendering command shares.
@@ -210,5 +213,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Overlay(a) => overlay::run(a),
         Command::Grid(a) => grid::run(a),
         Command::Deform(a) => deform::run(a),
+        Command::Tween(a) => tween::run(a),
+        Command::Align(a) => tween::run_align(a),
     }
 }

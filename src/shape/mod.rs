@@ -3,9 +3,11 @@
 //! as SVG. Shapes use SVG user units, where pixel (0, 0) covers [0, 1]² (images use pixel centres
 //! at integers: the two differ by half a pixel, see [`crate::overlay::to_svg_units`]).
 
+pub mod correspond;
 pub mod deform;
 pub mod render;
 pub mod svg;
+pub mod tween;
 
 use crate::geom::Point;
 

@@ -8,4 +8,5 @@ mod dense;
 mod golden;
 mod morph;
 mod shapes;
+mod tween;
 mod warp;

@@ -1,0 +1,562 @@
+//! Key-frame interpolation of drawings: elements paired by id (else document order), their
+//! outlines by area rank, each pair interpolated by control points (same curve structure) or by
+//! matched resampled vertices; unmatched outlines grow from or shrink to their centroid. Key times
+//! give the key drawings exactly. A motion path carries the in-betweens along a curve in its
+//! moving frame (the lecture's S(u,v) = C(v) + components along the frame axes n1(v), n2(v)).
+
+use super::correspond::{align_same_structure, centroid, dense, match_outlines, Matched};
+use super::{Drawing, Rgba, Seg, Shape, Style, Subpath};
+use crate::ease::Ease;
+use crate::geom::Point;
+
+/// How outlines are matched.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MatchOptions {
+    /// Longest piece when an outline must be resampled (flubber's default: 10).
+    pub max_segment: f64,
+    /// Whether a matched outline may be traversed the other way round.
+    pub allow_reverse: bool,
+}
+
+impl Default for MatchOptions {
+    fn default() -> Self {
+        MatchOptions {
+            max_segment: 10.0,
+            allow_reverse: true,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+enum SubPair {
+    /// Same structure: control points interpolate directly.
+    Same(Subpath, Subpath),
+    /// Resampled and matched vertices.
+    Matched(Matched),
+}
+
+#[derive(Clone, Debug)]
+struct ShapePair {
+    a: Style,
+    b: Style,
+    id: String,
+    subs: Vec<SubPair>,
+}
+
+/// Area of an outline's dense polygon (absolute), for ranking.
+fn abs_area(sp: &Subpath) -> f64 {
+    super::correspond::area2(&dense(sp)).abs()
+}
+
+/// An outline collapsed to a point: its own vertex count, all at its centroid.
+fn collapsed(m: &[Point]) -> Vec<Point> {
+    vec![centroid(m); m.len()]
+}
+
+fn pair_subpaths(a: &[Subpath], b: &[Subpath], opts: MatchOptions) -> Vec<SubPair> {
+    let rank = |v: &[Subpath]| {
+        let mut idx: Vec<usize> = (0..v.len()).collect();
+        idx.sort_by(|&i, &j| abs_area(&v[j]).total_cmp(&abs_area(&v[i])));
+        idx
+    };
+    let (ra, rb) = (rank(a), rank(b));
+    let mut out = Vec::new();
+    for k in 0..ra.len().max(rb.len()) {
+        out.push(match (ra.get(k), rb.get(k)) {
+            (Some(&i), Some(&j)) => match align_same_structure(&a[i], &b[j], opts.allow_reverse) {
+                Some((ai, bj)) => SubPair::Same(ai, bj),
+                None => SubPair::Matched(match_outlines(
+                    &a[i],
+                    &b[j],
+                    opts.max_segment,
+                    opts.allow_reverse,
+                )),
+            },
+            (Some(&i), None) => {
+                let m = match_outlines(&a[i], &a[i], opts.max_segment, false);
+                SubPair::Matched(Matched {
+                    b: collapsed(&m.a),
+                    ..m
+                })
+            }
+            (None, Some(&j)) => {
+                let m = match_outlines(&b[j], &b[j], opts.max_segment, false);
+                SubPair::Matched(Matched {
+                    a: collapsed(&m.b),
+                    ..m
+                })
+            }
+            (None, None) => unreachable!(),
+        });
+    }
+    out
+}
+
+fn pair_shapes(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Vec<ShapePair> {
+    // By id where both sides have it, then the rest in document order.
+    let mut used_b = vec![false; b.shapes.len()];
+    let mut partner: Vec<Option<usize>> = a
+        .shapes
+        .iter()
+        .map(|s| {
+            if s.id.is_empty() {
+                return None;
+            }
+            let j = b.shapes.iter().position(|t| t.id == s.id)?;
+            used_b[j] = true;
+            Some(j)
+        })
+        .collect();
+    let mut rest_b = (0..b.shapes.len()).filter(|&j| !used_b[j]);
+    for p in partner.iter_mut().filter(|p| p.is_none()) {
+        *p = rest_b.next();
+    }
+    let mut out: Vec<ShapePair> = a
+        .shapes
+        .iter()
+        .zip(&partner)
+        .map(|(s, p)| match p {
+            Some(j) => {
+                let t = &b.shapes[*j];
+                ShapePair {
+                    a: s.style.clone(),
+                    b: t.style.clone(),
+                    id: s.id.clone(),
+                    subs: pair_subpaths(&s.subpaths, &t.subpaths, opts),
+                }
+            }
+            None => ShapePair {
+                a: s.style.clone(),
+                b: s.style.clone(),
+                id: s.id.clone(),
+                subs: pair_subpaths(&s.subpaths, &[], opts),
+            },
+        })
+        .collect();
+    for j in rest_b {
+        let t = &b.shapes[j];
+        out.push(ShapePair {
+            a: t.style.clone(),
+            b: t.style.clone(),
+            id: t.id.clone(),
+            subs: pair_subpaths(&[], &t.subpaths, opts),
+        });
+    }
+    out
+}
+
+fn lerp_rgba(a: Rgba, b: Rgba, t: f32) -> Rgba {
+    [0, 1, 2, 3].map(|i| a[i] + (b[i] - a[i]) * t)
+}
+
+fn lerp_style(a: &Style, b: &Style, t: f64) -> Style {
+    let t32 = t as f32;
+    let opt = |x: Option<Rgba>, y: Option<Rgba>| match (x, y) {
+        (Some(x), Some(y)) => Some(lerp_rgba(x, y, t32)),
+        (x, y) => x.or(y),
+    };
+    Style {
+        fill: opt(a.fill, b.fill),
+        even_odd: if t < 0.5 { a.even_odd } else { b.even_odd },
+        stroke: match (a.stroke, b.stroke) {
+            (Some((ca, wa)), Some((cb, wb))) => {
+                Some((lerp_rgba(ca, cb, t32), wa + (wb - wa) * t32))
+            }
+            (x, y) => x.or(y),
+        },
+    }
+}
+
+fn lerp_sub(p: &SubPair, t: f64) -> Subpath {
+    match p {
+        SubPair::Same(a, b) => Subpath {
+            start: a.start.lerp(b.start, t),
+            segs: a
+                .segs
+                .iter()
+                .zip(&b.segs)
+                .map(|(x, y)| match (*x, *y) {
+                    (Seg::Line(p), Seg::Line(q)) => Seg::Line(p.lerp(q, t)),
+                    (Seg::Cubic(a1, a2, ap), Seg::Cubic(b1, b2, bp)) => {
+                        Seg::Cubic(a1.lerp(b1, t), a2.lerp(b2, t), ap.lerp(bp, t))
+                    }
+                    _ => unreachable!("same structure"),
+                })
+                .collect(),
+            closed: a.closed,
+        },
+        SubPair::Matched(m) => {
+            let pts: Vec<Point> = m.a.iter().zip(&m.b).map(|(p, q)| p.lerp(*q, t)).collect();
+            Subpath {
+                start: pts[0],
+                segs: pts[1..].iter().map(|&p| Seg::Line(p)).collect(),
+                closed: m.closed,
+            }
+        }
+    }
+}
+
+/// A curve that in-betweens travel along, parametrised by arc length.
+#[derive(Clone, Debug)]
+pub struct MotionPath {
+    pts: Vec<Point>,
+    cum: Vec<f64>,
+}
+
+impl MotionPath {
+    /// The path through the points of a dense polyline (at least two distinct).
+    pub fn new(pts: Vec<Point>) -> Option<MotionPath> {
+        let mut cum = vec![0.0];
+        for w in pts.windows(2) {
+            cum.push(cum.last().unwrap() + w[0].distance(w[1]));
+        }
+        (*cum.last()? > 0.0).then_some(MotionPath { pts, cum })
+    }
+
+    /// The point and unit tangent angle at fraction `v` of the length.
+    pub fn at(&self, v: f64) -> (Point, f64) {
+        let total = *self.cum.last().unwrap();
+        let s = v.clamp(0.0, 1.0) * total;
+        let i = self
+            .cum
+            .partition_point(|&c| c < s)
+            .clamp(1, self.pts.len() - 1);
+        let (a, b) = (self.pts[i - 1], self.pts[i]);
+        let l = (self.cum[i] - self.cum[i - 1]).max(1e-300);
+        let d = b - a;
+        (
+            a.lerp(b, ((s - self.cum[i - 1]) / l).clamp(0.0, 1.0)),
+            d.y.atan2(d.x),
+        )
+    }
+}
+
+/// A key-frame animation of drawings.
+#[derive(Clone, Debug)]
+pub struct Tween {
+    keys: Vec<Drawing>,
+    times: Vec<f64>,
+    eases: Vec<Ease>,
+    pairs: Vec<Vec<ShapePair>>,
+    path: Option<(MotionPath, bool)>,
+    centres: (Point, Point),
+}
+
+fn drawing_centroid(d: &Drawing) -> Point {
+    let pts: Vec<Point> = d
+        .shapes
+        .iter()
+        .flat_map(|s| s.subpaths.iter().flat_map(dense))
+        .collect();
+    centroid(&pts)
+}
+
+/// A key-frame set that cannot be animated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TweenError {
+    /// Fewer than two keys.
+    #[error("{0} key(s) given: a tween needs at least 2")]
+    TooFewKeys(usize),
+    /// Key times not increasing within [0, 1].
+    #[error("key times must increase from 0 to 1, got {0:?}")]
+    Times(Vec<f64>),
+    /// Eases do not match the segments.
+    #[error("{eases} eases for {segments} segments between keys: give one, or one per segment")]
+    Eases {
+        /// How many eases.
+        eases: usize,
+        /// How many segments.
+        segments: usize,
+    },
+}
+
+impl Tween {
+    /// Keys at `times` (increasing, first 0, last 1), one ease per segment (or one for all).
+    pub fn new(
+        keys: Vec<Drawing>,
+        times: Vec<f64>,
+        eases: Vec<Ease>,
+        opts: MatchOptions,
+    ) -> Result<Tween, TweenError> {
+        if keys.len() < 2 {
+            return Err(TweenError::TooFewKeys(keys.len()));
+        }
+        let ok = times.len() == keys.len()
+            && times[0] == 0.0
+            && *times.last().unwrap() == 1.0
+            && times.windows(2).all(|w| w[0] < w[1]);
+        if !ok {
+            return Err(TweenError::Times(times));
+        }
+        let segments = keys.len() - 1;
+        let eases = match eases.len() {
+            1 => vec![eases[0]; segments],
+            n if n == segments => eases,
+            n => return Err(TweenError::Eases { eases: n, segments }),
+        };
+        let pairs = keys
+            .windows(2)
+            .map(|w| pair_shapes(&w[0], &w[1], opts))
+            .collect();
+        let centres = (
+            drawing_centroid(&keys[0]),
+            drawing_centroid(keys.last().unwrap()),
+        );
+        Ok(Tween {
+            keys,
+            times,
+            eases,
+            pairs,
+            path: None,
+            centres,
+        })
+    }
+
+    /// Carries the in-betweens along `path` (its start should be at the first key's centroid);
+    /// `orient` turns them with its tangent.
+    pub fn with_path(mut self, path: MotionPath, orient: bool) -> Tween {
+        self.path = Some((path, orient));
+        self
+    }
+
+    /// The drawing at time `t` in [0, 1]; at a key's time, that key exactly (without a path).
+    pub fn at(&self, t: f64) -> Drawing {
+        let t = t.clamp(0.0, 1.0);
+        let i = self
+            .times
+            .partition_point(|&x| x <= t)
+            .clamp(1, self.times.len() - 1)
+            - 1;
+        let (t0, t1) = (self.times[i], self.times[i + 1]);
+        let local = (t - t0) / (t1 - t0);
+        let plain = if local <= 0.0 {
+            self.keys[i].clone()
+        } else if local >= 1.0 {
+            self.keys[i + 1].clone()
+        } else {
+            let b = self.eases[i].apply(local);
+            let canvas = &self.keys[0];
+            Drawing {
+                width: canvas.width,
+                height: canvas.height,
+                shapes: self.pairs[i]
+                    .iter()
+                    .map(|p| Shape {
+                        id: p.id.clone(),
+                        subpaths: p.subs.iter().map(|s| lerp_sub(s, b)).collect(),
+                        style: lerp_style(&p.a, &p.b, b),
+                    })
+                    .collect(),
+            }
+        };
+        let Some((path, orient)) = &self.path else {
+            return plain;
+        };
+        // The straight travel R(t) of the plain tween is replaced by the curve C(t): every point
+        // keeps its offset from R(t), turned by the tangent's angle since the start.
+        let r = self.centres.0.lerp(self.centres.1, t);
+        let (c, angle) = path.at(t);
+        let turn = if *orient { angle - path.at(0.0).1 } else { 0.0 };
+        let (cs, sn) = (turn.cos(), turn.sin());
+        let f = |p: Point| {
+            let d = p - r;
+            Point::new(c.x + cs * d.x - sn * d.y, c.y + sn * d.x + cs * d.y)
+        };
+        map_drawing(&plain, f)
+    }
+}
+
+/// Every point (and control point) of a drawing moved by `f`.
+pub fn map_drawing(d: &Drawing, f: impl Fn(Point) -> Point) -> Drawing {
+    let mut out = d.clone();
+    for sh in &mut out.shapes {
+        for sp in &mut sh.subpaths {
+            sp.start = f(sp.start);
+            for seg in &mut sp.segs {
+                *seg = match *seg {
+                    Seg::Line(p) => Seg::Line(f(p)),
+                    Seg::Cubic(a, b, p) => Seg::Cubic(f(a), f(b), f(p)),
+                };
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn drawing(subpaths: Vec<Subpath>) -> Drawing {
+        Drawing {
+            width: 200.0,
+            height: 200.0,
+            shapes: vec![Shape {
+                id: "s".into(),
+                subpaths,
+                style: Style {
+                    fill: Some([0.0, 0.0, 0.0, 1.0]),
+                    even_odd: false,
+                    stroke: None,
+                },
+            }],
+        }
+    }
+
+    /// A circle as 4 cubic arcs (kappa 0.5523).
+    fn circle(c: Point, r: f64) -> Subpath {
+        let k = 0.552_284_749_8 * r;
+        let p = |x: f64, y: f64| Point::new(c.x + x, c.y + y);
+        Subpath {
+            start: p(r, 0.0),
+            segs: vec![
+                Seg::Cubic(p(r, k), p(k, r), p(0.0, r)),
+                Seg::Cubic(p(-k, r), p(-r, k), p(-r, 0.0)),
+                Seg::Cubic(p(-r, -k), p(-k, -r), p(0.0, -r)),
+                Seg::Cubic(p(k, -r), p(r, -k), p(r, 0.0)),
+            ],
+            closed: true,
+        }
+    }
+
+    fn square(c: Point, h: f64, turn: f64) -> Subpath {
+        let corner = |k: usize| {
+            let a = turn + std::f64::consts::FRAC_PI_2 * k as f64 + std::f64::consts::FRAC_PI_4;
+            Point::new(c.x + h * a.cos(), c.y + h * a.sin())
+        };
+        Subpath {
+            start: corner(0),
+            segs: (1..4).map(|k| Seg::Line(corner(k))).collect(),
+            closed: true,
+        }
+    }
+
+    #[test]
+    fn key_times_give_the_keys_exactly() {
+        let a = drawing(vec![circle(Point::new(100.0, 100.0), 30.0)]);
+        let b = drawing(vec![square(Point::new(90.0, 110.0), 40.0, 0.2)]);
+        let tw = Tween::new(
+            vec![a.clone(), b.clone()],
+            vec![0.0, 1.0],
+            vec![Ease::Smooth],
+            MatchOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(tw.at(0.0), a);
+        assert_eq!(tw.at(1.0), b);
+    }
+
+    #[test]
+    fn a_circle_to_a_larger_circle_stays_a_circle() {
+        let a = drawing(vec![circle(Point::new(100.0, 100.0), 20.0)]);
+        let b = drawing(vec![circle(Point::new(100.0, 100.0), 60.0)]);
+        let tw = Tween::new(
+            vec![a, b],
+            vec![0.0, 1.0],
+            vec![Ease::Linear],
+            MatchOptions::default(),
+        )
+        .unwrap();
+        let mid = tw.at(0.5);
+        let pts = dense(&mid.shapes[0].subpaths[0]);
+        let worst = pts
+            .iter()
+            .map(|p| (p.distance(Point::new(100.0, 100.0)) - 40.0).abs() / 40.0)
+            .fold(0.0, f64::max);
+        assert!(worst < 0.005, "radius error {:.4} %", worst * 100.0);
+    }
+
+    fn crosses(p: &[Point]) -> bool {
+        let n = p.len();
+        let seg = |i: usize| (p[i], p[(i + 1) % n]);
+        let orient = |a: Point, b: Point, c: Point| (b - a).cross(c - a);
+        for i in 0..n {
+            for j in i + 2..n {
+                if i == 0 && j == n - 1 {
+                    continue;
+                }
+                let ((a, b), (c, d)) = (seg(i), seg(j));
+                if orient(a, b, c) * orient(a, b, d) < 0.0
+                    && orient(c, d, a) * orient(c, d, b) < 0.0
+                {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    #[test]
+    fn a_square_to_a_square_turned_90_degrees_never_crosses_itself() {
+        // Corner order differs (the second starts a quarter turn on) but the shapes are equal
+        // sets: the match must find the start that keeps every in-between a square.
+        let a = drawing(vec![square(Point::new(100.0, 100.0), 50.0, 0.0)]);
+        let b = drawing(vec![square(
+            Point::new(100.0, 100.0),
+            50.0,
+            std::f64::consts::FRAC_PI_2 + 0.3,
+        )]);
+        let tw = Tween::new(
+            vec![a, b],
+            vec![0.0, 1.0],
+            vec![Ease::Linear],
+            MatchOptions::default(),
+        )
+        .unwrap();
+        for k in 1..10 {
+            let d = tw.at(k as f64 / 10.0);
+            let sp = &d.shapes[0].subpaths[0];
+            let pts: Vec<Point> = std::iter::once(sp.start)
+                .chain(sp.segs.iter().map(|s| s.end()))
+                .collect();
+            assert!(!crosses(&pts), "t = {}", k as f64 / 10.0);
+            assert!(super::super::correspond::area2(&pts).abs() > 1000.0);
+        }
+    }
+
+    #[test]
+    fn a_square_listed_from_another_corner_is_realigned_not_collapsed() {
+        let a = drawing(vec![square(Point::new(100.0, 100.0), 50.0, 0.0)]);
+        let sq = square(Point::new(100.0, 100.0), 50.0, 0.0);
+        let b = drawing(vec![super::super::correspond::rotate_subpath(
+            &super::super::correspond::explicit_close(&sq),
+            2,
+        )]);
+        let tw = Tween::new(
+            vec![a.clone(), b],
+            vec![0.0, 1.0],
+            vec![Ease::Linear],
+            MatchOptions::default(),
+        )
+        .unwrap();
+        // The same square in another order: every in-between is that square.
+        let mid = tw.at(0.5);
+        assert!(dense(&mid.shapes[0].subpaths[0])
+            .iter()
+            .zip(dense(&a.shapes[0].subpaths[0]))
+            .all(|(p, q)| p.distance(q) < 1e-9));
+    }
+
+    #[test]
+    fn unmatched_outlines_grow_from_their_centroid() {
+        let a = drawing(vec![circle(Point::new(60.0, 60.0), 30.0)]);
+        let b = drawing(vec![
+            circle(Point::new(60.0, 60.0), 30.0),
+            square(Point::new(150.0, 150.0), 20.0, 0.0),
+        ]);
+        let tw = Tween::new(
+            vec![a, b],
+            vec![0.0, 1.0],
+            vec![Ease::Linear],
+            MatchOptions::default(),
+        )
+        .unwrap();
+        let early = tw.at(1e-6);
+        let grown = &early.shapes[0].subpaths[1];
+        let pts = dense(grown);
+        assert!(pts
+            .iter()
+            .all(|p| p.distance(Point::new(150.0, 150.0)) < 0.01));
+    }
+}

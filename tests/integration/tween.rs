@@ -1,0 +1,138 @@
+//! Key-frame tweening of SVG shapes from the command line.
+
+use crate::cli::{assert_bad, run, s, tmp};
+use crate::common::sample;
+use warpmorph::shape::{render::render, svg};
+
+fn keys() -> [std::path::PathBuf; 3] {
+    ["keys/circle.svg", "keys/star.svg", "keys/frame.svg"].map(sample)
+}
+
+#[test]
+fn frames_at_key_times_are_the_keys_and_svg_frames_are_written() {
+    let d = tmp();
+    let out = d.path().join("f");
+    let k = keys();
+    let r = run(&[
+        "tween",
+        s(&k[0]),
+        s(&k[1]),
+        s(&k[2]),
+        "--frames",
+        "11",
+        "--keys",
+        "0,4,10",
+        "--ease",
+        "smooth,cubic-bezier(0.3,0,0.2,1)",
+        "--out",
+        s(&out),
+        "--svg",
+        "--quiet",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for (frame, key) in [(0, &k[0]), (4, &k[1]), (10, &k[2])] {
+        let got = image::open(out.join(format!("frame_{frame:04}.png")))
+            .unwrap()
+            .to_rgba8();
+        let want = render(&svg::read_svg(key).unwrap(), None);
+        assert!(got == want, "frame {frame}");
+    }
+    assert!(out.join("frame_0007.svg").exists());
+    assert!(
+        svg::read_svg(&out.join("frame_0007.svg"))
+            .unwrap()
+            .shapes
+            .len()
+            == 2
+    );
+}
+
+#[test]
+fn a_midway_frame_matches_its_golden_image() {
+    let k = keys();
+    let drawings: Vec<_> = k[..2].iter().map(|p| svg::read_svg(p).unwrap()).collect();
+    let tw = warpmorph::shape::tween::Tween::new(
+        drawings,
+        vec![0.0, 1.0],
+        vec![warpmorph::ease::Ease::Linear],
+        Default::default(),
+    )
+    .unwrap();
+    crate::golden::check_golden(
+        "tween_circle_star_t050",
+        &render(&tw.at(0.5), Some([1.0, 1.0, 1.0, 1.0])),
+    );
+}
+
+#[test]
+fn bad_tween_inputs_are_refused_in_one_line() {
+    let d = tmp();
+    let k = keys();
+    let out = d.path().join("f");
+    let broken = d.path().join("broken.svg");
+    std::fs::write(&broken, "<svg><path d=").unwrap();
+    let empty = d.path().join("empty.svg");
+    std::fs::write(
+        &empty,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"4\" height=\"4\"></svg>",
+    )
+    .unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec![s(&broken), s(&k[0])], "cannot read SVG"),
+        (vec![s(&k[0]), s(&empty)], "no drawable path"),
+        (
+            vec![s(&k[0]), s(&k[1]), "--keys", "0,5,3"],
+            "--keys gives 3 frames for 2 keys",
+        ),
+        (
+            vec![s(&k[0]), s(&k[1]), s(&k[2]), "--keys", "0,5,3"],
+            "must increase",
+        ),
+        (
+            vec![
+                s(&k[0]),
+                s(&k[1]),
+                s(&k[2]),
+                "--ease",
+                "smooth,linear,linear",
+            ],
+            "3 eases for 2 segments",
+        ),
+        (vec![s(&k[0]), s(&k[1]), "--path", "M 10 10"], "--path"),
+    ];
+    for (args, needle) in cases {
+        let mut a = vec!["tween"];
+        a.extend(args);
+        a.extend(["--out", s(&out)]);
+        assert_bad(&run(&a), &[needle], &out);
+    }
+    let r = run(&[
+        "tween",
+        s(&k[0]),
+        s(&k[1]),
+        "--frames",
+        "1",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    let r = run(&["tween", s(&k[0]), "--out", s(&out)]);
+    assert_eq!(r.status.code(), Some(2));
+}
+
+#[test]
+fn align_writes_the_matched_pair() {
+    let d = tmp();
+    let k = keys();
+    let out = d.path().join("pair");
+    assert!(run(&["align", s(&k[0]), s(&k[1]), "-o", s(&out)])
+        .status
+        .success());
+    let (a, b) = (
+        svg::read_svg(&out.join("a.svg")).unwrap(),
+        svg::read_svg(&out.join("b.svg")).unwrap(),
+    );
+    let count = |d: &warpmorph::shape::Drawing| d.shapes[0].subpaths[0].segs.len();
+    assert_eq!(count(&a), count(&b));
+    assert!(out.join("pair.png").exists());
+}
