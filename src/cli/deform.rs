@@ -247,16 +247,6 @@ fn build_chain(args: &DeformArgs) -> anyhow::Result<Chain> {
     Ok(Chain(chain))
 }
 
-fn parse_colour(text: &str) -> anyhow::Result<[f32; 4]> {
-    let h = text.trim_start_matches('#');
-    let v = (h.len() == 6)
-        .then(|| u32::from_str_radix(h, 16).ok())
-        .flatten()
-        .with_context(|| format!("--background '{text}': expected #rrggbb"))?;
-    let c = |s: u32| ((v >> s) & 255) as f32 / 255.0;
-    Ok([c(16), c(8), c(0), 1.0])
-}
-
 /// `deform` of an SVG drawing.
 fn run_svg(args: &DeformArgs, chain: &Chain) -> anyhow::Result<ExitCode> {
     use warpmorph::shape::{deform::deform_drawing, render::render, svg};
@@ -264,7 +254,11 @@ fn run_svg(args: &DeformArgs, chain: &Chain) -> anyhow::Result<ExitCode> {
         bail!("--tolerance {}: must be a positive number", args.tolerance);
     }
     let drawing = svg::read_svg(&args.input)?;
-    let background = args.background.as_deref().map(parse_colour).transpose()?;
+    let background = args
+        .background
+        .as_deref()
+        .map(super::parse_colour)
+        .transpose()?;
     let shapes_at = |t: f64| deform_drawing(&drawing, &chain.at(t), args.tolerance);
     let full = shapes_at(1.0).map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
     match (args.frames, &args.out, &args.output) {

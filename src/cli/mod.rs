@@ -178,6 +178,17 @@ impl MethodArgs {
     }
 }
 
+/// A `#rrggbb` colour option as straight RGBA in [0, 1].
+pub fn parse_colour(text: &str) -> anyhow::Result<[f32; 4]> {
+    let h = text.trim_start_matches('#');
+    let v = (h.len() == 6)
+        .then(|| u32::from_str_radix(h, 16).ok())
+        .flatten()
+        .ok_or_else(|| anyhow::anyhow!("--background '{text}': expected #rrggbb"))?;
+    let c = |s: u32| ((v >> s) & 255) as f32 / 255.0;
+    Ok([c(16), c(8), c(0), 1.0])
+}
+
 /// Runs `f` on a pool of `threads` workers (all cores when `None`).
 pub fn with_threads<T: Send>(
     threads: Option<u16>,

@@ -83,52 +83,11 @@ fn split_top_level(s: &str) -> Vec<String> {
     out.into_iter().map(|x| x.trim().to_string()).collect()
 }
 
-fn parse_colour(text: &str) -> anyhow::Result<[f32; 4]> {
-    let h = text.trim_start_matches('#');
-    let v = (h.len() == 6)
-        .then(|| u32::from_str_radix(h, 16).ok())
-        .flatten()
-        .with_context(|| format!("--background '{text}': expected #rrggbb"))?;
-    let c = |s: u32| ((v >> s) & 255) as f32 / 255.0;
-    Ok([c(16), c(8), c(0), 1.0])
-}
-
-/// A motion path from SVG path data (parsed by usvg inside a minimal document).
+/// A motion path from SVG path data (its first subpath).
 fn motion_path(d: &str) -> anyhow::Result<MotionPath> {
-    let doc = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1\" height=\"1\"><path d=\"{}\" fill=\"none\" stroke=\"black\"/></svg>", d.replace('"', ""));
-    let tree = usvg::Tree::from_str(&doc, &usvg::Options::default())
-        .map_err(|e| anyhow::anyhow!("--path: cannot parse '{d}': {e}"))?;
-    let mut pts = Vec::new();
-    for node in tree.root().children() {
-        if let usvg::Node::Path(p) = node {
-            let sp = Subpath {
-                start: Point::new(0.0, 0.0),
-                segs: Vec::new(),
-                closed: false,
-            };
-            let mut cur = sp;
-            for seg in p.data().segments() {
-                use tiny_skia::PathSegment as S;
-                let pt = |q: tiny_skia::Point| Point::new(q.x as f64, q.y as f64);
-                match seg {
-                    S::MoveTo(q) if cur.segs.is_empty() => cur.start = pt(q),
-                    S::MoveTo(_) | S::Close => {}
-                    S::LineTo(q) => cur.segs.push(Seg::Line(pt(q))),
-                    S::QuadTo(c, q) => {
-                        let last = cur.segs.last().map_or(cur.start, |s| s.end());
-                        let (c, e) = (pt(c), pt(q));
-                        cur.segs.push(Seg::Cubic(
-                            last + (c - last) * (2.0 / 3.0),
-                            e + (c - e) * (2.0 / 3.0),
-                            e,
-                        ));
-                    }
-                    S::CubicTo(a, b, q) => cur.segs.push(Seg::Cubic(pt(a), pt(b), pt(q))),
-                }
-            }
-            pts = correspond::dense(&cur);
-        }
-    }
+    let subpaths =
+        svg::parse_path_data(d).map_err(|e| anyhow::anyhow!("--path: cannot parse '{d}': {e}"))?;
+    let pts = subpaths.first().map(correspond::dense).unwrap_or_default();
     MotionPath::new(pts).with_context(|| format!("--path '{d}': the curve has no length"))
 }
 
@@ -194,7 +153,11 @@ pub fn run(args: TweenArgs) -> anyhow::Result<ExitCode> {
     if let Some(d) = &args.path {
         tween = tween.with_path(motion_path(d)?, !args.no_orient);
     }
-    let background = args.background.as_deref().map(parse_colour).transpose()?;
+    let background = args
+        .background
+        .as_deref()
+        .map(super::parse_colour)
+        .transpose()?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create", args.out.display()))?;
     let out = SequenceOutput {

@@ -49,6 +49,70 @@ fn colour(paint: &usvg::Paint, opacity: f32) -> Rgba {
     ]
 }
 
+/// The outlines of tiny-skia path data: quadratics raised to cubics, empty subpaths dropped.
+pub fn subpaths_of(data: &tiny_skia::Path) -> Vec<Subpath> {
+    let mut subpaths: Vec<Subpath> = Vec::new();
+    let pt = |q: tiny_skia::Point| Point::new(q.x as f64, q.y as f64);
+    let mut last = Point::new(0.0, 0.0);
+    for seg in data.segments() {
+        use tiny_skia::PathSegment as S;
+        let end = match seg {
+            S::MoveTo(q) => {
+                last = pt(q);
+                subpaths.push(Subpath {
+                    start: last,
+                    segs: Vec::new(),
+                    closed: false,
+                });
+                continue;
+            }
+            S::LineTo(q) => Seg::Line(pt(q)),
+            S::QuadTo(c, q) => {
+                // Degree elevation: the same curve as a cubic.
+                let (c, e) = (pt(c), pt(q));
+                Seg::Cubic(
+                    last + (c - last) * (2.0 / 3.0),
+                    e + (c - e) * (2.0 / 3.0),
+                    e,
+                )
+            }
+            S::CubicTo(c1, c2, q) => Seg::Cubic(pt(c1), pt(c2), pt(q)),
+            S::Close => {
+                if let Some(s) = subpaths.last_mut() {
+                    s.closed = true;
+                    last = s.start;
+                }
+                continue;
+            }
+        };
+        last = end.end();
+        if let Some(s) = subpaths.last_mut() {
+            s.segs.push(end);
+        }
+    }
+    subpaths.retain(|s| !s.segs.is_empty());
+    subpaths
+}
+
+/// The outlines of SVG path data (`d` attribute syntax), parsed by usvg.
+pub fn parse_path_data(d: &str) -> Result<Vec<Subpath>, String> {
+    let doc = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1\" height=\"1\"><path d=\"{}\" fill=\"none\" stroke=\"black\"/></svg>",
+        d.replace(['"', '<', '&'], "")
+    );
+    let tree = usvg::Tree::from_str(&doc, &usvg::Options::default()).map_err(|e| e.to_string())?;
+    Ok(tree
+        .root()
+        .children()
+        .iter()
+        .filter_map(|n| match n {
+            usvg::Node::Path(p) => Some(subpaths_of(p.data())),
+            _ => None,
+        })
+        .flatten()
+        .collect())
+}
+
 fn collect(group: &usvg::Group, opacity: f32, out: &mut Vec<Shape>) {
     let opacity = opacity * group.opacity().get();
     for node in group.children() {
@@ -58,51 +122,7 @@ fn collect(group: &usvg::Group, opacity: f32, out: &mut Vec<Shape>) {
                 let Some(data) = p.data().clone().transform(p.abs_transform()) else {
                     continue;
                 };
-                let mut subpaths: Vec<Subpath> = Vec::new();
-                let pt = |q: tiny_skia::Point| Point::new(q.x as f64, q.y as f64);
-                let mut last = Point::new(0.0, 0.0);
-                for seg in data.segments() {
-                    use tiny_skia::PathSegment as S;
-                    match seg {
-                        S::MoveTo(q) => {
-                            last = pt(q);
-                            subpaths.push(Subpath {
-                                start: last,
-                                segs: Vec::new(),
-                                closed: false,
-                            });
-                        }
-                        S::LineTo(q) => {
-                            last = pt(q);
-                            if let Some(s) = subpaths.last_mut() {
-                                s.segs.push(Seg::Line(last));
-                            }
-                        }
-                        S::QuadTo(c, q) => {
-                            // Degree elevation: the same curve as a cubic.
-                            let (c, e) = (pt(c), pt(q));
-                            let c1 = last + (c - last) * (2.0 / 3.0);
-                            let c2 = e + (c - e) * (2.0 / 3.0);
-                            last = e;
-                            if let Some(s) = subpaths.last_mut() {
-                                s.segs.push(Seg::Cubic(c1, c2, e));
-                            }
-                        }
-                        S::CubicTo(c1, c2, q) => {
-                            last = pt(q);
-                            if let Some(s) = subpaths.last_mut() {
-                                s.segs.push(Seg::Cubic(pt(c1), pt(c2), last));
-                            }
-                        }
-                        S::Close => {
-                            if let Some(s) = subpaths.last_mut() {
-                                s.closed = true;
-                                last = s.start;
-                            }
-                        }
-                    }
-                }
-                subpaths.retain(|s| !s.segs.is_empty());
+                let subpaths = subpaths_of(&data);
                 if subpaths.is_empty() {
                     continue;
                 }
