@@ -1,5 +1,5 @@
 //! Position error of coarse TPS / MLS fields against the exact map, on the sample morph's
-//! midpoint (512²): `cargo run --release --example field_error`.
+//! midpoint (512²): `cargo bench --bench field_error` (a measurement, not a timing).
 use warpmorph::geom::Point;
 use warpmorph::io::points::{border_points, PointFile};
 use warpmorph::warp::mls::MlsKind;
