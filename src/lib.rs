@@ -31,6 +31,8 @@ pub mod morph;
 pub mod overlay;
 pub mod raster;
 pub mod shape;
+#[cfg(test)]
+mod testutil;
 pub mod warp;
 
 pub use error::Error;

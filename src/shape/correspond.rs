@@ -300,13 +300,8 @@ mod tests {
 
     #[test]
     fn the_chosen_rotation_is_the_minimum_over_all_rotations() {
-        let mut k = 3u64;
-        let mut rnd = || {
-            k = k
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (k >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut g = crate::testutil::Lcg::new(3);
+        let mut rnd = || g.unit();
         for _ in 0..50 {
             let n = 5 + (rnd() * 40.0) as usize;
             let a: Vec<Point> = (0..n)

@@ -164,13 +164,8 @@ mod tests {
     use super::*;
 
     fn pts() -> (Vec<Point>, Vec<Point>) {
-        let mut k = 7u64;
-        let mut r = || {
-            k = k
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (k >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut g = crate::testutil::Lcg::new(7);
+        let mut r = || g.unit();
         let from: Vec<Point> = (0..70)
             .map(|_| Point::new(r() * 1000.0, r() * 1000.0))
             .collect();

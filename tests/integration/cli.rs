@@ -33,6 +33,27 @@ pub(crate) fn assert_bad(out: &Output, needles: &[&str], output: &Path) {
 }
 
 /// A morph over two small images with the given point-file texts; returns its output and folder.
+/// `morph DIR/a.png DIR/b.png --points-a DIR/a.txt --points-b DIR/b.txt --frames N --out OUT`
+/// followed by `extra`.
+fn morph_args(dir: &Path, frames: &str, out: &Path, extra: &[&str]) -> Vec<String> {
+    let f = |n: &str| s(&dir.join(n)).to_string();
+    let mut args: Vec<String> = vec![
+        "morph".into(),
+        f("a.png"),
+        f("b.png"),
+        "--points-a".into(),
+        f("a.txt"),
+        "--points-b".into(),
+        f("b.txt"),
+        "--frames".into(),
+        frames.into(),
+        "--out".into(),
+        s(out).into(),
+    ];
+    args.extend(extra.iter().map(|x| x.to_string()));
+    args
+}
+
 fn morph_with(pa: &str, pb: &str, extra: &[&str]) -> (Output, PathBuf, tempfile::TempDir) {
     let d = tmp();
     let (a, b) = (d.path().join("a.png"), d.path().join("b.png"));
@@ -41,21 +62,10 @@ fn morph_with(pa: &str, pb: &str, extra: &[&str]) -> (Output, PathBuf, tempfile:
     std::fs::write(d.path().join("a.txt"), pa).unwrap();
     std::fs::write(d.path().join("b.txt"), pb).unwrap();
     let out_dir = d.path().join("frames");
-    let mut args = vec![
-        "morph".to_string(),
-        s(&a).into(),
-        s(&b).into(),
-        "--points-a".into(),
-        s(&d.path().join("a.txt")).into(),
-        "--points-b".into(),
-        s(&d.path().join("b.txt")).into(),
-        "--frames".into(),
-        "3".into(),
-        "--out".into(),
-        s(&out_dir).into(),
-    ];
-    args.extend(extra.iter().map(|x| x.to_string()));
-    let out = bin().args(&args).output().unwrap();
+    let out = bin()
+        .args(morph_args(d.path(), "3", &out_dir, extra))
+        .output()
+        .unwrap();
     (out, out_dir, d)
 }
 
@@ -300,23 +310,7 @@ fn images_of_different_sizes_need_resize() {
     std::fs::write(d.path().join("a.txt"), OK3).unwrap();
     std::fs::write(d.path().join("b.txt"), "20 20\n100 20\n60 80\n").unwrap();
     let frames = d.path().join("f");
-    let args = |extra: &[&str]| {
-        let mut v = vec![
-            "morph".to_string(),
-            s(&a).into(),
-            s(&b).into(),
-            "--points-a".into(),
-            s(&d.path().join("a.txt")).into(),
-            "--points-b".into(),
-            s(&d.path().join("b.txt")).into(),
-            "--frames".into(),
-            "2".into(),
-            "--out".into(),
-            s(&frames).into(),
-        ];
-        v.extend(extra.iter().map(|x| x.to_string()));
-        v
-    };
+    let args = |extra: &[&str]| morph_args(d.path(), "2", &frames, extra);
     let out = bin().args(args(&[])).output().unwrap();
     assert_bad(&out, &["64x48", "128x96", "--resize"], &frames);
     let out = bin().args(args(&["--resize"])).output().unwrap();
