@@ -3,8 +3,8 @@
 use crate::error::Error;
 use crate::io::grid::Grid;
 use crate::io::image::{load, Loaded};
-use crate::io::points::{Correspondence, PointFile, Which};
-use crate::mesh::{Mesh, MeshError};
+use crate::io::points::{Correspondence, PointFile};
+use crate::mesh::Mesh;
 use crate::warp::scattered::{Scattered, ScatteredMap};
 use crate::warp::spline::{folded_cells, sampled_mesh, subdivisions};
 use image::imageops::FilterType;
@@ -240,23 +240,7 @@ pub fn build_mesh(points: &Correspondence, kind: MeshKind) -> Result<Mesh, Error
         MeshKind::Morph => Mesh::for_morph(a, b),
         MeshKind::Warp => Mesh::for_warp(a, b),
     };
-    result.map_err(|e| {
-        // Name the set that failed: re-run the checks one set at a time.
-        let which = if crate::mesh::delaunay(&points.a).is_err() {
-            Which::A
-        } else if matches!(kind, MeshKind::Warp) || crate::mesh::delaunay(&points.b).is_err() {
-            Which::B
-        } else {
-            Which::Mean
-        };
-        let e = match (&e, which) {
-            (MeshError::CountMismatch { .. }, _) => e,
-            (_, Which::A) => crate::mesh::delaunay(&points.a).unwrap_err(),
-            (_, Which::B) => crate::mesh::delaunay(&points.b).unwrap_err(),
-            _ => e,
-        };
-        Error::Points(points.explain(&e, which))
-    })
+    result.map_err(|e| Error::Points(points.explain(&e.error, e.set)))
 }
 
 /// One warning line per fold-over triangle, naming its points.

@@ -45,6 +45,31 @@ pub enum MeshError {
     },
 }
 
+/// Which point set of a correspondence an error is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PointSet {
+    /// The first set (image A, or a warp's source).
+    A,
+    /// The second set (image B, or a warp's destination).
+    B,
+    /// Their mean (the morph's triangulation).
+    Mean,
+}
+
+/// A mesh error and the point set it came from.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{set:?} points: {error}")]
+pub struct SetError {
+    /// The set that failed.
+    pub set: PointSet,
+    /// What is wrong with it.
+    pub error: MeshError,
+}
+
+fn in_set<T>(set: PointSet, r: Result<T, MeshError>) -> Result<T, SetError> {
+    r.map_err(|error| SetError { set, error })
+}
+
 /// Delaunay triangles of `points` (indices into `points`), each with positive signed area
 /// (clockwise on screen), in spade's deterministic order.
 pub fn delaunay(points: &[Point]) -> Result<Vec<[u32; 3]>, MeshError> {
@@ -101,12 +126,13 @@ pub struct Mesh {
 
 impl Mesh {
     /// The morph mesh: Delaunay of the mean of the two sets, so the topology is the same at every t.
-    pub fn for_morph(a: Vec<Point>, b: Vec<Point>) -> Result<Mesh, MeshError> {
-        check_lengths(&a, &b)?;
-        delaunay(&a)?;
-        delaunay(&b)?;
+    /// Errors name the set that failed: A, B, or their mean.
+    pub fn for_morph(a: Vec<Point>, b: Vec<Point>) -> Result<Mesh, SetError> {
+        in_set(PointSet::A, check_lengths(&a, &b))?;
+        in_set(PointSet::A, delaunay(&a))?;
+        in_set(PointSet::B, delaunay(&b))?;
         let mean: Vec<Point> = a.iter().zip(&b).map(|(p, q)| p.midpoint(*q)).collect();
-        let triangles = delaunay(&mean)?;
+        let triangles = in_set(PointSet::Mean, delaunay(&mean))?;
         Ok(Mesh {
             points_a: a,
             points_b: b,
@@ -115,10 +141,11 @@ impl Mesh {
     }
 
     /// The warp mesh: Delaunay of the destination set `b`, which is what gets rasterised.
-    pub fn for_warp(a: Vec<Point>, b: Vec<Point>) -> Result<Mesh, MeshError> {
-        check_lengths(&a, &b)?;
-        delaunay(&a)?;
-        let triangles = delaunay(&b)?;
+    /// Errors name the set that failed: A (source) or B (destination).
+    pub fn for_warp(a: Vec<Point>, b: Vec<Point>) -> Result<Mesh, SetError> {
+        in_set(PointSet::A, check_lengths(&a, &b))?;
+        in_set(PointSet::A, delaunay(&a))?;
+        let triangles = in_set(PointSet::B, delaunay(&b))?;
         Ok(Mesh {
             points_a: a,
             points_b: b,

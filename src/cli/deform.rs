@@ -322,17 +322,20 @@ pub fn run(args: DeformArgs) -> anyhow::Result<ExitCode> {
         filter: args.filter,
         ..Default::default()
     };
+    let mesh_at = |t: f64| {
+        image_mesh(&chain.at(t), w, h, step, 0.25).map_err(|e| {
+            anyhow::anyhow!(
+                "{}: {e} (the lattice must cover every pixel of the image; `warpmorph grid` makes one that does)",
+                args.input.display()
+            )
+        })
+    };
     let render = |t: f64| -> anyhow::Result<image::RgbaImage> {
-        let c = chain.at(t);
-        let (mesh, moved) = image_mesh(&c, w, h, step, 0.25).map_err(|e| {
-            anyhow::anyhow!("{}: {e} (the lattice must cover every pixel of the image; `warpmorph grid` makes one that does)", args.input.display())
-        })?;
+        let (mesh, moved) = mesh_at(t)?;
         Ok(deform_image(&img.image, true, &mesh, &moved, sampling))
     };
     // Check the full deformation (and its errors) before anything is written.
-    let (mesh, moved) = image_mesh(&chain, w, h, step, 0.25).map_err(|e| {
-        anyhow::anyhow!("{}: {e} (the lattice must cover every pixel of the image; `warpmorph grid` makes one that does)", args.input.display())
-    })?;
+    let (mesh, moved) = mesh_at(1.0)?;
     let folds = folded_triangles(&mesh, &moved);
     if folds > 0 {
         super::print_warnings(&[format!(
@@ -340,7 +343,9 @@ pub fn run(args: DeformArgs) -> anyhow::Result<ExitCode> {
             mesh.triangles.len()
         )]);
     }
-    let full = with_threads(args.common.threads, || render(1.0))??;
+    let full = with_threads(args.common.threads, || {
+        deform_image(&img.image, true, &mesh, &moved, sampling)
+    })?;
     let alpha = img.has_alpha || full.pixels().any(|p| p[3] < 255);
     match (args.frames, &args.out, &args.output) {
         (Some(n), Some(dir), _) => {

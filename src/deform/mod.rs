@@ -58,6 +58,19 @@ pub enum DeformError {
 }
 
 impl Deformer {
+    /// The image of `p` under a pointwise deformer (a pull, a vertex map, returns `p`);
+    /// `index` is the deformer's 1-based place in its chain, for messages.
+    fn map_point(&self, p: Point, index: usize) -> Result<Point, DeformError> {
+        Ok(match self {
+            Deformer::Lattice(l) => l
+                .apply(p)
+                .map_err(|source| DeformError::Lattice { index, source })?,
+            Deformer::Ffd(f) => f.apply(p),
+            Deformer::Polyline(pl) => pl.apply(p),
+            Deformer::Pull(_) => p,
+        })
+    }
+
     /// Whether this deformer moves nothing (control points at rest, or a zero pull).
     pub fn is_identity(&self) -> bool {
         match self {
@@ -102,25 +115,30 @@ impl Chain {
             if d.is_identity() {
                 continue;
             }
-            match d {
-                Deformer::Lattice(l) => {
-                    for p in &mut v {
-                        *p = l
-                            .apply(*p)
-                            .map_err(|source| DeformError::Lattice { index, source })?;
-                    }
-                }
-                Deformer::Ffd(f) => v.iter_mut().for_each(|p| *p = f.apply(*p)),
-                Deformer::Polyline(pl) => v.iter_mut().for_each(|p| *p = pl.apply(*p)),
-                Deformer::Pull(pull) => {
-                    let d = pull
-                        .displacements(&v, neighbours)
-                        .map_err(|source| DeformError::Pull { index, source })?;
-                    v.iter_mut().zip(d).for_each(|(p, dp)| *p += dp);
+            if let Deformer::Pull(pull) = d {
+                let d = pull
+                    .displacements(&v, neighbours)
+                    .map_err(|source| DeformError::Pull { index, source })?;
+                v.iter_mut().zip(d).for_each(|(p, dp)| *p += dp);
+            } else {
+                for p in &mut v {
+                    *p = d.map_point(*p, index)?;
                 }
             }
         }
         Ok(v)
+    }
+
+    /// The image of one point under a pointwise chain (pulls, which need a vertex graph, are
+    /// skipped: call [`Chain::apply`] for chains that hold one).
+    pub fn map_point(&self, p: Point) -> Result<Point, DeformError> {
+        let mut q = p;
+        for (k, d) in self.0.iter().enumerate() {
+            if !d.is_identity() {
+                q = d.map_point(q, k + 1)?;
+            }
+        }
+        Ok(q)
     }
 
     /// Whether the chain is a pointwise map (no pull), so its error between vertices can be
@@ -212,7 +230,7 @@ impl ImageMesh {
                     (j + 1) * nc + i + 1,
                 ];
                 let c = self.points[ks[0]].midpoint(self.points[ks[3]]);
-                let Ok(exact) = chain.apply(&[c], &[Vec::new()]) else {
+                let Ok(exact) = chain.map_point(c) else {
                     continue;
                 };
                 let m = ks.map(|k| moved[k]);
@@ -220,7 +238,7 @@ impl ImageMesh {
                     0.25 * (m[0].x + m[1].x + m[2].x + m[3].x),
                     0.25 * (m[0].y + m[1].y + m[2].y + m[3].y),
                 );
-                worst = worst.max(mean.distance(exact[0]));
+                worst = worst.max(mean.distance(exact));
             }
         }
         worst

@@ -4,7 +4,7 @@
 //! a comment, blank lines are skipped. Coordinates are pixels with pixel centres at integers.
 
 use crate::geom::Point;
-use crate::mesh::MeshError;
+use crate::mesh::{MeshError, PointSet};
 use std::fmt;
 use std::path::Path;
 
@@ -292,11 +292,11 @@ impl Correspondence {
     }
 
     /// A mesh error of the set `which` ("A", "B", the mean...) told in terms of the files.
-    pub fn explain(&self, e: &MeshError, which: Which) -> PointsError {
+    pub fn explain(&self, e: &MeshError, which: PointSet) -> PointsError {
         let set = match which {
-            Which::A => self.files[0].name.clone(),
-            Which::B => self.files[1].name.clone(),
-            Which::Mean => format!(
+            PointSet::A => self.files[0].name.clone(),
+            PointSet::B => self.files[1].name.clone(),
+            PointSet::Mean => format!(
                 "the mean of {} and {}",
                 self.files[0].name, self.files[1].name
             ),
@@ -316,17 +316,6 @@ impl Correspondence {
             other => format!("{set}: {other}"),
         })
     }
-}
-
-/// Which point set a message is about.
-#[derive(Clone, Copy, Debug)]
-pub enum Which {
-    /// The first file.
-    A,
-    /// The second file.
-    B,
-    /// Their mean (the morph's triangulation).
-    Mean,
 }
 
 impl fmt::Display for PointFile {

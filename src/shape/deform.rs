@@ -48,10 +48,6 @@ fn polyline(sp: &Subpath, tol: f64) -> Vec<Point> {
     pts
 }
 
-fn map_point(chain: &Chain, p: Point) -> Result<Point, DeformError> {
-    Ok(chain.apply(&[p], &[Vec::new()])?[0])
-}
-
 /// Appends the deformed edge from `a` to `b` (each a rest point with its image; f(a) not
 /// appended) to `out`, split where it bends.
 fn adaptive(
@@ -63,7 +59,7 @@ fn adaptive(
     out: &mut Vec<Point>,
 ) -> Result<(), DeformError> {
     let m = a.midpoint(b);
-    let fm = map_point(chain, m)?;
+    let fm = chain.map_point(m)?;
     if depth < 16 && fm.distance(fa.midpoint(fb)) > tol {
         adaptive(chain, (a, fa), (m, fm), tol, depth + 1, out)?;
         adaptive(chain, (m, fm), (b, fb), tol, depth + 1, out)?;
@@ -89,12 +85,12 @@ pub fn deform_drawing(d: &Drawing, chain: &Chain, tol: f64) -> Result<Drawing, D
         for shape in &mut out.shapes {
             for sp in &mut shape.subpaths {
                 let rest = polyline(sp, tol / 4.0);
-                let mut pts = vec![map_point(chain, rest[0])?];
+                let mut pts = vec![chain.map_point(rest[0])?];
                 let n = rest.len();
                 let edges = if sp.closed { n } else { n - 1 };
                 for k in 0..edges {
                     let (a, b) = (rest[k], rest[(k + 1) % n]);
-                    let (fa, fb) = (*pts.last().unwrap(), map_point(chain, b)?);
+                    let (fa, fb) = (*pts.last().unwrap(), chain.map_point(b)?);
                     adaptive(chain, (a, fa), (b, fb), tol, 0, &mut pts)?;
                 }
                 if sp.closed {
