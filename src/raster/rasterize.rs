@@ -71,12 +71,25 @@ fn fix(p: Point) -> (i64, i64) {
     )
 }
 
+/// `floor(a / b)` for `b > 0` and `|a|, b < 2^52`. The f64 quotient is within one of the
+/// exact one (a 64-bit integer division is several times slower on common CPUs); the remainder
+/// decides the last step, so the result is exact.
+#[inline]
 fn floor_div(a: i64, b: i64) -> i64 {
-    a.div_euclid(b)
+    debug_assert!(b > 0 && a.unsigned_abs() < 1 << 52 && b < 1 << 52);
+    let q = (a as f64 / b as f64) as i64;
+    let r = a - q * b;
+    if r < 0 {
+        q - 1
+    } else if r >= b {
+        q + 1
+    } else {
+        q
+    }
 }
 
 fn ceil_div(a: i64, b: i64) -> i64 {
-    -(-a).div_euclid(b)
+    -floor_div(-a, b)
 }
 
 impl MeshRaster {
@@ -219,13 +232,21 @@ impl MeshRaster {
         self.height
     }
 
+    /// Mean number of pixels of the grid per drawable triangle: a measure of how long the spans
+    /// are (about the square root of it).
+    pub fn pixels_per_triangle(&self) -> usize {
+        let n = self.tris.iter().filter(|t| t.is_some()).count().max(1);
+        self.width * self.height / n
+    }
+
     /// Number of bands of [`BAND_ROWS`] rows.
     pub fn band_count(&self) -> usize {
         self.bands.len()
     }
 
     /// Calls `span(triangle, y, x0, x1)` for every run of pixels `x0..x1` (exclusive) of row `y`
-    /// inside band `band` that `triangle` owns, triangles in index order, then the boundary pixels.
+    /// inside band `band` that `triangle` owns, triangles in index order (each from its top row
+    /// down), then the boundary pixels.
     pub fn for_each_span(&self, band: usize, mut span: impl FnMut(usize, usize, usize, usize)) {
         let r0 = band * BAND_ROWS;
         let r1 = (r0 + BAND_ROWS).min(self.height);
@@ -233,10 +254,16 @@ impl MeshRaster {
             let tri = self.tris[t as usize].as_ref().unwrap();
             let ya = tri.y0.max(r0 as i64);
             let yb = tri.y1.min(r1 as i64 - 1);
+            if ya > yb {
+                continue;
+            }
+            let mut walk = RowWalk::new(tri, ya, self.width);
             for y in ya..=yb {
-                if let Some((x0, x1)) = self.row_span(tri, y) {
+                if let Some((x0, x1)) = walk.span() {
+                    debug_assert_eq!(Some((x0, x1)), self.row_span(tri, y));
                     span(t as usize, y as usize, x0, x1);
                 }
+                walk.step();
             }
         }
         let start = self.extra.partition_point(|e| (e.0 as usize) < r0);
@@ -248,7 +275,8 @@ impl MeshRaster {
         }
     }
 
-    /// The pixel run of row `y` inside `tri`, clipped to the grid.
+    /// The pixel run of row `y` inside `tri`, clipped to the grid, computed directly (the
+    /// definition [`RowWalk`] steps incrementally).
     fn row_span(&self, tri: &Tri, y: i64) -> Option<(usize, usize)> {
         let py = y * FIX;
         let (mut lo, mut hi) = (0i64, self.width as i64 - 1);
@@ -272,6 +300,111 @@ impl MeshRaster {
                     || (e.eval(lo * FIX, py) >= e.bias && e.eval(hi * FIX, py) >= e.bias))
         );
         (lo <= hi).then(|| (lo as usize, hi as usize + 1))
+    }
+}
+
+/// One edge's bound on a row, stepped from row to row without division.
+///
+/// Row `y`'s pixels `x` inside the edge satisfy `c(y) - dy·FIX·x >= bias` with
+/// `c(y) = dx·(y·FIX - ay) + dy·ax`. For `dy > 0` that is `x <= floor(N / m)` and for `dy < 0`
+/// `x >= -floor(N / m)`, with `N = c - bias` and `m = |dy|·FIX`; `N` grows by `dx·FIX` per row,
+/// so `floor(N / m)` is kept as quotient and remainder and stepped by adding.
+#[derive(Clone, Copy, Debug)]
+struct EdgeWalk {
+    /// floor(N / m).
+    q: i64,
+    /// N - q·m, in 0..m.
+    r: i64,
+    m: i64,
+    /// floor(dx·FIX / m) and its remainder.
+    qs: i64,
+    rs: i64,
+}
+
+impl EdgeWalk {
+    fn new(n: i64, m: i64, step: i64) -> EdgeWalk {
+        let (q, qs) = (floor_div(n, m), floor_div(step, m));
+        EdgeWalk {
+            q,
+            r: n - q * m,
+            m,
+            qs,
+            rs: step - qs * m,
+        }
+    }
+
+    #[inline]
+    fn step(&mut self) {
+        self.q += self.qs;
+        self.r += self.rs;
+        if self.r >= self.m {
+            self.r -= self.m;
+            self.q += 1;
+        }
+    }
+}
+
+/// A triangle's pixel runs row by row, from its first row down.
+struct RowWalk {
+    /// Bounds from the edges: `(walk, true)` bounds the left end, `(walk, false)` the right.
+    bounds: [(EdgeWalk, bool); 3],
+    count: usize,
+    /// Horizontal edges: `c(y)` and its step per row, and the bias. Only their own row can fail.
+    flat: [(i64, i64, i64); 3],
+    flats: usize,
+    width: i64,
+}
+
+impl RowWalk {
+    fn new(tri: &Tri, y: i64, width: usize) -> RowWalk {
+        let py = y * FIX;
+        let blank = EdgeWalk::new(0, 1, 0);
+        let mut w = RowWalk {
+            bounds: [(blank, false); 3],
+            count: 0,
+            flat: [(0, 0, 0); 3],
+            flats: 0,
+            width: width as i64,
+        };
+        for e in &tri.edges {
+            let c = e.dx * (py - e.ay) + e.dy * e.ax;
+            if e.dy == 0 {
+                w.flat[w.flats] = (c, e.dx * FIX, e.bias);
+                w.flats += 1;
+            } else {
+                let walk = EdgeWalk::new(c - e.bias, e.dy.abs() * FIX, e.dx * FIX);
+                w.bounds[w.count] = (walk, e.dy < 0);
+                w.count += 1;
+            }
+        }
+        w
+    }
+
+    /// The current row's run `x0..x1`, clipped to the grid.
+    #[inline]
+    fn span(&self) -> Option<(usize, usize)> {
+        if self.flat[..self.flats].iter().any(|&(c, _, bias)| c < bias) {
+            return None;
+        }
+        let (mut lo, mut hi) = (0i64, self.width - 1);
+        for &(e, left) in &self.bounds[..self.count] {
+            if left {
+                lo = lo.max(-e.q);
+            } else {
+                hi = hi.min(e.q);
+            }
+        }
+        (lo <= hi).then(|| (lo as usize, hi as usize + 1))
+    }
+
+    #[inline]
+    fn step(&mut self) {
+        for (e, _) in &mut self.bounds[..self.count] {
+            e.step();
+        }
+        for f in &mut self.flat[..self.flats] {
+            f.0 += f.1;
+        }
     }
 }
 
@@ -331,6 +464,23 @@ mod tests {
             });
         }
         count
+    }
+
+    #[test]
+    fn floor_division_is_exact() {
+        let mut rng = crate::testutil::Lcg::new(3);
+        for k in 0..200_000 {
+            let scale = [10.0, 1e4, 1e9, 2e15][k % 4];
+            let b = 1 + (rng.unit() * scale) as i64;
+            let a = ((rng.unit() - 0.5) * 2.0 * scale * (2e15 / scale).min(1e3)) as i64;
+            // Near-multiples too, where the f64 quotient rounds across an integer.
+            let a = if k % 3 == 0 {
+                (a / b) * b - (k % 5) as i64 + 2
+            } else {
+                a
+            };
+            assert_eq!(floor_div(a, b), a.div_euclid(b), "{a} / {b}");
+        }
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! drivers: a triangle mesh (one affine map per triangle) and a dense field interpolated between
 //! grid nodes (linear along a row inside a cell).
 
-use super::fast::{self, SpanSource};
+use super::fast::{self, Line, Listed, SpanSource};
 use super::rasterize::{MeshRaster, BAND_ROWS};
 use super::sample::{
     to_rgba8, EdgeMode, Filter, OpaqueTexels, PremulTexels, Rgbaf, Sampler, Texels,
@@ -68,6 +68,15 @@ pub struct SpanMap {
 }
 
 impl SpanMap {
+    /// The positions in the f32 form of the fast kernels.
+    #[inline]
+    pub fn line(&self) -> Line {
+        Line {
+            start: (self.start.0 as f32, self.start.1 as f32),
+            step: (self.step.0 as f32, self.step.1 as f32),
+        }
+    }
+
     /// The span of row `y` from column `x0` under the destination-to-source map `m`.
     #[inline]
     pub fn of_affine(m: &Affine, x0: usize, y: usize) -> SpanMap {
@@ -145,6 +154,29 @@ impl<'a> Painter<'a> {
         self.b.is_some()
     }
 
+    /// Whether runs can be painted from listed positions ([`Painter::paint_listed`]).
+    pub fn lists(&self) -> bool {
+        self.fast
+    }
+
+    /// Fills `out` (RGBA8, `out.len() / 4` pixels) from per-pixel source positions: `a` in the
+    /// first source, `b` in the second (ignored without one). Only when [`Painter::lists`]; the
+    /// bytes equal [`Painter::paint`]'s for the same positions.
+    #[inline]
+    pub fn paint_listed(&self, a: Listed, b: Listed, out: &mut [u8]) {
+        assert!(self.fast, "listed positions take the fast kernel only");
+        let (w, h) = self.a.dims();
+        let a = fast::RunSource {
+            raw: self.a.image.as_raw(),
+            track: a,
+        };
+        let b = self.b.map(|(s, d, _)| {
+            let raw = s.image.as_raw();
+            (fast::RunSource { raw, track: b }, d)
+        });
+        fast::span(a, b, w, h, out)
+    }
+
     /// Fills `out` (RGBA8, `out.len() / 4` pixels) along the span: `ma` in the first source,
     /// `mb` in the second (ignored without one).
     #[inline]
@@ -153,8 +185,7 @@ impl<'a> Painter<'a> {
             let (w, h) = self.a.dims();
             let src = |s: &'a Source<'a>, m: SpanMap| SpanSource {
                 raw: s.image.as_raw(),
-                start: (m.start.0 as f32, m.start.1 as f32),
-                step: (m.step.0 as f32, m.step.1 as f32),
+                track: m.line(),
             };
             let b = self.b.map(|(b, d, _)| (src(b, mb), d));
             return fast::span(src(self.a, ma), b, w, h, out);
@@ -323,6 +354,10 @@ pub fn render_into(raster: &MeshRaster, layers: &Layers, sampling: Sampling, out
     mesh_bands(raster, &painter, maps_a, maps_b, out);
 }
 
+/// Below this many pixels per triangle (spans of some 30 pixels or fewer), a fine mesh is drawn
+/// row by row from listed positions rather than span by span.
+const LISTED_BELOW: usize = 1024;
+
 fn mesh_bands(
     raster: &MeshRaster,
     painter: &Painter,
@@ -330,11 +365,61 @@ fn mesh_bands(
     maps_b: &[Affine],
     out: &mut RgbaImage,
 ) {
+    let listed = painter.lists() && raster.pixels_per_triangle() < LISTED_BELOW;
+    mesh_bands_by(raster, painter, maps_a, maps_b, out, listed)
+}
+
+/// [`mesh_bands`] span by span, or (`listed`, only with [`Painter::lists`]) from listed positions
+/// row by row: the same bytes either way.
+fn mesh_bands_by(
+    raster: &MeshRaster,
+    painter: &Painter,
+    maps_a: &[Affine],
+    maps_b: &[Affine],
+    out: &mut RgbaImage,
+    listed: bool,
+) {
     let stride = raster.width() * 4;
     let src = painter.first().image();
     let same_size = src.width() as usize * 4 == stride;
     let (src_raw, src_h) = (src.as_raw(), src.height() as usize);
+    // An identity triangle of a single warp copies its bytes: exact, alpha and hidden colour
+    // included.
+    let identity: Vec<bool> = if painter.blends() || !same_size {
+        Vec::new()
+    } else {
+        maps_a.iter().map(|m| *m == Affine::IDENTITY).collect()
+    };
+    let copies = |tri: usize, y: usize| !identity.is_empty() && identity[tri] && y < src_h;
     let buf: &mut [u8] = out.as_mut();
+    if listed {
+        // Fill the band's positions span by span, then sample it in long runs.
+        let w = raster.width();
+        buf.par_chunks_mut(stride * BAND_ROWS)
+            .enumerate()
+            .for_each_init(Rows::default, |rows, (band, chunk)| {
+                let y_base = band * BAND_ROWS;
+                rows.clear(chunk.len() / 4);
+                raster.for_each_span(band, |tri, y, x0, x1| {
+                    let first = (y - y_base) * w;
+                    if copies(tri, y) {
+                        chunk[(first + x0) * 4..(first + x1) * 4]
+                            .copy_from_slice(&src_raw[y * stride + x0 * 4..y * stride + x1 * 4]);
+                        return;
+                    }
+                    let (i, j) = (first + x0, first + x1);
+                    let line = SpanMap::of_affine(&maps_a[tri], x0, y).line();
+                    fill(&mut rows.xa[i..j], &mut rows.ya[i..j], line);
+                    if painter.blends() {
+                        let line = SpanMap::of_affine(&maps_b[tri], x0, y).line();
+                        fill(&mut rows.xb[i..j], &mut rows.yb[i..j], line);
+                    }
+                    rows.covered.mark(i, j);
+                });
+                rows.paint(painter, chunk);
+            });
+        return;
+    }
     buf.par_chunks_mut(stride * BAND_ROWS)
         .enumerate()
         .for_each(|(band, chunk)| {
@@ -342,8 +427,7 @@ fn mesh_bands(
             raster.for_each_span(band, |tri, y, x0, x1| {
                 let row = &mut chunk[(y - y_base) * stride..][..stride];
                 let px = &mut row[x0 * 4..x1 * 4];
-                if !painter.blends() && maps_a[tri] == Affine::IDENTITY && same_size && y < src_h {
-                    // An identity triangle copies its bytes: exact, alpha and hidden colour included.
+                if copies(tri, y) {
                     px.copy_from_slice(&src_raw[y * stride + x0 * 4..y * stride + x1 * 4]);
                     return;
                 }
@@ -354,9 +438,153 @@ fn mesh_bands(
         });
 }
 
+/// The positions `line.point(k)` into `xs`, `ys` (the same values, four at a time).
+#[inline]
+fn fill(xs: &mut [f32], ys: &mut [f32], line: Line) {
+    let n = xs.len();
+    let ys = &mut ys[..n];
+    let mut k = 0;
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of x86-64; the stores stay inside the slices (k + 4 <= n).
+    unsafe {
+        use std::arch::x86_64::*;
+        let (sx, sy) = (_mm_set1_ps(line.start.0), _mm_set1_ps(line.start.1));
+        let (dx, dy) = (_mm_set1_ps(line.step.0), _mm_set1_ps(line.step.1));
+        let mut kv = _mm_setr_ps(0.0, 1.0, 2.0, 3.0);
+        while k + 4 <= n {
+            _mm_storeu_ps(xs.as_mut_ptr().add(k), _mm_add_ps(sx, _mm_mul_ps(kv, dx)));
+            _mm_storeu_ps(ys.as_mut_ptr().add(k), _mm_add_ps(sy, _mm_mul_ps(kv, dy)));
+            kv = _mm_add_ps(kv, _mm_set1_ps(4.0));
+            k += 4;
+        }
+    }
+    for k in k..n {
+        (xs[k], ys[k]) = fast::Track::point(&line, k);
+    }
+}
+
+/// A set of pixel indices, one bit each.
+#[derive(Default)]
+struct Bits(Vec<u64>);
+
+impl Bits {
+    fn clear(&mut self, n: usize) {
+        self.0.clear();
+        self.0.resize(n.div_ceil(64), 0);
+    }
+
+    /// Adds `i..j`.
+    #[inline]
+    fn mark(&mut self, i: usize, j: usize) {
+        let (mut i, words) = (i, &mut self.0);
+        while i < j {
+            let (w, b) = (i / 64, i % 64);
+            let n = (64 - b).min(j - i);
+            words[w] |= (u64::MAX >> (64 - n)) << b;
+            i += n;
+        }
+    }
+
+    /// The runs `i..j` of consecutive members, in order.
+    fn runs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let n = self.0.len() * 64;
+        let bit = move |i: usize| self.0[i / 64] >> (i % 64) & 1 == 1;
+        // The next index at or after `i` whose bit is `want`, or n.
+        let seek = move |mut i: usize, want: bool| {
+            while i < n {
+                let word = if want {
+                    self.0[i / 64]
+                } else {
+                    !self.0[i / 64]
+                } >> (i % 64);
+                if word != 0 {
+                    return i + word.trailing_zeros() as usize;
+                }
+                i = (i / 64 + 1) * 64;
+            }
+            n
+        };
+        let mut at = 0;
+        std::iter::from_fn(move || {
+            let i = seek(at, true);
+            if i >= n {
+                return None;
+            }
+            debug_assert!(bit(i));
+            let j = seek(i, false);
+            at = j;
+            Some((i, j))
+        })
+    }
+}
+
+/// A band's source positions per pixel (both layers) and which pixels are to be sampled.
+#[derive(Default)]
+struct Rows {
+    xa: Vec<f32>,
+    ya: Vec<f32>,
+    xb: Vec<f32>,
+    yb: Vec<f32>,
+    covered: Bits,
+}
+
+impl Rows {
+    fn clear(&mut self, pixels: usize) {
+        for v in [&mut self.xa, &mut self.ya, &mut self.xb, &mut self.yb] {
+            v.resize(pixels, 0.0);
+        }
+        self.covered.clear(pixels);
+    }
+
+    /// Paints every run of covered pixels into `chunk` (whole rows of the grid, so a run may
+    /// go on from one row into the next).
+    fn paint(&self, painter: &Painter, chunk: &mut [u8]) {
+        for (i, j) in self.covered.runs() {
+            let (a, b) = (
+                Listed {
+                    xs: &self.xa[i..j],
+                    ys: &self.ya[i..j],
+                },
+                Listed {
+                    xs: &self.xb[i..j],
+                    ys: &self.yb[i..j],
+                },
+            );
+            painter.paint_listed(a, b, &mut chunk[i * 4..j * 4]);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bit_runs_are_the_marked_ranges_merged() {
+        let mut rng = crate::testutil::Lcg::new(11);
+        for _ in 0..200 {
+            let n = 1 + (rng.unit() * 300.0) as usize;
+            let (mut bits, mut want) = (Bits::default(), vec![false; n]);
+            bits.clear(n);
+            for _ in 0..(rng.unit() * 8.0) as usize {
+                let i = (rng.unit() * n as f64) as usize;
+                let j = (i + (rng.unit() * 90.0) as usize).min(n);
+                bits.mark(i, j);
+                want[i..j].iter_mut().for_each(|c| *c = true);
+            }
+            let mut got = vec![false; n];
+            let mut last_end = None;
+            for (i, j) in bits.runs() {
+                assert!(
+                    i < j && j <= n && last_end.is_none_or(|e| e < i),
+                    "runs merged, in order"
+                );
+                got[i..j].iter_mut().for_each(|c| *c = true);
+                last_end = Some(j);
+            }
+            assert_eq!(got, want);
+        }
+    }
     use crate::geom::Point;
     use crate::mesh::delaunay;
 
@@ -421,6 +649,67 @@ mod tests {
             mesh_bands(&raster, &slow, ma, mb, &mut general);
             let r = crate::diff::compare(&general, &fast, 1).unwrap();
             assert_eq!(r.differing, 0, "{r:?}");
+        }
+    }
+
+    #[test]
+    fn listed_positions_and_spans_give_the_same_bytes() {
+        let (w, h) = (90u32, 64u32);
+        let mut rng = crate::testutil::Lcg::new(21);
+        let mut img = || {
+            let v: Vec<u8> = (0..w * h)
+                .flat_map(|_| {
+                    [0, 0, 0]
+                        .map(|_: u8| (rng.unit() * 256.0) as u8)
+                        .into_iter()
+                        .chain([255])
+                })
+                .collect();
+            RgbaImage::from_raw(w, h, v).unwrap()
+        };
+        let (a, b) = (img(), img());
+        let (sa, sb) = (Source::new(&a, false), Source::new(&b, false));
+        for corners in [true, false] {
+            let mut dst: Vec<Point> = if corners {
+                vec![
+                    Point::new(0.0, 0.0),
+                    Point::new(89.0, 0.0),
+                    Point::new(0.0, 63.0),
+                    Point::new(89.0, 63.0),
+                ]
+            } else {
+                Vec::new()
+            };
+            for _ in 0..60 {
+                dst.push(Point::new(5.0 + rng.unit() * 80.0, 5.0 + rng.unit() * 55.0));
+            }
+            let tris = delaunay(&dst).unwrap();
+            let src: Vec<Point> = dst
+                .iter()
+                .map(|p| Point::new(p.x + (p.y * 0.3).sin() * 4.0, p.y * 0.97 + 1.0))
+                .collect();
+            let maps = crate::warp::piecewise::triangle_maps(&tris, &dst, &src);
+            let identity = vec![Affine::IDENTITY; tris.len()];
+            let raster = MeshRaster::new(&dst, &tris, w as usize, h as usize);
+            let painters = [
+                (Painter::one(&sa, Sampling::default()), &maps, &maps),
+                (Painter::one(&sa, Sampling::default()), &identity, &identity),
+                (
+                    Painter::two(&sa, &sb, 0.6, BlendSpace::Srgb, Sampling::default()),
+                    &maps,
+                    &identity,
+                ),
+            ];
+            for (painter, ma, mb) in &painters {
+                let blank = RgbaImage::from_pixel(w, h, image::Rgba([7, 8, 9, 10]));
+                let (mut spans, mut listed) = (blank.clone(), blank);
+                mesh_bands_by(&raster, painter, ma, mb, &mut spans, false);
+                mesh_bands_by(&raster, painter, ma, mb, &mut listed, true);
+                assert!(spans == listed, "corners {corners}");
+                // Without the corners some pixels stay as they were.
+                let kept = spans.pixels().filter(|p| p.0 == [7, 8, 9, 10]).count();
+                assert_eq!(kept == 0, corners);
+            }
         }
     }
 }

@@ -76,8 +76,9 @@ impl SplineSurface {
     /// S(u, v) for u in [0, cols - 1], v in [0, rows - 1]; S(i, j) is grid point (i, j).
     pub fn eval(&self, u: f64, v: f64) -> Point {
         let g = &self.grid;
-        let i = (u.floor() as isize).clamp(0, g.cols as isize - 2);
-        let j = (v.floor() as isize).clamp(0, g.rows as isize - 2);
+        // Truncation is floor once clamped at 0 (and needs no libm call).
+        let i = (u as isize).clamp(0, g.cols as isize - 2);
+        let j = (v as isize).clamp(0, g.rows as isize - 2);
         let (wu, wv) = (weights(u - i as f64), weights(v - j as f64));
         let stride = g.cols + 2;
         let (mut x, mut y) = (0.0, 0.0);
@@ -96,6 +97,49 @@ impl SplineSurface {
     }
 }
 
+impl SplineSurface {
+    /// [`SplineSurface::eval`] at every `(u, v)` of `us` x `vs`, row by row (v outer), with the
+    /// same arithmetic in the same order (so the same values), the u-blends of each control row
+    /// computed once per `u` rather than once per point.
+    pub fn eval_grid(&self, us: &[f64], vs: &[f64]) -> Vec<Point> {
+        let g = &self.grid;
+        let stride = g.cols + 2;
+        let ext_rows = g.rows + 2;
+        // blends[iu * ext_rows + r] = Σ_a wu_a · ext[r][i + a]: the inner sum of eval.
+        let mut cols = Vec::with_capacity(us.len());
+        let mut blends = Vec::with_capacity(us.len() * ext_rows);
+        for &u in us {
+            let i = (u as isize).clamp(0, g.cols as isize - 2) as usize;
+            let wu = weights(u - i as f64);
+            cols.push(i);
+            for r in 0..ext_rows {
+                let row = &self.ext[r * stride + i..][..4];
+                let (mut rx, mut ry) = (0.0, 0.0);
+                for (p, wua) in row.iter().zip(&wu) {
+                    rx += wua * p.x;
+                    ry += wua * p.y;
+                }
+                blends.push((rx, ry));
+            }
+        }
+        let mut out = Vec::with_capacity(us.len() * vs.len());
+        for &v in vs {
+            let j = (v as isize).clamp(0, g.rows as isize - 2) as usize;
+            let wv = weights(v - j as f64);
+            for iu in 0..us.len() {
+                let column = &blends[iu * ext_rows + j..][..4];
+                let (mut x, mut y) = (0.0, 0.0);
+                for ((rx, ry), wvb) in column.iter().zip(&wv) {
+                    x += wvb * rx;
+                    y += wvb * ry;
+                }
+                out.push(Point::new(x, y));
+            }
+        }
+        out
+    }
+}
+
 /// A fine triangle mesh sampling two grid surfaces at the same (u, v): `points_a` on `src`,
 /// `points_b` on `dst`, `sub` samples per grid cell along each axis.
 pub fn sampled_mesh(src: &Grid, dst: &Grid, sub: usize) -> Mesh {
@@ -106,20 +150,15 @@ pub fn sampled_mesh(src: &Grid, dst: &Grid, sub: usize) -> Mesh {
     );
     let nu = (src.cols - 1) * sub + 1;
     let nv = (src.rows - 1) * sub + 1;
-    let mut points_a = Vec::with_capacity(nu * nv);
-    let mut points_b = Vec::with_capacity(nu * nv);
-    for jv in 0..nv {
-        for iu in 0..nu {
-            let (u, v) = (iu as f64 / sub as f64, jv as f64 / sub as f64);
-            // Grid nodes are taken as given: exact, and shared by both when the grids agree there.
-            let on_node = iu % sub == 0 && jv % sub == 0;
-            if on_node {
-                points_a.push(src.at(iu / sub, jv / sub));
-                points_b.push(dst.at(iu / sub, jv / sub));
-            } else {
-                points_a.push(sa.eval(u, v));
-                points_b.push(sb.eval(u, v));
-            }
+    let us: Vec<f64> = (0..nu).map(|iu| iu as f64 / sub as f64).collect();
+    let vs: Vec<f64> = (0..nv).map(|jv| jv as f64 / sub as f64).collect();
+    let (mut points_a, mut points_b) = (sa.eval_grid(&us, &vs), sb.eval_grid(&us, &vs));
+    // Grid nodes are taken as given: exact, and shared by both when the grids agree there.
+    for j in 0..src.rows {
+        for i in 0..src.cols {
+            let k = j * sub * nu + i * sub;
+            points_a[k] = src.at(i, j);
+            points_b[k] = dst.at(i, j);
         }
     }
     let mut triangles = Vec::with_capacity((nu - 1) * (nv - 1) * 2);
@@ -145,33 +184,67 @@ pub fn mesh_error(src: &Grid, dst: &Grid, sub: usize) -> f64 {
         SplineSurface::new(src.clone()),
         SplineSurface::new(dst.clone()),
     ];
-    let mut worst: f64 = 0.0;
-    let f = sub as f64;
-    for s in &surfaces {
-        let g = s.grid();
-        for jv in 0..(g.rows - 1) * sub {
-            for iu in 0..(g.cols - 1) * sub {
-                let (u, v) = (iu as f64 / f, jv as f64 / f);
-                let c = [
-                    s.eval(u, v),
-                    s.eval(u + 1.0 / f, v),
-                    s.eval(u, v + 1.0 / f),
-                    s.eval(u + 1.0 / f, v + 1.0 / f),
-                ];
-                let mean = Point::new(
-                    0.25 * (c[0].x + c[1].x + c[2].x + c[3].x),
-                    0.25 * (c[0].y + c[1].y + c[2].y + c[3].y),
-                );
-                worst = worst.max(mean.distance(s.eval(u + 0.5 / f, v + 0.5 / f)));
+    cell_errors(&surfaces, sub)
+        .into_iter()
+        .fold(0.0, |m, c| m.max(c.2))
+}
+
+/// [`mesh_error`] of each grid cell and surface: ((column, row), surface, error).
+fn cell_errors(surfaces: &[SplineSurface; 2], sub: usize) -> Vec<((usize, usize), usize, f64)> {
+    let g = surfaces[0].grid();
+    let mut out = Vec::with_capacity((g.cols - 1) * (g.rows - 1) * 2);
+    for j in 0..g.rows - 1 {
+        for i in 0..g.cols - 1 {
+            for (k, s) in surfaces.iter().enumerate() {
+                out.push(((i, j), k, cell_error(s, (i, j), sub)));
             }
+        }
+    }
+    out
+}
+
+/// [`mesh_error`] of grid cell `(i, j)` of one surface.
+fn cell_error(s: &SplineSurface, (i, j): (usize, usize), sub: usize) -> f64 {
+    let f = sub as f64;
+    let at = |iu: usize, jv: usize| s.eval((i * sub + iu) as f64 / f, (j * sub + jv) as f64 / f);
+    // Corners of the sub-cells, shared between neighbours.
+    let corners: Vec<Point> = (0..=sub)
+        .flat_map(|jv| (0..=sub).map(move |iu| (iu, jv)))
+        .map(|(iu, jv)| at(iu, jv))
+        .collect();
+    let mut worst: f64 = 0.0;
+    for jv in 0..sub {
+        for iu in 0..sub {
+            let k = jv * (sub + 1) + iu;
+            let c = [
+                corners[k],
+                corners[k + 1],
+                corners[k + sub + 1],
+                corners[k + sub + 2],
+            ];
+            let mean = Point::new(
+                0.25 * (c[0].x + c[1].x + c[2].x + c[3].x),
+                0.25 * (c[0].y + c[1].y + c[2].y + c[3].y),
+            );
+            let centre = s.eval(
+                (i * sub + iu) as f64 / f + 0.5 / f,
+                (j * sub + jv) as f64 / f + 0.5 / f,
+            );
+            worst = worst.max(mean.distance(centre));
         }
     }
     worst
 }
 
+/// Cells whose coarse error is at least this fraction of the largest are checked at the
+/// predicted count: the h² law holds per cell to within some 15 % (a cell's error scales with its
+/// own curvature), so no cell further below can end up the worst.
+const WORST_CELLS: f64 = 0.75;
+
 /// Samples per grid cell so that the mesh stays within `tolerance` pixels of both spline
-/// surfaces: the error is measured once at one sample every 32 px of the longest cell edge, and
-/// the count scaled by the h² law of linear interpolation (with a 15 % margin).
+/// surfaces. The error is measured once per cell at one sample every 32 px of the longest cell
+/// edge and the count predicted by the h² law of linear interpolation; the prediction is then
+/// checked (and raised until it holds) on the cells that could be the worst.
 pub fn subdivisions(src: &Grid, dst: &Grid, tolerance: f64) -> usize {
     let mut longest: f64 = 1.0;
     for g in [src, dst] {
@@ -187,11 +260,27 @@ pub fn subdivisions(src: &Grid, dst: &Grid, tolerance: f64) -> usize {
         }
     }
     let coarse = ((longest / 32.0).ceil() as usize).clamp(1, 256);
-    let e = mesh_error(src, dst, coarse);
+    let surfaces = [
+        SplineSurface::new(src.clone()),
+        SplineSurface::new(dst.clone()),
+    ];
+    let cells = cell_errors(&surfaces, coarse);
+    let e = cells.iter().fold(0.0f64, |m, c| m.max(c.2));
     if e <= tolerance {
         return coarse;
     }
-    ((coarse as f64 * (e / tolerance).sqrt() * 1.15).ceil() as usize).clamp(coarse, 256)
+    let worst: Vec<_> = cells.iter().filter(|c| c.2 >= WORST_CELLS * e).collect();
+    let error_at = |sub: usize| {
+        worst
+            .iter()
+            .map(|&&(cell, k, _)| cell_error(&surfaces[k], cell, sub))
+            .fold(0.0f64, f64::max)
+    };
+    let mut sub = ((coarse as f64 * (e / tolerance).sqrt()).ceil() as usize).clamp(coarse, 256);
+    while sub < 256 && error_at(sub) > tolerance {
+        sub += 1;
+    }
+    sub
 }
 
 /// Cells (column, row) that turn over between the two grids: whichever diagonal splits the
@@ -229,6 +318,29 @@ pub fn folded_cells(src: &Grid, dst: &Grid) -> Vec<(usize, usize)> {
 mod tests {
     use super::*;
     use crate::geom::Vec2;
+
+    #[test]
+    fn grid_evaluation_equals_pointwise_evaluation_exactly() {
+        let mut g = Grid::regular(300, 200, 5, 4);
+        let mut rng = crate::testutil::Lcg::new(9);
+        for p in &mut g.points {
+            *p = Point::new(
+                p.x + rng.unit() * 30.0 - 15.0,
+                p.y + rng.unit() * 30.0 - 15.0,
+            );
+        }
+        let s = SplineSurface::new(g);
+        // Inside, on cell boundaries, at the ends and a little beyond them.
+        let us: Vec<f64> = (0..=53).map(|k| k as f64 * 0.0777 - 0.1).collect();
+        let vs: Vec<f64> = (0..=31).map(|k| k as f64 / 10.0).collect();
+        let grid = s.eval_grid(&us, &vs);
+        for (jv, &v) in vs.iter().enumerate() {
+            for (iu, &u) in us.iter().enumerate() {
+                let (a, b) = (grid[jv * us.len() + iu], s.eval(u, v));
+                assert!(a.x.to_bits() == b.x.to_bits() && a.y.to_bits() == b.y.to_bits());
+            }
+        }
+    }
 
     fn bumped() -> Grid {
         let mut g = Grid::regular(201, 151, 5, 4);

@@ -79,10 +79,26 @@ fn a_mesh_moved_by_one_affine_map_warps_like_that_map() {
             }
         }
     }
-    // Rounding to 8 bits gives at most 0.5; float stepping along rows adds far less than 0.01.
+    // Rounding to 8 bits gives at most 0.5; the kernel's positions are within 1/512 px on each
+    // axis (1/256-px fixed point), which moves a value by at most the steepest neighbour
+    // difference of the image per axis over 512; float stepping and the fixed-point weights add
+    // far less than 0.01.
+    let steepest = |dx: u32, dy: u32| {
+        let mut g = 0i32;
+        for y in 0..h - dy {
+            for x in 0..w - dx {
+                let (p, q) = (img.get_pixel(x, y), img.get_pixel(x + dx, y + dy));
+                for c in 0..4 {
+                    g = g.max((p[c] as i32 - q[c] as i32).abs());
+                }
+            }
+        }
+        g as f64
+    };
+    let bound = 0.5 + (steepest(1, 0) + steepest(0, 1)) / 512.0 + 0.01;
     assert!(
-        worst <= 0.51,
-        "largest difference from the exact map: {worst}"
+        worst <= bound,
+        "largest difference from the exact map: {worst} (bound {bound})"
     );
 }
 
