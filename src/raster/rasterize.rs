@@ -247,6 +247,7 @@ impl MeshRaster {
     /// Calls `span(triangle, y, x0, x1)` for every run of pixels `x0..x1` (exclusive) of row `y`
     /// inside band `band` that `triangle` owns, triangles in index order (each from its top row
     /// down), then the boundary pixels.
+    #[inline(always)]
     pub fn for_each_span(&self, band: usize, mut span: impl FnMut(usize, usize, usize, usize)) {
         let r0 = band * BAND_ROWS;
         let r1 = (r0 + BAND_ROWS).min(self.height);
@@ -322,6 +323,7 @@ struct EdgeWalk {
 }
 
 impl EdgeWalk {
+    #[inline]
     fn new(n: i64, m: i64, step: i64) -> EdgeWalk {
         let (q, qs) = (floor_div(n, m), floor_div(step, m));
         EdgeWalk {
@@ -356,6 +358,7 @@ struct RowWalk {
 }
 
 impl RowWalk {
+    #[inline]
     fn new(tri: &Tri, y: i64, width: usize) -> RowWalk {
         let py = y * FIX;
         let blank = EdgeWalk::new(0, 1, 0);

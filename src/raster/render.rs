@@ -400,22 +400,28 @@ fn mesh_bands_by(
             .for_each_init(Rows::default, |rows, (band, chunk)| {
                 let y_base = band * BAND_ROWS;
                 rows.clear(chunk.len() / 4);
-                raster.for_each_span(band, |tri, y, x0, x1| {
-                    let first = (y - y_base) * w;
-                    if copies(tri, y) {
-                        chunk[(first + x0) * 4..(first + x1) * 4]
-                            .copy_from_slice(&src_raw[y * stride + x0 * 4..y * stride + x1 * 4]);
-                        return;
-                    }
-                    let (i, j) = (first + x0, first + x1);
-                    let line = SpanMap::of_affine(&maps_a[tri], x0, y).line();
-                    fill(&mut rows.xa[i..j], &mut rows.ya[i..j], line);
-                    if painter.blends() {
-                        let line = SpanMap::of_affine(&maps_b[tri], x0, y).line();
-                        fill(&mut rows.xb[i..j], &mut rows.yb[i..j], line);
-                    }
-                    rows.covered.mark(i, j);
-                });
+                raster.for_each_span(
+                    band,
+                    // Inlined into the walk: a call per span of ~5 pixels cost 6 % of a mesh warp.
+                    #[inline(always)]
+                    |tri, y, x0, x1| {
+                        let first = (y - y_base) * w;
+                        if copies(tri, y) {
+                            chunk[(first + x0) * 4..(first + x1) * 4].copy_from_slice(
+                                &src_raw[y * stride + x0 * 4..y * stride + x1 * 4],
+                            );
+                            return;
+                        }
+                        let (i, j) = (first + x0, first + x1);
+                        let line = SpanMap::of_affine(&maps_a[tri], x0, y).line();
+                        fill(&mut rows.xa[i..j], &mut rows.ya[i..j], line);
+                        if painter.blends() {
+                            let line = SpanMap::of_affine(&maps_b[tri], x0, y).line();
+                            fill(&mut rows.xb[i..j], &mut rows.yb[i..j], line);
+                        }
+                        rows.covered.mark(i, j);
+                    },
+                );
                 rows.paint(painter, chunk);
             });
         return;
