@@ -11,7 +11,8 @@
 use crate::geom::Point;
 
 /// Sub-pixel resolution of vertex positions: 1/256 px.
-const FIX: i64 = 256;
+const FIX: i64 = 1 << FIX_BITS;
+const FIX_BITS: u32 = 8;
 
 /// Rows per band. Fixed, so that the work split (and so the bytes) never depend on thread count.
 pub const BAND_ROWS: usize = 32;
@@ -64,11 +65,15 @@ pub struct MeshRaster {
     extra: Vec<(u32, u32, u32)>,
 }
 
+/// `p` in fixed point, rounded half away from zero (what `f64::round` does, without the libm call
+/// that baseline x86-64 needs for it).
 fn fix(p: Point) -> (i64, i64) {
-    (
-        (p.x * FIX as f64).round() as i64,
-        (p.y * FIX as f64).round() as i64,
-    )
+    let round = |v: f64| {
+        let t = v as i64;
+        let f = v - t as f64;
+        t + (f >= 0.5) as i64 - (f <= -0.5) as i64
+    };
+    (round(p.x * FIX as f64), round(p.y * FIX as f64))
 }
 
 /// `floor(a / b)` for `b > 0` and `|a|, b < 2^52`. The f64 quotient is within one of the
@@ -119,8 +124,9 @@ impl MeshRaster {
                     Edge::new(p[1], p[2]),
                     Edge::new(p[2], p[0]),
                 ],
-                y0: ceil_div(*ys.iter().min().unwrap(), FIX).max(0),
-                y1: floor_div(*ys.iter().max().unwrap(), FIX).min(height as i64 - 1),
+                // FIX is a power of two: an arithmetic shift is the floor division.
+                y0: (-(-*ys.iter().min().unwrap() >> FIX_BITS)).max(0),
+                y1: (*ys.iter().max().unwrap() >> FIX_BITS).min(height as i64 - 1),
             }));
             oriented.push(Some(idx));
         }
@@ -467,6 +473,28 @@ mod tests {
             });
         }
         count
+    }
+
+    #[test]
+    fn fixed_point_rounding_is_f64_round() {
+        let mut rng = crate::testutil::Lcg::new(5);
+        for k in 0..100_000 {
+            let v = (rng.unit() - 0.5) * [2.0, 64.0, 1e6, 1e12][k % 4];
+            // Halves and their neighbours too.
+            let v = if k % 7 == 0 {
+                (v * 2.0).round() / 2.0
+            } else {
+                v
+            } / FIX as f64;
+            for v in [
+                v,
+                f64::from_bits(v.to_bits() + 1),
+                f64::from_bits(v.to_bits() - 1),
+            ] {
+                let want = ((v * FIX as f64).round() as i64, 0);
+                assert_eq!(fix(Point::new(v, 0.0)), want, "{v}");
+            }
+        }
     }
 
     #[test]
