@@ -335,36 +335,18 @@ mod sse41 {
         _mm_prefetch::<_MM_HINT_T0>(
             raw.wrapping_add(bl.offset[3] as usize + 3 * stride) as *const i8
         );
-        [
-            tap(
-                raw,
-                bl.offset[0],
-                stride,
-                broadcast!(bl.fy, 0),
-                broadcast!(bl.wx, 0),
-            ),
-            tap(
-                raw,
-                bl.offset[1],
-                stride,
-                broadcast!(bl.fy, 1),
-                broadcast!(bl.wx, 1),
-            ),
-            tap(
-                raw,
-                bl.offset[2],
-                stride,
-                broadcast!(bl.fy, 2),
-                broadcast!(bl.wx, 2),
-            ),
-            tap(
-                raw,
-                bl.offset[3],
-                stride,
-                broadcast!(bl.fy, 3),
-                broadcast!(bl.wx, 3),
-            ),
-        ]
+        macro_rules! tap_at {
+            ($j:literal) => {
+                tap(
+                    raw,
+                    bl.offset[$j],
+                    stride,
+                    broadcast!(bl.fy, $j),
+                    broadcast!(bl.wx, $j),
+                )
+            };
+        }
+        [tap_at!(0), tap_at!(1), tap_at!(2), tap_at!(3)]
     }
 
     /// See [`super::span`].
