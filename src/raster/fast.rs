@@ -146,8 +146,10 @@ const TOTAL: i32 = 1 << 14;
 /// Final shift: 7 bits of the vertical stage plus 14 of the weights.
 const SHIFT: u32 = 21;
 
-/// The weights of the two layers for a blend factor `d` (of the second layer).
-fn layer_totals(d: f32) -> (i32, i32) {
+/// The weights of the two layers for a blend factor `d` of the second layer (none: the first
+/// layer alone).
+fn layer_totals(d: Option<f32>) -> (i32, i32) {
+    let Some(d) = d else { return (TOTAL, 0) };
     let db = (d.clamp(0.0, 1.0) * TOTAL as f32).round_ties_even() as i32;
     (TOTAL - db, db)
 }
@@ -180,7 +182,7 @@ pub fn span<T: Track>(
 // max/min rather than clamp: they mirror SSE's maxps/minps exactly, NaN included.
 #[allow(clippy::manual_clamp)]
 pub mod portable {
-    use super::{layer_totals, RunSource, Track, SHIFT, TOTAL};
+    use super::{layer_totals, RunSource, Track, SHIFT};
 
     /// Position -> (clamped cell index, fraction in 0..=256) on an axis of length `n`.
     #[inline(always)]
@@ -218,10 +220,7 @@ pub mod portable {
         h: usize,
         out: &mut [u8],
     ) {
-        let (ta, tb) = match &b {
-            Some((_, d)) => layer_totals(*d),
-            None => (TOTAL, 0),
-        };
+        let (ta, tb) = layer_totals(b.as_ref().map(|(_, d)| *d));
         for (k, px) in out.chunks_exact_mut(4).enumerate() {
             let mut v = layer(a.raw, w, h, a.track.point(k), ta);
             if let Some((b, _)) = &b {
@@ -239,7 +238,7 @@ pub mod portable {
 
 #[cfg(target_arch = "x86_64")]
 mod sse41 {
-    use super::{layer_totals, RunSource, Track, SHIFT, TOTAL};
+    use super::{layer_totals, RunSource, Track, SHIFT};
     use std::arch::x86_64::*;
 
     /// Per layer, constants of the run.
@@ -361,10 +360,7 @@ mod sse41 {
         h: usize,
         out: &mut [u8],
     ) {
-        let (ta, tb) = match &b {
-            Some((_, d)) => layer_totals(*d),
-            None => (TOTAL, 0),
-        };
+        let (ta, tb) = layer_totals(b.as_ref().map(|(_, d)| *d));
         let la = Layer {
             raw: a.raw.as_ptr(),
             track: a.track,
