@@ -1,9 +1,12 @@
-//! Position error of coarse TPS / MLS fields against the exact map, on the sample morph's
-//! midpoint (512²): `cargo bench --bench field_error` (a measurement, not a timing).
-use warpmorph::geom::Point;
-use warpmorph::io::points::{border_points, PointFile};
+//! Position error of the drawn TPS / MLS fields against the exact map, on the sample morph's
+//! midpoint (512²), measured on the drawn mesh's triangles (edge midpoints and centroids) and at
+//! every pixel: `cargo bench --bench field_error` (a measurement, not a timing).
+use warpmorph::geom::{barycentric, Point};
+use warpmorph::io::points::PointFile;
+use warpmorph::map::interpolation_error;
+use warpmorph::mesh::border_points;
 use warpmorph::warp::mls::MlsKind;
-use warpmorph::warp::scattered::{inverse_field, Scattered, ScatteredMap};
+use warpmorph::warp::scattered::{field_plan, Scattered, ScatteredMap};
 
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("samples");
@@ -22,17 +25,42 @@ fn main() {
         },
     ] {
         let exact = ScatteredMap::fit(m, &mid, &a).unwrap();
-        for step in [2usize, 4, 8, 16] {
-            let f = inverse_field(m, &a, &mid, 512, 512, step).unwrap();
-            let mut e: Vec<f64> = (0..512 * 512)
-                .map(|i| {
-                    f.at(i % 512, i / 512)
-                        .distance(exact.apply(Point::new((i % 512) as f64, (i / 512) as f64)))
-                })
-                .collect();
+        for step in [1usize, 2, 4, 8, 16] {
+            let plan = field_plan(&exact, (512, 512), step);
+            let mesh_max = interpolation_error(&plan.dst, &plan.src, &plan.triangles, |p| {
+                Some(exact.eval(p))
+            });
+            // Every pixel: the drawn position (linear in its triangle) against the exact one.
+            let mut e: Vec<f64> = Vec::with_capacity(512 * 512);
+            for t in &plan.triangles {
+                let d = t.map(|i| plan.dst[i as usize]);
+                let s = t.map(|i| plan.src[i as usize]);
+                let (x0, x1) = (
+                    d.iter().map(|p| p.x).fold(f64::MAX, f64::min),
+                    d.iter().map(|p| p.x).fold(f64::MIN, f64::max),
+                );
+                let (y0, y1) = (
+                    d.iter().map(|p| p.y).fold(f64::MAX, f64::min),
+                    d.iter().map(|p| p.y).fold(f64::MIN, f64::max),
+                );
+                for y in y0.ceil() as i64..=y1.floor() as i64 {
+                    for x in x0.ceil() as i64..=x1.floor() as i64 {
+                        let q = Point::new(x as f64, y as f64);
+                        let Some(l) = barycentric(d, q) else { continue };
+                        if l.iter().any(|&w| w < 0.0) {
+                            continue;
+                        }
+                        let drawn = Point::new(
+                            l[0] * s[0].x + l[1] * s[1].x + l[2] * s[2].x,
+                            l[0] * s[0].y + l[1] * s[1].y + l[2] * s[2].y,
+                        );
+                        e.push(drawn.distance(exact.eval(q)));
+                    }
+                }
+            }
             e.sort_by(f64::total_cmp);
             println!(
-                "{m} step {step:2}: max {:.3} px, 99.9% {:.3}, 99% {:.3}, mean {:.4}",
+                "{m} step {step:2}: mesh bound {mesh_max:.3} px; pixels max {:.3}, 99.9% {:.3}, 99% {:.3}, mean {:.4}",
                 e[e.len() - 1],
                 e[e.len() * 999 / 1000],
                 e[e.len() * 99 / 100],

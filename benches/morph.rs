@@ -8,9 +8,9 @@ use image::imageops::FilterType;
 use std::path::Path;
 use std::time::Duration;
 use warpmorph::io::image::{encode_png, load};
-use warpmorph::io::points::{border_points, PointFile};
-use warpmorph::mesh::Mesh;
-use warpmorph::morph::{Morph, MorphSettings};
+use warpmorph::io::points::PointFile;
+use warpmorph::mesh::{border_points, Mesh};
+use warpmorph::{warp_image, Morph, MorphMap, MorphSettings, Timed, WarpSettings};
 
 fn scaled(name: &str, size: u32) -> (image::RgbaImage, Vec<warpmorph::geom::Point>) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples");
@@ -30,7 +30,7 @@ fn morph_frame(c: &mut Criterion) {
         let (a, pa) = scaled("astronaut", size);
         let (b, pb) = scaled("cat", size);
         let mesh = Mesh::for_morph(pa, pb).unwrap();
-        let m = Morph::new(&a, &b, false, mesh, MorphSettings::default()).unwrap();
+        let m = Morph::new(a, b, MorphMap::Mesh(mesh), MorphSettings::default()).unwrap();
         for threads in [1usize, 2] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -39,11 +39,11 @@ fn morph_frame(c: &mut Criterion) {
             g.bench_with_input(
                 BenchmarkId::new(format!("{size}px"), format!("{threads}t")),
                 &threads,
-                |bench, _| bench.iter(|| pool.install(|| m.frame_at(0.5))),
+                |bench, _| bench.iter(|| pool.install(|| m.at(0.5))),
             );
         }
         if size == 1024 {
-            let frame = m.frame_at(0.5);
+            let frame = m.at(0.5);
             g.bench_function("png_encode_1024px_rgb", |bench| {
                 bench.iter(|| encode_png(&frame, false).unwrap())
             });
@@ -55,13 +55,9 @@ fn morph_frame(c: &mut Criterion) {
 /// One warp of a 1024² image on one thread, map building included: a 9x9 spline grid, and TPS /
 /// MLS through 70 points (62 random + 8 border) at their default node spacing.
 fn dense_warps(c: &mut Criterion) {
-    use warpmorph::geom::Point;
-    use warpmorph::io::grid::Grid;
-    use warpmorph::raster::Sampling;
+    use warpmorph::geom::{Grid, Point};
     use warpmorph::warp::mls::MlsKind;
-    use warpmorph::warp::scattered::{warp_scattered, Scattered};
-    use warpmorph::warp::spline::{sampled_mesh, subdivisions};
-    use warpmorph::warp::PiecewiseAffine;
+    use warpmorph::warp::{Scattered, ScatteredWarp, SplineWarp};
     let size = 1024u32;
     let (img, _) = scaled("astronaut", size);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -80,15 +76,12 @@ fn dense_warps(c: &mut Criterion) {
                 Point::new(p.x + 20.0 * (j as f64).sin(), p.y + 15.0 * (i as f64).cos());
         }
     }
+    let settings = WarpSettings::default();
     g.bench_function("mesh_9x9", |b| {
         b.iter(|| {
             pool.install(|| {
-                let sub = subdivisions(&rest, &moved, warpmorph::job::GRID_MESH_TOLERANCE);
-                PiecewiseAffine::new(sampled_mesh(&moved, &rest, sub)).apply(
-                    &img,
-                    false,
-                    Sampling::default(),
-                )
+                let warp = SplineWarp::new(moved.clone(), rest.clone()).unwrap();
+                warp_image(&img, &warp, &settings).unwrap()
             })
         })
     });
@@ -128,11 +121,15 @@ fn dense_warps(c: &mut Criterion) {
             2,
         ),
     ] {
+        let settings = WarpSettings {
+            step: Some(step),
+            ..WarpSettings::default()
+        };
         g.bench_function(name, |b| {
             b.iter(|| {
                 pool.install(|| {
-                    warp_scattered(&img, false, method, &src, &dst, step, Sampling::default())
-                        .unwrap()
+                    let warp = ScatteredWarp::new(src.clone(), dst.clone(), method).unwrap();
+                    warp_image(&img, &warp, &settings).unwrap()
                 })
             })
         });
@@ -140,7 +137,7 @@ fn dense_warps(c: &mut Criterion) {
 
     // A 5x5 control-point FFD (degree 4) over the whole image, inner control points moved,
     // end to end: the mesh step choice, the vertex map and the render.
-    use warpmorph::deform::{deform_image, image_mesh, Chain, Deformer, Ffd, Frame};
+    use warpmorph::deform::{Ffd, Frame};
     let frame = Frame::new(
         Point::new(0.0, 0.0),
         warpmorph::geom::Vec2::new(1023.0, 0.0),
@@ -157,17 +154,12 @@ fn dense_warps(c: &mut Criterion) {
             );
         }
     }
-    let chain = Chain(vec![Deformer::Ffd(Ffd::new(frame, 4, 4, control))]);
-    let (mesh, _) = image_mesh(&chain, size as usize, size as usize, None, 0.25).unwrap();
-    eprintln!("ffd bench: mesh of {} nodes", mesh.points.len());
+    let ffd = Ffd::new(frame, 4, 4, control).unwrap();
+    let plan =
+        warpmorph::Map::plan(&ffd, &warpmorph::map::PlanRequest::same_size(size, size)).unwrap();
+    eprintln!("ffd bench: mesh of {} nodes", plan.dst.len());
     g.bench_function("ffd_5x5_end_to_end", |b| {
-        b.iter(|| {
-            pool.install(|| {
-                let (mesh, moved) =
-                    image_mesh(&chain, size as usize, size as usize, None, 0.25).unwrap();
-                deform_image(&img, false, &mesh, &moved, Sampling::default())
-            })
-        })
+        b.iter(|| pool.install(|| warp_image(&img, &ffd, &settings).unwrap()))
     });
     g.finish();
 }

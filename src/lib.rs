@@ -1,33 +1,44 @@
 //! warpmorph: 2D image warping, morphing and interpolation-based animation.
 //!
-//! Every operation is a geometric map first and pixels last. Feature-point correspondences become
-//! a triangle mesh ([`mesh`]); a mesh and its two sets of positions give a piecewise-affine map
-//! ([`warp`]); the one raster engine ([`raster`]) pulls every destination pixel from its source
-//! through that map, exactly once per pixel; a [`morph::Morph`] does it for two images and
-//! cross-dissolves them at any time t.
+//! Every operation is a geometric [`Map`] first and pixels last. Feature-point correspondences
+//! become a triangle mesh ([`mesh`]); warps ([`warp`]) and deformers ([`deform`]) are maps that
+//! move points, and everything that animates is [`Timed`]. The one raster engine ([`raster`])
+//! draws any map, pulling every destination pixel from its source exactly once; a [`Morph`]
+//! does it for two images and cross-dissolves them at any time t. Vector drawings ([`shape`])
+//! are moved by the same maps. [`ops`] holds whole operations from files, as the command line
+//! runs them.
 //!
 //! Conventions: pixels, x right, y down, pixel centres at integer coordinates.
 //!
+//! Morphing two images in a few lines:
+//!
 //! ```
-//! use warpmorph::{geom::Point, mesh::Mesh, raster::Sampling, warp::PiecewiseAffine};
-//! let img = image::RgbaImage::from_fn(8, 8, |x, y| image::Rgba([(x * 30) as u8, (y * 30) as u8, 0, 255]));
-//! let corners = vec![Point::new(0.0, 0.0), Point::new(7.0, 0.0), Point::new(0.0, 7.0), Point::new(7.0, 7.0)];
-//! let warp = PiecewiseAffine::new(Mesh::for_warp(corners.clone(), corners).unwrap());
-//! // The identity warp returns the input bit for bit.
-//! assert_eq!(warp.apply(&img, false, Sampling::default()), img);
+//! use warpmorph::{geom::Point, Morph, MorphSettings, Timed};
+//! let a = image::RgbaImage::from_fn(64, 48, |x, _| image::Rgba([(x * 4) as u8, 0, 0, 255]));
+//! let b = image::RgbaImage::from_fn(64, 48, |_, y| image::Rgba([0, (y * 5) as u8, 0, 255]));
+//! // The same features in both images, in the same order.
+//! let pa = [Point::new(20.0, 20.0), Point::new(40.0, 18.0), Point::new(31.0, 35.0)];
+//! let pb = [Point::new(24.0, 22.0), Point::new(44.0, 20.0), Point::new(30.0, 30.0)];
+//! let morph = Morph::from_points(a.clone(), b.clone(), &pa, &pb, MorphSettings::default()).unwrap();
+//! let middle = morph.at(0.5);
+//! assert_eq!(middle.dimensions(), (64, 48));
+//! // The ends are the inputs, byte for byte.
+//! assert!(morph.at(0.0) == a && morph.at(1.0) == b);
 //! ```
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 pub mod deform;
 pub mod diff;
 pub mod ease;
 pub mod error;
+pub(crate) mod fmt;
 pub mod geom;
 pub mod io;
-pub mod job;
+pub mod map;
 pub mod mesh;
 pub mod morph;
+pub mod ops;
 pub mod overlay;
 pub mod raster;
 pub mod shape;
@@ -35,4 +46,12 @@ pub mod shape;
 mod testutil;
 pub mod warp;
 
-pub use error::Error;
+pub use deform::Chain;
+pub use ease::Ease;
+pub use error::{Error, Invalid, Warning};
+pub use map::{Map, MapError, Plan, Timed};
+pub use morph::{Morph, MorphError, MorphMap, MorphSettings};
+pub use raster::{
+    draw, draw_blend, draw_layer, warp_image, warp_image_into, BlendSpace, EdgeMode, Filter, Layer,
+    Sampling, Source, WarpSettings,
+};

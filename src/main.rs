@@ -1,14 +1,33 @@
 //! The `warpmorph` command: parse, run the library, report. Exit codes: 0 success, 1 `diff` found
-//! differences, 2 bad input, usage or I/O.
+//! differences, 2 bad input, usage or I/O, 130 / 143 interrupted by SIGINT / SIGTERM.
 
 mod cli;
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
 use std::process::ExitCode;
 
+/// Removes the temporary files of writes in flight and exits 128 + the signal's number.
+fn handle_signals() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            warpmorph::io::atomic::remove_temporaries();
+            std::process::exit(128 + sig);
+        }
+    });
+}
+
 fn main() -> ExitCode {
-    let cli = cli::Cli::parse();
-    match cli::run(cli) {
+    handle_signals();
+    let matches = cli::Cli::command().get_matches();
+    let parsed = match cli::Cli::from_arg_matches(&matches) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
+    match cli::run(parsed, &matches) {
         Ok(code) => code,
         Err(err) => {
             if err
@@ -17,7 +36,8 @@ fn main() -> ExitCode {
             {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("warpmorph: error: {err:#}");
+            // Library errors carry their whole story in one line; the chain would repeat it.
+            eprintln!("warpmorph: error: {err}");
             ExitCode::from(2)
         }
     }

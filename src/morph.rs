@@ -6,19 +6,21 @@
 
 use crate::ease::Ease;
 use crate::geom::Point;
-use crate::mesh::Mesh;
-use crate::raster::field::{render_fields, DenseField};
-use crate::raster::{render, BlendSpace, Layer, Layers, MeshRaster, Painter, Sampling, Source};
-use crate::warp::piecewise::triangle_maps;
+use crate::map::{ImageMesh, Timed};
+use crate::mesh::{border_points, Mesh, SetError};
+use crate::raster::{draw_blend, draw_layer, BlendSpace, Layer, Sampling, Source};
 use crate::warp::scattered::{Scattered, ScatteredMap};
 use image::RgbaImage;
+use rayon::prelude::*;
 
 /// What moves the pixels of a morph.
 #[derive(Clone, Debug)]
 pub enum MorphMap {
-    /// A triangle mesh (feature-point Delaunay, or a spline grid sampled finely): piecewise affine.
+    /// A triangle mesh (feature-point Delaunay, or a spline grid sampled finely): piecewise
+    /// affine, `points_a` in A and `points_b` in B.
     Mesh(Mesh),
-    /// Scattered points interpolated by TPS or MLS, evaluated every `grid_step` pixels.
+    /// Scattered points interpolated by TPS or MLS, the fields sampled at nodes `step` pixels
+    /// apart (default [`Scattered::default_step`]).
     Scattered {
         /// Points in A.
         a: Vec<Point>,
@@ -26,8 +28,8 @@ pub enum MorphMap {
         b: Vec<Point>,
         /// The interpolation.
         method: Scattered,
-        /// Node spacing of the evaluated field (1 = exact per pixel).
-        grid_step: usize,
+        /// Node spacing of the drawn fields (1 = exact at every pixel).
+        step: Option<usize>,
     },
 }
 
@@ -55,63 +57,72 @@ impl Default for MorphSettings {
     }
 }
 
-/// Two images of one size cannot be morphed.
-#[derive(Debug, thiserror::Error)]
-#[error("images differ in size: {a_w}x{a_h} and {b_w}x{b_h}")]
-pub struct SizeMismatch {
-    /// Width of A.
-    pub a_w: u32,
-    /// Height of A.
-    pub a_h: u32,
-    /// Width of B.
-    pub b_w: u32,
-    /// Height of B.
-    pub b_h: u32,
+/// Why a morph cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MorphError {
+    /// The images differ in size.
+    #[error("the images differ in size: {}x{} and {}x{}", .a.0, .a.1, .b.0, .b.1)]
+    SizeMismatch {
+        /// Width and height of A.
+        a: (u32, u32),
+        /// Of B.
+        b: (u32, u32),
+    },
+    /// The points cannot be triangulated.
+    #[error(transparent)]
+    Mesh(#[from] SetError),
 }
 
 /// A morph of image A (at t = 0) into image B (at t = 1).
-pub struct Morph<'a> {
-    a: Source<'a>,
-    b: Source<'a>,
+pub struct Morph {
+    a: Source<'static>,
+    b: Source<'static>,
     map: MorphMap,
     settings: MorphSettings,
 }
 
-impl<'a> Morph<'a> {
-    /// A morph of `a` into `b` over `mesh` (its `points_a` in A, `points_b` in B). `alpha` says
-    /// whether either input has an alpha channel.
+impl Morph {
+    /// A morph of `a` into `b` (of one size) moved by `map`.
     pub fn new(
-        a: &'a RgbaImage,
-        b: &'a RgbaImage,
-        alpha: bool,
-        mesh: Mesh,
-        settings: MorphSettings,
-    ) -> Result<Morph<'a>, SizeMismatch> {
-        Morph::with_map(a, b, alpha, MorphMap::Mesh(mesh), settings)
-    }
-
-    /// A morph of `a` into `b` moved by `map`.
-    pub fn with_map(
-        a: &'a RgbaImage,
-        b: &'a RgbaImage,
-        alpha: bool,
+        a: RgbaImage,
+        b: RgbaImage,
         map: MorphMap,
         settings: MorphSettings,
-    ) -> Result<Morph<'a>, SizeMismatch> {
+    ) -> Result<Morph, MorphError> {
         if a.dimensions() != b.dimensions() {
-            return Err(SizeMismatch {
-                a_w: a.width(),
-                a_h: a.height(),
-                b_w: b.width(),
-                b_h: b.height(),
+            return Err(MorphError::SizeMismatch {
+                a: a.dimensions(),
+                b: b.dimensions(),
             });
         }
         Ok(Morph {
-            a: Source::new(a, alpha),
-            b: Source::new(b, alpha),
+            a: Source::owned(a),
+            b: Source::owned(b),
             map,
             settings,
         })
+    }
+
+    /// The classic morph: corresponding feature points in A and B (same count, same order),
+    /// the 8 border points of the frame added to both, one Delaunay triangulation of their mean.
+    pub fn from_points(
+        a: RgbaImage,
+        b: RgbaImage,
+        points_a: &[Point],
+        points_b: &[Point],
+        settings: MorphSettings,
+    ) -> Result<Morph, MorphError> {
+        let (w, h) = a.dimensions();
+        let (mut pa, mut pb) = (points_a.to_vec(), points_b.to_vec());
+        for p in border_points(w, h) {
+            if !pa.contains(&p) && !pb.contains(&p) {
+                pa.push(p);
+                pb.push(p);
+            }
+        }
+        let mesh = Mesh::for_morph(pa, pb)?;
+        Morph::new(a, b, MorphMap::Mesh(mesh), settings)
     }
 
     /// What moves the pixels.
@@ -119,88 +130,96 @@ impl<'a> Morph<'a> {
         &self.map
     }
 
-    /// The frame at time `t` in [0, 1]. t = 0 gives A and t = 1 gives B, byte for byte.
-    pub fn frame_at(&self, t: f64) -> RgbaImage {
+    /// Width and height of the frames.
+    pub fn size(&self) -> (u32, u32) {
+        self.a.image().dimensions()
+    }
+
+    /// Whether either input has a pixel that is not opaque.
+    pub fn has_alpha(&self) -> bool {
+        !self.a.is_opaque() || !self.b.is_opaque()
+    }
+
+    /// The frame at time `t` in [0, 1] drawn into `out` (of the frames' size; pixels the mesh
+    /// does not cover are left as they are). t = 0 gives A and t = 1 gives B, byte for byte.
+    pub fn frame_into(&self, t: f64, out: &mut RgbaImage) {
         let s = &self.settings;
         let bt = s.warp_ease.apply(t);
         let d = s.dissolve_ease.apply(t) as f32;
         match &self.map {
-            MorphMap::Mesh(m) => self.mesh_frame(m, bt, d),
-            MorphMap::Scattered {
-                a,
-                b,
-                method,
-                grid_step,
-            } => self.scattered_frame(a, b, *method, *grid_step, bt, d),
+            MorphMap::Mesh(m) => {
+                let dst = m.points_at(bt);
+                self.layers(&dst, &m.triangles, &m.points_a, &m.points_b, d, out);
+            }
+            MorphMap::Scattered { a, b, method, step } => {
+                // The ends are the inputs themselves (the fitted identity would only come close).
+                if bt == 0.0 && d == 0.0 {
+                    out.copy_from_slice(self.a.image());
+                    return;
+                }
+                if bt == 1.0 && d == 1.0 {
+                    out.copy_from_slice(self.b.image());
+                    return;
+                }
+                let dst: Vec<Point> = a.iter().zip(b).map(|(p, q)| p.lerp(*q, bt)).collect();
+                let nodes = ImageMesh::new(
+                    out.width() as usize,
+                    out.height() as usize,
+                    step.unwrap_or(method.default_step()),
+                );
+                let field = |src: &[Point]| -> Vec<Point> {
+                    // A fit can only fail where P(t) degenerates (all points on a line): hold
+                    // still there.
+                    let map = ScatteredMap::fit(*method, &dst, src).ok();
+                    nodes
+                        .points
+                        .par_iter()
+                        .map(|&p| map.as_ref().map_or(p, |m| m.eval(p)))
+                        .collect()
+                };
+                let sa = if d < 1.0 { field(a) } else { Vec::new() };
+                let sb = if d > 0.0 { field(b) } else { Vec::new() };
+                self.layers(&nodes.points, &nodes.triangles, &sa, &sb, d, out);
+            }
         }
     }
 
-    fn scattered_frame(
+    /// Draws A through `src_a` and B through `src_b` (each only where its weight is not 0).
+    fn layers(
         &self,
-        pa: &[Point],
-        pb: &[Point],
-        method: Scattered,
-        step: usize,
-        bt: f64,
+        dst: &[Point],
+        triangles: &[[u32; 3]],
+        src_a: &[Point],
+        src_b: &[Point],
         d: f32,
-    ) -> RgbaImage {
-        // The ends are the inputs themselves (the fitted identity would only come close).
-        if bt == 0.0 && d == 0.0 {
-            return self.a.image().clone();
-        }
-        if bt == 1.0 && d == 1.0 {
-            return self.b.image().clone();
-        }
-        let dst: Vec<Point> = pa.iter().zip(pb).map(|(p, q)| p.lerp(*q, bt)).collect();
-        let (w, h) = self.a.image().dimensions();
-        let field = |src: &[Point]| {
-            // A fit can only fail where P(t) degenerates (all points on a line): hold still there.
-            let map = ScatteredMap::fit(method, &dst, src).ok();
-            DenseField::evaluate(w as usize, h as usize, step, |p| {
-                map.as_ref().map_or(p, |m| m.apply(p))
-            })
-        };
+        out: &mut RgbaImage,
+    ) {
         let s = &self.settings;
+        let la = Layer {
+            source: &self.a,
+            src: src_a,
+        };
+        let lb = Layer {
+            source: &self.b,
+            src: src_b,
+        };
         if d == 0.0 {
-            return render_fields(&Painter::one(&self.a, s.sampling), &field(pa), None);
+            draw_layer(la, dst, triangles, s.sampling, out);
+        } else if d == 1.0 {
+            draw_layer(lb, dst, triangles, s.sampling, out);
+        } else {
+            draw_blend(la, lb, dst, triangles, d, s.blend, s.sampling, out);
         }
-        if d == 1.0 {
-            return render_fields(&Painter::one(&self.b, s.sampling), &field(pb), None);
-        }
-        let painter = Painter::two(&self.a, &self.b, d, s.blend, s.sampling);
-        render_fields(&painter, &field(pa), Some(&field(pb)))
     }
+}
 
-    fn mesh_frame(&self, m: &Mesh, bt: f64, d: f32) -> RgbaImage {
-        let s = &self.settings;
-        let dst = m.points_at(bt);
-        let (w, h) = self.a.image().dimensions();
-        let raster = MeshRaster::new(&dst, &m.triangles, w as usize, h as usize);
-        let maps_a = (d < 1.0).then(|| triangle_maps(&m.triangles, &dst, &m.points_a));
-        let maps_b = (d > 0.0).then(|| triangle_maps(&m.triangles, &dst, &m.points_b));
-        let layers = match (&maps_a, &maps_b) {
-            (Some(ma), None) => Layers::One(Layer {
-                source: &self.a,
-                maps: ma,
-            }),
-            (None, Some(mb)) => Layers::One(Layer {
-                source: &self.b,
-                maps: mb,
-            }),
-            (Some(ma), Some(mb)) => Layers::Two(
-                Layer {
-                    source: &self.a,
-                    maps: ma,
-                },
-                Layer {
-                    source: &self.b,
-                    maps: mb,
-                },
-                d,
-                s.blend,
-            ),
-            (None, None) => unreachable!("d < 1 or d > 0"),
-        };
-        render(&raster, &layers, s.sampling)
+impl Timed for Morph {
+    type Output = RgbaImage;
+    /// The frame at time `t` in [0, 1]; pixels the mesh does not cover are transparent.
+    fn at(&self, t: f64) -> RgbaImage {
+        let (w, h) = self.size();
+        let mut out = RgbaImage::new(w, h);
+        self.frame_into(t, &mut out);
+        out
     }
 }

@@ -2,8 +2,9 @@
 //! drawn over it, anti-aliased with tiny-skia.
 
 use crate::geom::Point;
+use crate::shape::render::{paint, to_image};
 use image::RgbaImage;
-use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Transform};
+use tiny_skia::{Color, FillRule, PathBuilder, Pixmap, Rect, Stroke, Transform};
 
 /// 3x5 bitmap digits, one row per 3 bits, top row first.
 const DIGITS: [[u8; 5]; 10] = [
@@ -22,13 +23,6 @@ const DIGITS: [[u8; 5]; 10] = [
 /// Image pixel centres are at integers; tiny-skia's pixel (0,0) covers [0,1]²: shift by half.
 pub fn to_svg_units(p: Point) -> (f32, f32) {
     (p.x as f32 + 0.5, p.y as f32 + 0.5)
-}
-
-fn paint(c: Color) -> Paint<'static> {
-    let mut p = Paint::default();
-    p.set_color(c);
-    p.anti_alias = true;
-    p
 }
 
 /// Draws `triangles` over `points` and labels the first `labelled` points 1, 2, ... (the border
@@ -111,10 +105,7 @@ pub fn draw_overlay(
             );
         }
     }
-    RgbaImage::from_fn(w, h, |x, y| {
-        let c = pm.pixel(x, y).unwrap().demultiply();
-        image::Rgba([c.red(), c.green(), c.blue(), c.alpha()])
-    })
+    to_image(&pm)
 }
 
 /// Writes `text` (digits) with its top-left at (x, y), white on a dark box.

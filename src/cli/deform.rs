@@ -1,31 +1,26 @@
 //! `warpmorph deform`.
 
-use super::{with_threads, Common};
+use super::{parse_colour, run_job, AnimateArgs, Common, MethodArgs, SequenceArgs};
 use anyhow::{bail, Context};
 use clap::Args;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::deform::{
-    deform_image, folded_triangles, image_mesh, Chain, Deformer, Ffd, Frame, Lattice,
-    PolylineDeform, Pull,
-};
-use warpmorph::ease::Ease;
 use warpmorph::geom::{Point, Vec2};
-use warpmorph::io::frames::{write_sequence, SequenceOutput};
-use warpmorph::io::grid::Grid;
-use warpmorph::io::points::PointFile;
+use warpmorph::ops::{deform, Correspond, DeformJob, DeformerSpec, FfdSpec};
 
-/// Deform an image by one or more deformers, applied in the order given.
+/// Deform an image or an SVG drawing by one or more deformers, applied in the order given.
 ///
 /// --lattice REST MOVED: 2D grid deformation (grid files as for `warpmorph grid`); each point is
 /// located in its rest cell and mapped bilinearly into the moved cell; every pixel must lie in
 /// some cell. --ffd LATTICE --frame x0,y0,sx,sy,tx,ty: free-form deformation (Sederberg-Parry)
 /// on the frame P0 + sS + tT, s, t in [0, 1]; LATTICE is a grid file of (l+1) x (m+1) moved
-/// control points for degrees l, m; points outside the frame stay where they are. --polyline
-/// REST MOVED: point files of one polyline before and after; points keep their relative place
-/// along their nearest segment and their distance from it. --pull x,y --by dx,dy [--range n]
-/// [--power k]: the mesh vertex nearest (x, y) moves by (dx, dy), a vertex i rings away by
-/// (1 - (i/(n+1))^k)·D (rings of the image mesh, or pixels with --euclidean).
+/// control points for degrees l, m (1 to 256); points outside the frame stay where they are.
+/// --polyline REST MOVED: point files of one polyline before and after; points keep their
+/// relative place along their nearest segment and their distance from it. --pull x,y --by dx,dy
+/// [--range n] [--power k]: the mesh vertex nearest (x, y) moves by (dx, dy), a vertex i rings
+/// away by (1 - (i/(n+1))^k)·D (rings of the image mesh, or pixels with --euclidean).
+/// --from A.txt --to B.txt [--method tps|mls-*|triangles] or --from-grid G1 --to-grid G2: a
+/// warp of the points (or grid), as `warpmorph warp` makes it.
 ///
 /// The image is laid on a fine mesh whose vertices the deformers move, drawn by the seam-free
 /// piecewise-affine engine; --mesh-step sets its spacing (default: predicted from the measured
@@ -35,7 +30,7 @@ use warpmorph::io::points::PointFile;
 /// full deformation (t = 1) with --ease.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  warpmorph deform face.png --lattice g.txt g-moved.txt -o out.png\n  warpmorph deform face.png --ffd c.txt --frame 100,80,300,0,0,200 --pull 250,180 --by 0,-30 --range 6 --power 2 -o out.png\n  warpmorph deform snake.png --polyline spine.txt spine-bent.txt --frames 24 --out frames/"
+    after_help = "Examples:\n  warpmorph deform face.png --lattice g.txt g-moved.txt -o out.png\n  warpmorph deform face.png --ffd c.txt --frame 100,80,300,0,0,200 --pull 250,180 --by 0,-30 --range 6 --power 2 -o out.png\n  warpmorph deform snake.svg --polyline spine.txt spine-bent.txt --frames 24 --out frames/\n  warpmorph deform drawing.svg --method tps --from a.txt --to b.txt -o moved.svg"
 )]
 pub struct DeformArgs {
     /// The image (PNG or any format the image crate reads), or an SVG drawing (its coordinates,
@@ -63,33 +58,45 @@ pub struct DeformArgs {
     /// The displacement of each --pull, in order.
     #[arg(long, value_name = "DX,DY", action = clap::ArgAction::Append, allow_negative_numbers = true)]
     pub by: Vec<String>,
-    /// Range n of each --pull (rings; pixels with --euclidean); the last one given applies to
-    /// later pulls too.
+    /// Range n of each --pull (rings; pixels with --euclidean; default 10); the last one given
+    /// applies to later pulls too.
     #[arg(long, value_name = "N", action = clap::ArgAction::Append)]
     pub range: Vec<f64>,
-    /// Falloff power k >= 0 of each --pull (1 linear, > 1 more elastic), like --range.
+    /// Falloff power k >= 0 of each --pull (1 linear, the default; > 1 more elastic), like
+    /// --range.
     #[arg(long, value_name = "K", action = clap::ArgAction::Append, allow_negative_numbers = true)]
     pub power: Vec<f64>,
     /// Pulls fall off with Euclidean distance in pixels instead of mesh rings.
     #[arg(long)]
     pub euclidean: bool,
-    /// Output file: PNG, or for SVG input .png (rendered) or .svg (or use --frames and --out).
+    /// A warp: points in the input (with --to).
+    #[arg(long, value_name = "FILE", requires = "to")]
+    pub from: Option<PathBuf>,
+    /// Where the --from points go.
+    #[arg(long, value_name = "FILE", requires = "from")]
+    pub to: Option<PathBuf>,
+    /// A spline-grid warp: control grid in the input (with --to-grid).
+    #[arg(long, value_name = "FILE", requires = "to_grid", conflicts_with_all = ["from", "to"])]
+    pub from_grid: Option<PathBuf>,
+    /// Where the --from-grid grid goes.
+    #[arg(long, value_name = "FILE", requires = "from_grid")]
+    pub to_grid: Option<PathBuf>,
+    /// The warp of --from/--to adds no border points (of the image, or the SVG canvas).
+    #[arg(long)]
+    pub no_border: bool,
+    #[command(flatten)]
+    pub method: MethodArgs,
+    /// Output file: .png or .jpg, or for SVG input also .svg (or use --frames and --out).
     #[arg(
         short = 'o',
         long = "output",
         value_name = "FILE",
-        required_unless_present = "frames"
+        required_unless_present = "frames",
+        conflicts_with = "frames"
     )]
     pub output: Option<PathBuf>,
-    /// Animate: N frames from rest to the full deformation.
-    #[arg(long, value_name = "N", requires = "out", value_parser = clap::value_parser!(u32).range(2..))]
-    pub frames: Option<u32>,
-    /// Folder of the frames.
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
-    /// Ease of the animation.
-    #[arg(long, default_value = "linear", value_name = "EASE")]
-    pub ease: Ease,
+    #[command(flatten)]
+    pub animate: AnimateArgs,
     /// Spacing of the image mesh in pixels.
     #[arg(long, value_name = "PX", value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub mesh_step: Option<u32>,
@@ -100,40 +107,20 @@ pub struct DeformArgs {
     /// shape (edges are split where they bend more).
     #[arg(long, default_value_t = 0.25, value_name = "PX")]
     pub tolerance: f64,
-    /// SVG input: background colour of rendered PNGs, #rrggbb (default transparent).
-    #[arg(long, value_name = "#RRGGBB")]
-    pub background: Option<String>,
+    /// SVG input: background colour of rendered images, #rrggbb (default transparent; JPEG
+    /// output: white).
+    #[arg(long, value_name = "#RRGGBB", value_parser = parse_colour)]
+    pub background: Option<[f32; 4]>,
     /// Reconstruction filter: nearest, bilinear or bicubic.
     #[arg(long, default_value = "bilinear", value_name = "NAME")]
-    pub filter: warpmorph::raster::Filter,
+    pub filter: warpmorph::Filter,
+    /// JPEG quality (1-100) of a .jpg output.
+    #[arg(long, default_value_t = 90, value_parser = clap::value_parser!(u8).range(1..=100))]
+    pub quality: u8,
+    #[command(flatten)]
+    pub sequence: SequenceArgs,
     #[command(flatten)]
     pub common: Common,
-}
-
-#[derive(Clone, Copy, PartialEq)]
-enum Kind {
-    Lattice,
-    Ffd,
-    FfdInner,
-    Polyline,
-    Pull,
-}
-
-/// The deformer flags in the order the user wrote them.
-fn order() -> Vec<Kind> {
-    std::env::args()
-        .filter_map(|a| {
-            let name = a.split('=').next().unwrap_or("").to_string();
-            match name.as_str() {
-                "--lattice" => Some(Kind::Lattice),
-                "--ffd" => Some(Kind::Ffd),
-                "--ffd-inner" => Some(Kind::FfdInner),
-                "--polyline" => Some(Kind::Polyline),
-                "--pull" => Some(Kind::Pull),
-                _ => None,
-            }
-        })
-        .collect()
 }
 
 fn numbers(text: &str, n: usize, what: &str) -> anyhow::Result<Vec<f64>> {
@@ -147,225 +134,180 @@ fn numbers(text: &str, n: usize, what: &str) -> anyhow::Result<Vec<f64>> {
     Ok(v)
 }
 
-fn read_polyline(p: &Path) -> anyhow::Result<Vec<Point>> {
-    Ok(PointFile::read(p)?.points)
+/// The deformer flags in the order given, as (command-line index, flag, occurrence).
+fn order(m: &clap::ArgMatches) -> Vec<(usize, &'static str, usize)> {
+    let mut out = Vec::new();
+    for id in [
+        "lattice",
+        "ffd",
+        "ffd_inner",
+        "polyline",
+        "pull",
+        "from",
+        "from_grid",
+    ] {
+        if let Some(idx) = m.indices_of(id) {
+            let idx: Vec<usize> = idx.collect();
+            // Two-value flags report both values' indices: one occurrence per pair.
+            let per = if id == "lattice" || id == "polyline" {
+                2
+            } else {
+                1
+            };
+            for (k, chunk) in idx.chunks(per).enumerate() {
+                out.push((chunk[0], id, k));
+            }
+        }
+    }
+    out.sort();
+    out
 }
 
-fn build_chain(args: &DeformArgs) -> anyhow::Result<Chain> {
-    let kinds = order();
-    let count = |k| kinds.iter().filter(|&&x| x == k).count();
-    let ffds = count(Kind::Ffd) + count(Kind::FfdInner);
+fn specs(args: &DeformArgs, m: &clap::ArgMatches) -> anyhow::Result<Vec<DeformerSpec>> {
+    let kinds = order(m);
+    let count = |k: &str| kinds.iter().filter(|x| x.1 == k).count();
+    let ffds = count("ffd") + count("ffd_inner");
     if ffds != args.frame.len() {
         bail!(
             "{ffds} --ffd/--ffd-inner but {} --frame: give one --frame x0,y0,sx,sy,tx,ty per FFD, in order",
             args.frame.len()
         );
     }
-    if count(Kind::Pull) != args.by.len() {
+    if count("pull") != args.by.len() {
         bail!(
             "{} --pull but {} --by: give one --by dx,dy per --pull",
-            count(Kind::Pull),
+            count("pull"),
             args.by.len()
         );
     }
     if kinds.is_empty() {
-        bail!("no deformer given: use --lattice, --ffd, --polyline or --pull (see --help)");
+        bail!("no deformer given: use --lattice, --ffd, --polyline, --pull or --from/--to (see --help)");
     }
-    let (mut li, mut fi, mut ii, mut ri, mut pi, mut ui) = (0, 0, 0, 0, 0, 0);
-    let mut chain = Vec::new();
-    for k in kinds {
-        match k {
-            Kind::Lattice => {
-                let (rest_p, moved_p) = (&args.lattice[2 * li], &args.lattice[2 * li + 1]);
-                li += 1;
-                let (rest, moved) = (Grid::read(rest_p)?, Grid::read(moved_p)?);
-                rest.check_same_size(
-                    &rest_p.display().to_string(),
-                    &moved,
-                    &moved_p.display().to_string(),
-                )?;
-                chain.push(Deformer::Lattice(Lattice::new(rest, moved)));
-            }
-            Kind::Ffd | Kind::FfdInner => {
-                let path = if k == Kind::Ffd {
-                    &args.ffd[fi]
+    let mut frames = args.frame.iter();
+    let mut seen_ffd = false;
+    let mut out = Vec::new();
+    for (_, kind, k) in kinds {
+        out.push(match kind {
+            "lattice" => DeformerSpec::Lattice {
+                rest: args.lattice[2 * k].clone(),
+                moved: args.lattice[2 * k + 1].clone(),
+            },
+            "polyline" => DeformerSpec::Polyline {
+                rest: args.polyline[2 * k].clone(),
+                moved: args.polyline[2 * k + 1].clone(),
+            },
+            "ffd" | "ffd_inner" => {
+                let inner = kind == "ffd_inner";
+                let lattice = if inner {
+                    &args.ffd_inner[k]
                 } else {
-                    &args.ffd_inner[ii]
+                    &args.ffd[k]
                 };
-                let f = numbers(&args.frame[ri], 6, "--frame")?;
-                let frame = Frame::new(
-                    Point::new(f[0], f[1]),
-                    Vec2::new(f[2], f[3]),
-                    Vec2::new(f[4], f[5]),
-                )
-                .with_context(|| format!("--frame {}", args.frame[ri]))?;
-                ri += 1;
-                let g = Grid::read(path)?;
-                let ffd = Ffd::new(frame, g.cols - 1, g.rows - 1, g.points);
-                if k == Kind::Ffd {
-                    fi += 1;
-                    chain.push(Deformer::Ffd(ffd));
-                } else {
-                    ii += 1;
-                    match chain.last_mut() {
-                        Some(Deformer::Ffd(parent)) => *parent = parent.clone().with_child(ffd),
-                        _ => bail!(
-                            "--ffd-inner {} must follow the --ffd it nests in",
-                            path.display()
-                        ),
-                    }
-                }
-            }
-            Kind::Polyline => {
-                let (rest_p, moved_p) = (&args.polyline[2 * pi], &args.polyline[2 * pi + 1]);
-                pi += 1;
-                let d = PolylineDeform::new(read_polyline(rest_p)?, read_polyline(moved_p)?)
-                    .with_context(|| {
-                        format!("--polyline {} {}", rest_p.display(), moved_p.display())
-                    })?;
-                chain.push(Deformer::Polyline(d));
-            }
-            Kind::Pull => {
-                let at = numbers(&args.pull[ui], 2, "--pull")?;
-                let by = numbers(&args.by[ui], 2, "--by")?;
-                let pick =
-                    |v: &[f64], default: f64| v.get(ui).or(v.last()).copied().unwrap_or(default);
-                let (range, power) = (pick(&args.range, 10.0), pick(&args.power, 1.0));
-                ui += 1;
-                let p = Pull::new(
-                    Point::new(at[0], at[1]),
-                    Vec2::new(by[0], by[1]),
-                    range,
-                    power,
-                    args.euclidean,
-                )
-                .with_context(|| format!("--pull {}", args.pull[ui - 1]))?;
-                chain.push(Deformer::Pull(p));
-            }
-        }
-    }
-    Ok(Chain(chain))
-}
-
-/// `deform` of an SVG drawing.
-fn run_svg(args: &DeformArgs, chain: &Chain) -> anyhow::Result<ExitCode> {
-    use warpmorph::shape::{deform::deform_drawing, render::render, svg};
-    if !(args.tolerance.is_finite() && args.tolerance > 0.0) {
-        bail!("--tolerance {}: must be a positive number", args.tolerance);
-    }
-    let drawing = svg::read_svg(&args.input)?;
-    let background = args
-        .background
-        .as_deref()
-        .map(super::parse_colour)
-        .transpose()?;
-    let shapes_at = |t: f64| deform_drawing(&drawing, &chain.at(t), args.tolerance);
-    let full = shapes_at(1.0).map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
-    match (args.frames, &args.out, &args.output) {
-        (Some(n), Some(dir), _) => {
-            let n = n as usize;
-            std::fs::create_dir_all(dir)
-                .with_context(|| format!("{}: cannot create", dir.display()))?;
-            let out = SequenceOutput {
-                dir,
-                alpha: true,
-                gif: None,
-                fps: 25.0,
-            };
-            let frame = |k: usize| {
-                let t = args.ease.apply(k as f64 / (n - 1) as f64);
-                let d = shapes_at(t).expect("checked at t = 1");
-                if args.svg {
-                    let name = warpmorph::io::frames::frame_name(k, n).replace(".png", ".svg");
-                    // A failed SVG write shows up as a missing file; PNG errors are reported.
-                    let _ = warpmorph::io::atomic::write_atomic(
-                        &dir.join(name),
-                        svg::write_svg(&d).as_bytes(),
+                if inner && !seen_ffd {
+                    bail!(
+                        "--ffd-inner {} must follow the --ffd it nests in",
+                        lattice.display()
                     );
                 }
-                render(&d, background)
-            };
-            with_threads(args.common.threads, || {
-                write_sequence(n, &out, frame, &|_| {})
-            })??;
-        }
-        (_, _, Some(path)) => {
-            if path
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
-            {
-                warpmorph::io::atomic::write_atomic(path, svg::write_svg(&full).as_bytes())
-                    .with_context(|| format!("{}: cannot write", path.display()))?;
-            } else {
-                warpmorph::io::image::save_png(path, &render(&full, background), true)?;
+                seen_ffd |= !inner;
+                let f = numbers(frames.next().expect("counted"), 6, "--frame")?;
+                DeformerSpec::Ffd(FfdSpec {
+                    lattice: lattice.clone(),
+                    frame: [f[0], f[1], f[2], f[3], f[4], f[5]],
+                    inner,
+                })
             }
-        }
-        _ => bail!("give -o FILE, or --frames N with --out DIR"),
+            "pull" => {
+                let at = numbers(&args.pull[k], 2, "--pull")?;
+                let by = numbers(&args.by[k], 2, "--by")?;
+                let pick =
+                    |v: &[f64], default: f64| v.get(k).or(v.last()).copied().unwrap_or(default);
+                DeformerSpec::Pull {
+                    at: Point::new(at[0], at[1]),
+                    by: Vec2::new(by[0], by[1]),
+                    range: pick(&args.range, 10.0),
+                    power: pick(&args.power, 1.0),
+                    euclidean: args.euclidean,
+                }
+            }
+            "from" => DeformerSpec::Warp {
+                correspond: Correspond::Points {
+                    a: args.from.clone().expect("present"),
+                    b: args.to.clone().expect("required with --from"),
+                },
+                method: args.method.method(),
+                options: args.method.options(),
+                border: !args.no_border,
+            },
+            "from_grid" => DeformerSpec::Warp {
+                correspond: Correspond::Grids {
+                    a: args.from_grid.clone().expect("present"),
+                    b: args.to_grid.clone().expect("required with --from-grid"),
+                },
+                method: args.method.method(),
+                options: args.method.options(),
+                border: false,
+            },
+            _ => unreachable!("listed above"),
+        });
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(out)
 }
 
 /// Runs `warpmorph deform`.
-pub fn run(args: DeformArgs) -> anyhow::Result<ExitCode> {
-    let chain = build_chain(&args)?;
-    if args
+pub fn run(args: DeformArgs, matches: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
+    let deformers = specs(&args, matches)?;
+    if args.from.is_some() || args.from_grid.is_some() {
+        args.method.warn_unused(args.from_grid.is_some());
+    } else if args.method.method.is_some() {
+        super::warn_flags("--method applies to a warp of --from/--to or --from-grid/--to-grid; it is ignored here");
+    }
+    let svg_input = args
         .input
         .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
-    {
-        return run_svg(&args, &chain);
-    }
-    let img = warpmorph::io::image::load(&args.input)?;
-    let (w, h) = (img.image.width() as usize, img.image.height() as usize);
-    let step = args.mesh_step.map(|s| s as usize);
-    let sampling = warpmorph::raster::Sampling {
-        filter: args.filter,
-        ..Default::default()
-    };
-    let mesh_at = |t: f64| {
-        image_mesh(&chain.at(t), w, h, step, 0.25).map_err(|e| {
-            anyhow::anyhow!(
-                "{}: {e} (the lattice must cover every pixel of the image; `warpmorph grid` makes one that does)",
-                args.input.display()
-            )
-        })
-    };
-    let render = |t: f64| -> anyhow::Result<image::RgbaImage> {
-        let (mesh, moved) = mesh_at(t)?;
-        Ok(deform_image(&img.image, true, &mesh, &moved, sampling))
-    };
-    // Check the full deformation (and its errors) before anything is written.
-    let (mesh, moved) = mesh_at(1.0)?;
-    let folds = folded_triangles(&mesh, &moved);
-    if folds > 0 {
-        super::print_warnings(&[format!(
-            "{folds} of {} mesh triangles turn over: the deformation folds the image onto itself there (for a pull: a larger --range, a smaller --by or --power 1 softens it)",
-            mesh.triangles.len()
-        )]);
-    }
-    let full = with_threads(args.common.threads, || {
-        deform_image(&img.image, true, &mesh, &moved, sampling)
-    })?;
-    let alpha = img.has_alpha || full.pixels().any(|p| p[3] < 255);
-    match (args.frames, &args.out, &args.output) {
-        (Some(n), Some(dir), _) => {
-            let n = n as usize;
-            let out = SequenceOutput {
-                dir,
-                alpha,
-                gif: None,
-                fps: 25.0,
-            };
-            let frame = |k: usize| {
-                let t = args.ease.apply(k as f64 / (n - 1) as f64);
-                render(t).expect("checked at t = 1")
-            };
-            with_threads(args.common.threads, || {
-                write_sequence(n, &out, frame, &|_| {})
-            })??;
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    if !svg_input {
+        if args.background.is_some()
+            && !args.output.as_ref().is_some_and(|p| {
+                p.extension().is_some_and(|e| {
+                    e.eq_ignore_ascii_case("jpg") || e.eq_ignore_ascii_case("jpeg")
+                })
+            })
+        {
+            super::warn_flags(
+                "--background applies to SVG input (and JPEG output); it is ignored here",
+            );
         }
-        (_, _, Some(path)) => warpmorph::io::image::save_png(path, &full, alpha)?,
-        _ => bail!("give -o FILE, or --frames N with --out DIR"),
+        if args.tolerance != 0.25 {
+            super::warn_flags(
+                "--tolerance applies to SVG input; images use --mesh-step; it is ignored here",
+            );
+        }
+        if args.svg {
+            super::warn_flags("--svg applies to SVG input; it is ignored here");
+        }
+    } else if args.mesh_step.is_some() {
+        super::warn_flags(
+            "--mesh-step applies to image input; SVG outlines use --tolerance; it is ignored here",
+        );
     }
+    let output = args.animate.output(
+        args.output.as_ref(),
+        args.quality,
+        args.background.map_or([255, 255, 255], super::colour_bytes),
+        &args.sequence,
+        args.svg,
+    )?;
+    let job = DeformJob {
+        input: args.input.clone(),
+        deformers,
+        mesh_step: args.mesh_step.map(|s| s as usize),
+        tolerance: args.tolerance,
+        filter: args.filter,
+        background: args.background,
+        output,
+        max_pixels: args.common.max_pixels,
+    };
+    run_job(&args.common, "deforming", |r| deform(&job, r))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -3,7 +3,6 @@
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::io::grid::Grid;
 
 /// Write the regular control grid of an image, a starting point to edit for a mesh warp.
 ///
@@ -16,23 +15,25 @@ use warpmorph::io::grid::Grid;
 pub struct GridArgs {
     /// The image (only its size is read).
     pub image: PathBuf,
-    /// Points per row (at least 2).
+    /// Points per row (2 to 1000, default 9).
     #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u32).range(2..=1000))]
     pub cols: u32,
-    /// Rows of points (at least 2).
+    /// Rows of points (2 to 1000, default 9).
     #[arg(long, default_value_t = 9, value_parser = clap::value_parser!(u32).range(2..=1000))]
     pub rows: u32,
-    /// Output grid file.
+    /// Output grid file (`-`: standard output).
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: PathBuf,
 }
 
 /// Runs `warpmorph grid`.
 pub fn run(args: GridArgs) -> anyhow::Result<ExitCode> {
-    let (w, h) = image::image_dimensions(&args.image)
-        .map_err(|e| anyhow::anyhow!("{}: cannot read image: {e}", args.image.display()))?;
-    let g = Grid::regular(w, h, args.cols as usize, args.rows as usize);
-    warpmorph::io::atomic::write_atomic(&args.output, g.to_text().as_bytes())
-        .map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", args.output.display()))?;
+    warpmorph::ops::write_grid(
+        &args.image,
+        args.cols as usize,
+        args.rows as usize,
+        &args.output,
+    )
+    .map_err(super::explain)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -1,4 +1,6 @@
-//! Command-line definitions (clap derive), one file per subcommand. No algorithms live here.
+//! Command-line definitions (clap derive), one file per subcommand. Each subcommand turns its
+//! raw flags into one validated library job (`warpmorph::ops`) and runs it; no algorithm and no
+//! file format lives here.
 
 pub mod deform;
 pub mod diff;
@@ -9,13 +11,20 @@ pub mod tween;
 pub mod warp;
 
 use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use warpmorph::io::sequence::Sequence;
+use warpmorph::ops::{Method, MethodOptions, Report};
+use warpmorph::Warning;
 
 /// 2D image warping and morphing with seam-free triangle meshes.
 ///
 /// Coordinates are pixels, x right, y down, pixel centres at integers: pixel (0,0) covers
 /// [-0.5, 0.5]². Point files hold one `x y` per line (spaces, tabs or one comma between, `#`
 /// comments); image A's file and image B's file list the same features in the same order.
+/// `-` as an input file reads standard input; `-o -` writes the image to standard output.
 #[derive(Parser, Debug)]
 #[command(
     name = "warpmorph",
@@ -51,17 +60,21 @@ pub struct Common {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Largest input image in pixels (default 268435456 = 2^28, 1 GiB as RGBA); larger images
+    /// are refused before they are decoded.
+    #[arg(long, value_name = "N", default_value_t = warpmorph::io::image::DEFAULT_MAX_PIXELS)]
+    pub max_pixels: u64,
 }
 
-/// Sampling options shared by warp and morph.
+/// Sampling options shared by the image commands.
 #[derive(Args, Debug, Clone)]
 pub struct SamplingArgs {
     /// Reconstruction filter: nearest, bilinear or bicubic (Catmull-Rom).
     #[arg(long, default_value = "bilinear", value_name = "NAME")]
-    pub filter: warpmorph::raster::Filter,
+    pub filter: warpmorph::Filter,
     /// What is read beyond the image edge: clamp, transparent or reflect.
     #[arg(long, default_value = "clamp", value_name = "MODE")]
-    pub edge: warpmorph::raster::EdgeMode,
+    pub edge: warpmorph::EdgeMode,
     /// Leave out the 8 border points (4 corners, 4 edge midpoints) that make the mesh cover the
     /// whole frame; pixels outside the mesh are then transparent.
     #[arg(long)]
@@ -70,8 +83,8 @@ pub struct SamplingArgs {
 
 impl SamplingArgs {
     /// The engine's sampling settings.
-    pub fn sampling(&self) -> warpmorph::raster::Sampling {
-        warpmorph::raster::Sampling {
+    pub fn sampling(&self) -> warpmorph::Sampling {
+        warpmorph::Sampling {
             filter: self.filter,
             edge: self.edge,
         }
@@ -80,7 +93,7 @@ impl SamplingArgs {
 
 /// How the correspondences move the pixels.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Method {
+pub enum MethodName {
     /// Delaunay triangles of the points, each warped affinely (seam-free, exact at the points).
     Triangles,
     /// A spline (Catmull-Rom) through a control grid: a smooth field (grid files, not points).
@@ -95,12 +108,25 @@ pub enum Method {
     MlsRigid,
 }
 
-/// Options of the warp methods, shared by warp and morph.
+impl From<MethodName> for Method {
+    fn from(m: MethodName) -> Method {
+        match m {
+            MethodName::Triangles => Method::Triangles,
+            MethodName::Mesh => Method::Mesh,
+            MethodName::Tps => Method::Tps,
+            MethodName::MlsAffine => Method::MlsAffine,
+            MethodName::MlsSimilarity => Method::MlsSimilarity,
+            MethodName::MlsRigid => Method::MlsRigid,
+        }
+    }
+}
+
+/// Options of the warp methods, shared by warp, morph and deform.
 #[derive(Args, Debug, Clone)]
 pub struct MethodArgs {
     /// How the points move the pixels (default: triangles, or mesh when grids are given).
     #[arg(long, value_enum, value_name = "METHOD")]
-    pub method: Option<Method>,
+    pub method: Option<MethodName>,
     /// Thin-plate smoothing λ (0 passes exactly through the points; larger is smoother), in
     /// units of the problem normalised to unit RMS point radius.
     #[arg(
@@ -118,75 +144,174 @@ pub struct MethodArgs {
         allow_negative_numbers = true
     )]
     pub alpha: f64,
-    /// Node spacing in pixels at which tps and mls are evaluated, bilinear in between; 1 is exact
+    /// Node spacing in pixels at which tps and mls are evaluated, linear in between; 1 is exact
     /// at every pixel. Default 4 for tps, 2 for mls: on the sample morph (a strong deformation)
-    /// positions then stay within 0.38 px (tps) and 0.48 px (mls-rigid) of exact, 99% of pixels
-    /// within 0.07 and 0.10 px. README has the whole table.
+    /// positions then stay within 0.38 px (tps) and 0.48 px (mls-rigid) of exact. README has
+    /// the whole table.
     #[arg(long, value_name = "PX", value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub grid_step: Option<u32>,
 }
 
 impl MethodArgs {
-    /// The method, given whether grid files were passed.
-    pub fn method(&self, grids: bool) -> anyhow::Result<Method> {
-        let m = self.method.unwrap_or(if grids {
-            Method::Mesh
-        } else {
-            Method::Triangles
-        });
-        if grids != (m == Method::Mesh) {
-            anyhow::bail!(if grids {
-                "grid files go with --method mesh; the other methods read point files"
-            } else {
-                "--method mesh reads control grids: give the two grid files (see `warpmorph grid`)"
-            });
-        }
-        if !(self.smooth.is_finite() && self.smooth >= 0.0) {
-            anyhow::bail!("--smooth {}: must be a number >= 0", self.smooth);
-        }
-        if !(self.alpha.is_finite() && self.alpha > 0.0) {
-            anyhow::bail!("--alpha {}: must be a number > 0", self.alpha);
-        }
-        Ok(m)
+    /// The method asked for.
+    pub fn method(&self) -> Option<Method> {
+        self.method.map(Method::from)
     }
 
-    /// The node spacing of the evaluated field for method `m`.
-    pub fn grid_step(&self, m: Method) -> usize {
-        let default = if m == Method::Tps { 4 } else { 2 };
-        self.grid_step.map_or(default, |s| s as usize)
-    }
-
-    /// The scattered-point interpolation of a tps or mls method.
-    pub fn scattered(&self, m: Method) -> Option<warpmorph::warp::scattered::Scattered> {
-        use warpmorph::warp::mls::MlsKind;
-        use warpmorph::warp::scattered::Scattered;
-        let mls = |kind| {
-            Some(Scattered::Mls {
-                kind,
-                alpha: self.alpha,
-            })
+    /// Warns of the options that the method (resolved as the job will resolve it) does not
+    /// use.
+    pub fn warn_unused(&self, grids: bool) {
+        let Ok(m) = Method::resolve(self.method(), grids) else {
+            return;
         };
-        match m {
-            Method::Tps => Some(Scattered::Tps {
-                smooth: self.smooth,
-            }),
-            Method::MlsAffine => mls(MlsKind::Affine),
-            Method::MlsSimilarity => mls(MlsKind::Similarity),
-            Method::MlsRigid => mls(MlsKind::Rigid),
-            Method::Triangles | Method::Mesh => None,
+        let mls = matches!(
+            m,
+            Method::MlsAffine | Method::MlsSimilarity | Method::MlsRigid
+        );
+        if self.smooth != 0.0 && m != Method::Tps {
+            warn_flags("--smooth applies to --method tps only; it is ignored here");
+        }
+        if self.alpha != 1.0 && !mls {
+            warn_flags("--alpha applies to the mls methods only; it is ignored here");
+        }
+        if self.grid_step.is_some() && !(mls || m == Method::Tps) {
+            warn_flags("--grid-step applies to --method tps and mls; it is ignored here");
+        }
+    }
+
+    /// The method options.
+    pub fn options(&self) -> MethodOptions {
+        MethodOptions {
+            smooth: self.smooth,
+            alpha: self.alpha,
+            step: self.grid_step.map(|s| s as usize),
         }
     }
 }
 
+/// A frame range `A..B` (inclusive).
+pub fn parse_slice(s: &str) -> Result<std::ops::RangeInclusive<usize>, String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or_else(|| format!("'{s}': expected a frame range A..B (inclusive), e.g. 100..199"))?;
+    let n = |x: &str| {
+        x.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("'{s}': expected a frame range A..B of frame numbers"))
+    };
+    let (a, b) = (n(a)?, n(b.trim_start_matches('='))?);
+    if a > b {
+        return Err(format!("'{s}': the first frame comes after the last"));
+    }
+    Ok(a..=b)
+}
+
+/// Options of every command that writes frame sequences.
+#[derive(Args, Debug, Clone)]
+pub struct SequenceArgs {
+    /// Render only frames A..B of the sequence (inclusive), named and made exactly as in a
+    /// full render (so slices rendered apart join into the whole).
+    #[arg(long, value_name = "A..B", value_parser = parse_slice)]
+    pub slice: Option<std::ops::RangeInclusive<usize>>,
+    /// Remove the folder's frame_* files before writing (not with --slice).
+    #[arg(long, conflicts_with = "slice")]
+    pub clean: bool,
+    /// Also write an animated GIF of the frames written.
+    #[arg(long, value_name = "FILE")]
+    pub gif: Option<PathBuf>,
+    /// Frame rate of the GIF.
+    #[arg(long, default_value_t = 25.0, value_name = "FPS")]
+    pub fps: f64,
+}
+
+impl SequenceArgs {
+    /// The sequence of `count` frames into `dir`.
+    pub fn sequence(&self, count: usize, dir: PathBuf, svg: bool) -> Sequence {
+        let mut s = Sequence::new(count, dir, false);
+        s.slice = self.slice.clone();
+        s.clean = self.clean;
+        s.gif = self.gif.clone();
+        s.fps = self.fps;
+        s.svg = svg;
+        s
+    }
+}
+
+/// The frames of a command that animates from rest (t = 0) to its whole effect (t = 1).
+#[derive(Args, Debug, Clone)]
+pub struct AnimateArgs {
+    /// Animate: N frames from rest to the whole effect, into --out (instead of -o).
+    #[arg(long, value_name = "N", requires = "out", value_parser = clap::value_parser!(u64).range(2..))]
+    pub frames: Option<u64>,
+    /// Folder of the frames (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// How time runs over the frames.
+    #[arg(long, default_value = "linear", value_name = "EASE")]
+    pub ease: warpmorph::Ease,
+}
+
+impl AnimateArgs {
+    /// One image at `output` (JPEG at `quality`, alpha flattened onto `background`), or the
+    /// frames.
+    pub fn output(
+        &self,
+        output: Option<&PathBuf>,
+        quality: u8,
+        background: [u8; 3],
+        sequence: &SequenceArgs,
+        svg: bool,
+    ) -> anyhow::Result<warpmorph::ops::Output> {
+        use warpmorph::ops::Output;
+        Ok(match (output, self.frames, &self.out) {
+            (Some(path), _, _) => Output::Image {
+                path: path.clone(),
+                t: 1.0,
+                quality,
+                background,
+            },
+            (None, Some(n), Some(dir)) => Output::Frames {
+                sequence: sequence.sequence(n as usize, dir.clone(), svg),
+                ease: self.ease,
+            },
+            _ => anyhow::bail!("give -o FILE, or --frames N with --out DIR"),
+        })
+    }
+}
+
+/// The correspondence of two point files or two grid files, whichever pair is given.
+pub fn correspond(
+    points: (&Option<PathBuf>, &Option<PathBuf>),
+    grids: (&Option<PathBuf>, &Option<PathBuf>),
+) -> anyhow::Result<warpmorph::ops::Correspond> {
+    use warpmorph::ops::Correspond;
+    Ok(match (grids, points) {
+        ((Some(a), Some(b)), _) => Correspond::Grids {
+            a: a.clone(),
+            b: b.clone(),
+        },
+        (_, (Some(a), Some(b))) => Correspond::Points {
+            a: a.clone(),
+            b: b.clone(),
+        },
+        _ => anyhow::bail!("give two point files, or two grid files"),
+    })
+}
+
 /// A `#rrggbb` colour option as straight RGBA in [0, 1].
-pub fn parse_colour(text: &str) -> anyhow::Result<[f32; 4]> {
+pub fn parse_colour(text: &str) -> Result<[f32; 4], String> {
     let h = text.trim_start_matches('#');
     let v = (h.len() == 6)
         .then(|| u32::from_str_radix(h, 16).ok())
         .flatten()
-        .ok_or_else(|| anyhow::anyhow!("--background '{text}': expected #rrggbb"))?;
+        .ok_or_else(|| format!("'{text}': expected a colour #rrggbb"))?;
     let c = |s: u32| ((v >> s) & 255) as f32 / 255.0;
     Ok([c(16), c(8), c(0), 1.0])
+}
+
+/// The same colour as RGB8 bytes.
+pub fn colour_bytes(c: [f32; 4]) -> [u8; 3] {
+    [0, 1, 2].map(|i| (c[i] * 255.0).round() as u8)
 }
 
 /// Runs `f` on a pool of `threads` workers (all cores when `None`).
@@ -201,29 +326,140 @@ pub fn with_threads<T: Send>(
     Ok(b.build()?.install(f))
 }
 
-/// Prints warnings, at most a handful in full.
-pub fn print_warnings(warnings: &[String]) {
-    const SHOWN: usize = 8;
-    for w in warnings.iter().take(SHOWN) {
-        eprintln!("warpmorph: warning: {w}");
+/// Warnings to stderr (at most a handful in full) and progress to a bar on a terminal.
+pub struct Terminal {
+    bar: ProgressBar,
+    shown: std::sync::atomic::AtomicUsize,
+}
+
+/// Warnings shown in full before the rest are counted.
+const SHOWN: usize = 8;
+
+impl Terminal {
+    /// A reporter; a progress bar only on a terminal and when not `quiet`.
+    pub fn new(quiet: bool, what: &'static str) -> Terminal {
+        let bar = if quiet || !std::io::stderr().is_terminal() {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(0).with_style(
+                ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} frames, {eta} left")
+                    .expect("valid template")
+                    .progress_chars("=> "),
+            )
+        };
+        bar.set_message(what);
+        Terminal {
+            bar,
+            shown: std::sync::atomic::AtomicUsize::new(0),
+        }
     }
-    if warnings.len() > SHOWN {
-        eprintln!(
-            "warpmorph: warning: ... and {} more like these",
-            warnings.len() - SHOWN
-        );
+
+    /// Clears the bar and says how many warnings were not shown.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+        let n = self.shown.load(std::sync::atomic::Ordering::Relaxed);
+        if n > SHOWN {
+            eprintln!("warpmorph: warning: ... and {} more like these", n - SHOWN);
+        }
     }
 }
 
-/// Runs the parsed command line.
-pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+impl Report for Terminal {
+    fn warn(&self, w: &Warning) {
+        let n = self
+            .shown
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        if n < SHOWN {
+            self.bar.suspend(|| eprintln!("warpmorph: warning: {w}"));
+        }
+    }
+    fn progress(&self, done: usize, total: usize) {
+        self.bar.set_length(total as u64);
+        self.bar.set_position(done as u64);
+    }
+}
+
+/// Prints a one-line warning about the command line itself.
+pub fn warn_flags(text: &str) {
+    eprintln!("warpmorph: warning: {text}");
+}
+
+/// Runs a job on the asked threads with a terminal reporter.
+pub fn run_job<T: Send>(
+    common: &Common,
+    what: &'static str,
+    job: impl FnOnce(&Terminal) -> Result<T, warpmorph::Error> + Send,
+) -> anyhow::Result<T> {
+    let term = Terminal::new(common.quiet, what);
+    let r = with_threads(common.threads, || job(&term))?;
+    term.finish();
+    r.map_err(explain)
+}
+
+/// Whether `e` is a point outside a lattice.
+fn outside_lattice(e: &warpmorph::Error) -> bool {
+    fn map(m: &warpmorph::MapError) -> bool {
+        match m {
+            warpmorph::MapError::InChain { source, .. } => map(source),
+            warpmorph::MapError::Outside { domain, .. } => {
+                *domain == warpmorph::deform::lattice::OUTSIDE_LATTICE
+            }
+            _ => false,
+        }
+    }
+    match e {
+        warpmorph::Error::In { source, .. } => outside_lattice(source),
+        warpmorph::Error::Map(m) => map(m),
+        _ => false,
+    }
+}
+
+/// The flag that sets a number a library error names.
+fn flag_of(what: &str) -> Option<&'static str> {
+    Some(match what {
+        "smoothing" => "--smooth",
+        "alpha" => "--alpha",
+        "the time" => "--at",
+        "the tolerance" => "--tolerance",
+        "the longest piece" => "--max-segment",
+        _ => return None,
+    })
+}
+
+/// A library error in the command line's terms: the flags it is about, and the hints that go
+/// with it.
+pub fn explain(e: warpmorph::Error) -> anyhow::Error {
+    use warpmorph::{Error, Invalid};
+    match &e {
+        Error::Invalid(Invalid::ImageSizes { .. }) => anyhow::anyhow!("{e} (--resize)"),
+        Error::Invalid(Invalid::Number {
+            what,
+            value,
+            expected,
+        }) if flag_of(what).is_some() => {
+            anyhow::anyhow!("{} {value}: {expected}", flag_of(what).expect("checked"))
+        }
+        _ if outside_lattice(&e) => anyhow::anyhow!(
+            "{e} (the rest lattice must cover every pixel of the image; `warpmorph grid` makes one that does)"
+        ),
+        _ => anyhow::Error::new(e),
+    }
+}
+
+/// Runs the parsed command line (`matches` are clap's, for the flags whose order matters).
+pub fn run(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Morph(a) => morph::run(a),
         Command::Warp(a) => warp::run(a),
         Command::Diff(a) => diff::run(a),
         Command::Overlay(a) => overlay::run(a),
         Command::Grid(a) => grid::run(a),
-        Command::Deform(a) => deform::run(a),
+        Command::Deform(a) => deform::run(
+            a,
+            matches
+                .subcommand_matches("deform")
+                .expect("the deform subcommand's matches"),
+        ),
         Command::Tween(a) => tween::run(a),
         Command::Align(a) => tween::run_align(a),
     }

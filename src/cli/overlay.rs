@@ -1,11 +1,10 @@
 //! `warpmorph overlay`.
 
+use super::{run_job, Common};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::io::image::{load, save_png};
-use warpmorph::io::points::{Correspondence, PointFile};
-use warpmorph::job::{build_mesh, fold_warnings, MeshKind};
+use warpmorph::ops::{overlay, OverlayJob};
 
 /// Draw an image's points (numbered) and their Delaunay mesh over it, to check them.
 ///
@@ -32,41 +31,20 @@ pub struct OverlayArgs {
     /// Output PNG.
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: PathBuf,
+    #[command(flatten)]
+    pub common: Common,
 }
 
 /// Runs `warpmorph overlay`.
 pub fn run(args: OverlayArgs) -> anyhow::Result<ExitCode> {
-    let img = load(&args.image)?;
-    let (w, h) = img.image.dimensions();
-    let pa = PointFile::read(&args.points)?;
-    pa.check_inside(w, h)?;
-    let labelled = pa.points.len();
-    let pb = match &args.points_b {
-        Some(p) => {
-            let f = PointFile::read(p)?;
-            f.check_inside(w, h)?;
-            f
-        }
-        None => pa.clone(),
+    let job = OverlayJob {
+        image: args.image.clone(),
+        points: args.points.clone(),
+        points_b: args.points_b.clone(),
+        border: !args.no_border,
+        output: args.output.clone(),
+        max_pixels: args.common.max_pixels,
     };
-    let mut points = Correspondence::new(pa, pb)?;
-    if !args.no_border {
-        points = points.with_border(w, h);
-    }
-    let mesh = build_mesh(&points, MeshKind::Morph)?;
-    let folds = if args.points_b.is_some() {
-        super::print_warnings(&fold_warnings(&points, &mesh, "A", "B"));
-        mesh.fold_overs()
-    } else {
-        Vec::new()
-    };
-    let out = warpmorph::overlay::draw_overlay(
-        &img.image,
-        &mesh.points_a,
-        &mesh.triangles,
-        labelled,
-        &folds,
-    );
-    save_png(&args.output, &out, img.has_alpha)?;
+    run_job(&args.common, "drawing", |r| overlay(&job, r))?;
     Ok(ExitCode::SUCCESS)
 }

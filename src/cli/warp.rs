@@ -1,13 +1,10 @@
 //! `warpmorph warp`.
 
-use super::{print_warnings, with_threads, Common, Method, MethodArgs, SamplingArgs};
+use super::{run_job, AnimateArgs, Common, MethodArgs, SamplingArgs, SequenceArgs};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::job::{check_scattered, grid_inputs, warp_inputs, PointOptions};
-use warpmorph::raster::EdgeMode;
-use warpmorph::warp::scattered::warp_scattered;
-use warpmorph::warp::PiecewiseAffine;
+use warpmorph::ops::{warp, WarpJob};
 
 /// Warp an image so that each --from point lands on its --to point.
 ///
@@ -16,13 +13,14 @@ use warpmorph::warp::PiecewiseAffine;
 /// border points unless --no-border, each triangle mapped affinely, seam-free); tps and mls-*
 /// (smooth fields through the same points, evaluated every --grid-step pixels); mesh (a spline
 /// through a control grid, with --from-grid and --to-grid instead of point files). Equal
-/// --from and --to (or grids) return the input bit for bit.
+/// --from and --to (or grids) return the input bit for bit. With --frames N --out DIR, N frames
+/// from the input (t = 0) to the whole warp (t = 1).
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  warpmorph warp face.png --from face.txt --to smile.txt -o smile.png\n  warpmorph warp face.png --method tps --from face.txt --to smile.txt -o smooth.png\n  warpmorph warp face.png --from-grid g.txt --to-grid g2.txt -o bent.png"
+    after_help = "Examples:\n  warpmorph warp face.png --from face.txt --to smile.txt -o smile.png\n  warpmorph warp face.png --method tps --from face.txt --to smile.txt -o smooth.png\n  warpmorph warp face.png --from-grid g.txt --to-grid g2.txt -o bent.png\n  warpmorph warp face.png --from face.txt --to smile.txt --frames 20 --out frames/"
 )]
 pub struct WarpArgs {
-    /// The image to warp.
+    /// The image to warp (`-`: standard input).
     pub image: PathBuf,
     /// Points in the input image.
     #[arg(long, value_name = "FILE", required_unless_present_any = ["from_grid", "to_grid"])]
@@ -36,9 +34,22 @@ pub struct WarpArgs {
     /// Where the grid goes in the output (method mesh).
     #[arg(long, value_name = "FILE", requires = "from_grid")]
     pub to_grid: Option<PathBuf>,
-    /// Output PNG (same size as the input).
-    #[arg(short = 'o', long = "output", value_name = "FILE")]
-    pub output: PathBuf,
+    /// Output image (same size as the input): .png, or .jpg; `-` writes PNG to standard output.
+    #[arg(
+        short = 'o',
+        long = "output",
+        value_name = "FILE",
+        required_unless_present = "frames",
+        conflicts_with = "frames"
+    )]
+    pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub animate: AnimateArgs,
+    /// JPEG quality (1-100) of a .jpg output.
+    #[arg(long, default_value_t = 90, value_parser = clap::value_parser!(u8).range(1..=100))]
+    pub quality: u8,
+    #[command(flatten)]
+    pub sequence: SequenceArgs,
     #[command(flatten)]
     pub method: MethodArgs,
     #[command(flatten)]
@@ -49,54 +60,25 @@ pub struct WarpArgs {
 
 /// Runs `warpmorph warp`.
 pub fn run(args: WarpArgs) -> anyhow::Result<ExitCode> {
-    let method = args.method.method(args.from_grid.is_some())?;
-    let sampling = args.sampling.sampling();
-    let edge_alpha = args.sampling.edge == EdgeMode::Transparent;
-    let (out, alpha) = if let (Some(fg), Some(tg)) = (&args.from_grid, &args.to_grid) {
-        let inputs = grid_inputs(&args.image, None, fg, tg, false)?;
-        print_warnings(&inputs.warnings);
-        let alpha = inputs.a.has_alpha || !inputs.covers || edge_alpha;
-        let warp = PiecewiseAffine::new(inputs.mesh);
-        let img = &inputs.a.image;
-        (
-            with_threads(args.common.threads, || warp.apply(img, alpha, sampling))?,
-            alpha,
-        )
-    } else {
-        let (from, to) = (args.from.as_ref().unwrap(), args.to.as_ref().unwrap());
-        let inputs = warp_inputs(
-            &args.image,
-            from,
-            to,
-            PointOptions {
-                border: !args.sampling.no_border,
-                resize: false,
-            },
-        )?;
-        let img = &inputs.image.image;
-        match args.method.scattered(method) {
-            Some(scattered) => {
-                check_scattered(&inputs.points, scattered)?;
-                let alpha = inputs.image.has_alpha || edge_alpha;
-                let (a, b) = (&inputs.points.a, &inputs.points.b);
-                let step = args.method.grid_step(method);
-                let out = with_threads(args.common.threads, || {
-                    warp_scattered(img, alpha, scattered, a, b, step, sampling)
-                })??;
-                (out, alpha)
-            }
-            None => {
-                debug_assert_eq!(method, Method::Triangles);
-                print_warnings(&inputs.warnings);
-                let alpha = inputs.image.has_alpha || args.sampling.no_border || edge_alpha;
-                let warp = PiecewiseAffine::new(inputs.mesh);
-                (
-                    with_threads(args.common.threads, || warp.apply(img, alpha, sampling))?,
-                    alpha,
-                )
-            }
-        }
+    let correspond = super::correspond((&args.from, &args.to), (&args.from_grid, &args.to_grid))?;
+    let output = args.animate.output(
+        args.output.as_ref(),
+        args.quality,
+        [255, 255, 255],
+        &args.sequence,
+        false,
+    )?;
+    let job = WarpJob {
+        image: args.image.clone(),
+        correspond,
+        method: args.method.method(),
+        options: args.method.options(),
+        border: !args.sampling.no_border,
+        sampling: args.sampling.sampling(),
+        output,
+        max_pixels: args.common.max_pixels,
     };
-    warpmorph::io::image::save_png(&args.output, &out, alpha)?;
+    args.method.warn_unused(args.from_grid.is_some());
+    run_job(&args.common, "warping", |r| warp(&job, r))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -10,6 +10,7 @@
 //! the parent.
 
 use crate::geom::{Point, Vec2};
+use crate::map::{Map, Timed};
 
 /// The frame of an FFD.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,17 +80,46 @@ pub struct Ffd {
     children: Vec<Ffd>,
 }
 
-fn binomial(n: usize, k: usize) -> f64 {
-    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
+/// Largest supported degree along each axis (Bernstein weights by de Casteljau's recurrence
+/// stay accurate far beyond it).
+pub const MAX_DEGREE: usize = 256;
+
+/// A control lattice that cannot make an FFD.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FfdError {
+    /// Degree 0 or above [`MAX_DEGREE`].
+    #[error("an FFD lattice of {cols}x{rows} control points has degrees {} x {}: each must be 1 to {MAX_DEGREE} (2 to {} points a side)", cols.saturating_sub(1), rows.saturating_sub(1), MAX_DEGREE + 1)]
+    Degree {
+        /// Points per row.
+        cols: usize,
+        /// Rows.
+        rows: usize,
+    },
+    /// The control point count is not (l + 1)(m + 1).
+    #[error("an FFD of degrees {l} x {m} needs {} control points, got {got}", (l + 1) * (m + 1))]
+    Count {
+        /// Degree along S.
+        l: usize,
+        /// Degree along T.
+        m: usize,
+        /// Points given.
+        got: usize,
+    },
 }
 
-/// Largest supported degree along each axis.
-pub const MAX_DEGREE: usize = 31;
-
-/// Bernstein weights of degree `n` at `x` into `out[..=n]`.
-fn bernstein(n: usize, x: f64, out: &mut [f64; MAX_DEGREE + 1]) {
-    for (i, o) in out.iter_mut().enumerate().take(n + 1) {
-        *o = binomial(n, i) * (1.0 - x).powi((n - i) as i32) * x.powi(i as i32);
+/// The Bernstein weights of degree `n` at `x` into `out[..=n]`, by de Casteljau's recurrence
+/// B(i, k) = (1 - x)·B(i, k - 1) + x·B(i - 1, k - 1): only sums of positive terms, so no
+/// cancellation at any degree (the power form loses everything past degree ~30).
+fn bernstein(n: usize, x: f64, out: &mut [f64]) {
+    out[0] = 1.0;
+    let u = 1.0 - x;
+    for k in 1..=n {
+        out[k] = x * out[k - 1];
+        for i in (1..k).rev() {
+            out[i] = u * out[i] + x * out[i - 1];
+        }
+        out[0] *= u;
     }
 }
 
@@ -104,15 +134,26 @@ impl Ffd {
     }
 
     /// An FFD with moved control points `control` ((l+1)(m+1) of them, row by row).
-    pub fn new(frame: Frame, l: usize, m: usize, control: Vec<Point>) -> Ffd {
-        assert!(l >= 1 && m >= 1 && l <= MAX_DEGREE && m <= MAX_DEGREE);
-        assert_eq!(control.len(), (l + 1) * (m + 1));
-        Ffd {
+    pub fn new(frame: Frame, l: usize, m: usize, control: Vec<Point>) -> Result<Ffd, FfdError> {
+        if !(1..=MAX_DEGREE).contains(&l) || !(1..=MAX_DEGREE).contains(&m) {
+            return Err(FfdError::Degree {
+                cols: l + 1,
+                rows: m + 1,
+            });
+        }
+        if control.len() != (l + 1) * (m + 1) {
+            return Err(FfdError::Count {
+                l,
+                m,
+                got: control.len(),
+            });
+        }
+        Ok(Ffd {
             frame,
             degree: (l, m),
             control,
             children: Vec::new(),
-        }
+        })
     }
 
     /// Nests `child` (frame and lattice in this FFD's local coordinates).
@@ -121,8 +162,58 @@ impl Ffd {
         self
     }
 
+    /// The frame.
+    pub fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
+    fn deform(&self, p: Point) -> Point {
+        let (mut s, mut t) = self.frame.local(p);
+        if !(0.0..=1.0).contains(&s) || !(0.0..=1.0).contains(&t) {
+            return p;
+        }
+        for child in &self.children {
+            let q = child.deform(Point::new(s, t));
+            (s, t) = (q.x, q.y);
+        }
+        let (l, m) = self.degree;
+        let (mut bs, mut bt) = ([0.0; MAX_DEGREE + 1], [0.0; MAX_DEGREE + 1]);
+        bernstein(l, s, &mut bs);
+        bernstein(m, t, &mut bt);
+        let (mut x, mut y) = (0.0, 0.0);
+        for (j, wj) in bt.iter().enumerate().take(m + 1) {
+            let row = &self.control[j * (l + 1)..(j + 1) * (l + 1)];
+            let (mut rx, mut ry) = (0.0, 0.0);
+            for (c, wi) in row.iter().zip(&bs) {
+                rx += wi * c.x;
+                ry += wi * c.y;
+            }
+            x += wj * rx;
+            y += wj * ry;
+        }
+        Point::new(x, y)
+    }
+}
+
+impl Map for Ffd {
+    /// The deformed position of `p`; points outside the frame are returned unchanged.
+    fn apply(&self, p: Point) -> Option<Point> {
+        Some(self.deform(p))
+    }
+    fn kind(&self) -> &'static str {
+        "ffd"
+    }
+    /// Whether the lattice is undisplaced (and so are the children).
+    fn is_identity(&self) -> bool {
+        self.control == Ffd::rest_lattice(&self.frame, self.degree.0, self.degree.1)
+            && self.children.iter().all(Map::is_identity)
+    }
+}
+
+impl Timed for Ffd {
+    type Output = Ffd;
     /// The FFD a fraction `t` of the way from its rest lattice to its moved one (children too).
-    pub fn at(&self, t: f64) -> Ffd {
+    fn at(&self, t: f64) -> Ffd {
         let rest = Ffd::rest_lattice(&self.frame, self.degree.0, self.degree.1);
         Ffd {
             frame: self.frame,
@@ -134,37 +225,6 @@ impl Ffd {
                 .collect(),
             children: self.children.iter().map(|c| c.at(t)).collect(),
         }
-    }
-
-    /// Whether the lattice is undisplaced (and so are the children): the map is the identity.
-    pub fn is_identity(&self) -> bool {
-        self.control == Ffd::rest_lattice(&self.frame, self.degree.0, self.degree.1)
-            && self.children.iter().all(Ffd::is_identity)
-    }
-
-    /// The deformed position of `p`; points outside the frame are returned unchanged.
-    pub fn apply(&self, p: Point) -> Point {
-        let (mut s, mut t) = self.frame.local(p);
-        if !(0.0..=1.0).contains(&s) || !(0.0..=1.0).contains(&t) {
-            return p;
-        }
-        for child in &self.children {
-            let q = child.apply(Point::new(s, t));
-            (s, t) = (q.x, q.y);
-        }
-        let (l, m) = self.degree;
-        let (mut bs, mut bt) = ([0.0; MAX_DEGREE + 1], [0.0; MAX_DEGREE + 1]);
-        bernstein(l, s, &mut bs);
-        bernstein(m, t, &mut bt);
-        let (mut x, mut y) = (0.0, 0.0);
-        for (j, wj) in bt.iter().enumerate().take(m + 1) {
-            for (i, wi) in bs.iter().enumerate().take(l + 1) {
-                let c = self.control[j * (l + 1) + i];
-                x += wi * wj * c.x;
-                y += wi * wj * c.y;
-            }
-        }
-        Point::new(x, y)
     }
 }
 
@@ -198,25 +258,26 @@ mod tests {
     fn the_undisplaced_lattice_is_the_identity_and_a_shift_translates() {
         let f = frame();
         let rest = Ffd::rest_lattice(&f, 3, 2);
-        let id = Ffd::new(f, 3, 2, rest.clone());
+        let id = Ffd::new(f, 3, 2, rest.clone()).unwrap();
         let shift = Ffd::new(
             f,
             3,
             2,
             rest.iter().map(|p| *p + Vec2::new(4.0, -3.0)).collect(),
-        );
+        )
+        .unwrap();
         for p in [f.global(0.1, 0.9), f.global(0.5, 0.5), f.global(1.0, 0.0)] {
-            assert!(id.apply(p).distance(p) < 1e-9);
-            assert!(shift.apply(p).distance(p + Vec2::new(4.0, -3.0)) < 1e-9);
+            assert!(id.deform(p).distance(p) < 1e-9);
+            assert!(shift.deform(p).distance(p + Vec2::new(4.0, -3.0)) < 1e-9);
         }
         let outside = Point::new(500.0, 500.0);
-        assert_eq!(shift.apply(outside), outside);
+        assert_eq!(shift.deform(outside), outside);
     }
 
     #[test]
     fn degree_one_is_the_bilinear_grid_map_of_the_same_corners() {
         use crate::deform::lattice::Lattice;
-        use crate::io::grid::Grid;
+        use crate::geom::Grid;
         let f = Frame::new(
             Point::new(0.0, 0.0),
             Vec2::new(100.0, 0.0),
@@ -229,7 +290,7 @@ mod tests {
             Point::new(-5.0, 47.0),
             Point::new(98.0, 55.0),
         ];
-        let ffd = Ffd::new(f, 1, 1, moved.clone());
+        let ffd = Ffd::new(f, 1, 1, moved.clone()).unwrap();
         let rest = Grid {
             cols: 2,
             rows: 2,
@@ -248,7 +309,7 @@ mod tests {
             Point::new(77.0, 31.0),
             Point::new(50.0, 25.0),
         ] {
-            assert!(ffd.apply(p).distance(lat.apply(p).unwrap()) < 1e-9);
+            assert!(ffd.deform(p).distance(lat.apply(p).unwrap()) < 1e-9);
         }
     }
 
@@ -263,18 +324,54 @@ mod tests {
         .unwrap();
         let mut bump = Ffd::rest_lattice(&unit, 2, 2);
         bump[4] += Vec2::new(0.1, 0.0);
-        let child = Ffd::new(unit, 2, 2, bump);
+        let child = Ffd::new(unit, 2, 2, bump).unwrap();
         let f = frame();
         let shifted: Vec<Point> = Ffd::rest_lattice(&f, 2, 2)
             .iter()
             .map(|p| *p + Vec2::new(7.0, 0.0))
             .collect();
-        let parent = Ffd::new(f, 2, 2, shifted).with_child(child.clone());
+        let parent = Ffd::new(f, 2, 2, shifted)
+            .unwrap()
+            .with_child(child.clone());
         let p = f.global(0.5, 0.5);
         // Child first in local coordinates, then the parent's translation.
-        let q = child.apply(Point::new(0.5, 0.5));
+        let q = child.deform(Point::new(0.5, 0.5));
         let want = f.global(q.x, q.y) + Vec2::new(7.0, 0.0);
-        assert!(parent.apply(p).distance(want) < 1e-9);
+        assert!(parent.deform(p).distance(want) < 1e-9);
         assert!((q.x - 0.5).abs() > 0.01);
+    }
+
+    #[test]
+    fn high_degrees_stay_exact_and_too_high_ones_are_refused() {
+        let f = frame();
+        for n in [31usize, 32, 100, 256] {
+            let rest = Ffd::rest_lattice(&f, n, 2);
+            let ffd = Ffd::new(f, n, 2, rest).unwrap();
+            for (s, t) in [(0.37, 0.5), (0.999, 0.01), (0.5, 0.5)] {
+                let p = f.global(s, t);
+                // Degree elevation of a linear map is the same linear map.
+                assert!(ffd.deform(p).distance(p) < 1e-9, "degree {n}");
+            }
+        }
+        assert!(matches!(
+            Ffd::new(f, 257, 2, vec![Point::new(0.0, 0.0); 258 * 3]),
+            Err(FfdError::Degree { cols: 258, .. })
+        ));
+        assert!(Ffd::new(f, 2, 2, vec![Point::new(0.0, 0.0); 5]).is_err());
+    }
+
+    #[test]
+    fn bernstein_weights_sum_to_one_and_match_the_power_form() {
+        let mut w = [0.0; MAX_DEGREE + 1];
+        bernstein(5, 0.3, &mut w);
+        let power = |i: u32| {
+            let c = [1.0, 5.0, 10.0, 10.0, 5.0, 1.0][i as usize];
+            c * 0.7f64.powi(5 - i as i32) * 0.3f64.powi(i as i32)
+        };
+        for (i, wi) in w.iter().enumerate().take(6) {
+            assert!((wi - power(i as u32)).abs() < 1e-15);
+        }
+        bernstein(256, 0.77, &mut w);
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
     }
 }

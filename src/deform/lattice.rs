@@ -2,24 +2,29 @@
 //! bilinear interpolation of the moved cell's corners (the lecture's E = (1-u)A' + uB',
 //! F = (1-u)C' + uD', P' = (1-v)F + vE).
 
-use crate::geom::Point;
-use crate::io::grid::Grid;
+use crate::geom::{Grid, Point};
+use crate::map::{Map, Timed};
 
-/// A rest grid and its moved copy.
+/// What a point no rest cell holds lies outside of.
+pub const OUTSIDE_LATTICE: &str = "every cell of the rest lattice";
+
+/// A rest grid and its moved copy, with an index of the rest cells for locating points.
 #[derive(Clone, Debug)]
 pub struct Lattice {
     rest: Grid,
     moved: Grid,
+    index: CellIndex,
 }
 
-/// A point the lattice cannot place.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("point ({x}, {y}) lies outside every cell of the rest lattice")]
-pub struct OutsideLattice {
-    /// Its x.
-    pub x: f64,
-    /// Its y.
-    pub y: f64,
+/// Rest cells bucketed on a regular grid of their bounding boxes, so a point is tested only
+/// against the cells whose box could hold it.
+#[derive(Clone, Debug)]
+struct CellIndex {
+    origin: Point,
+    size: (f64, f64),
+    dims: (usize, usize),
+    /// Cells (column, row) per bucket.
+    buckets: Vec<Vec<(u32, u32)>>,
 }
 
 /// (u, v) of `p` in the quad a (0,0), b (1,0), c (0,1), d (1,1) by inverse bilinear
@@ -36,7 +41,7 @@ fn inverse_bilinear(p: Point, a: Point, b: Point, c: Point, d: Point) -> Option<
         let ju = (b - a) + e * v;
         let jv = (c - a) + e * u;
         let det = ju.cross(jv);
-        if det.abs() < 1e-300 {
+        if det.abs() < 1e-300 || !det.is_finite() {
             return None;
         }
         let du = r.cross(jv) / det;
@@ -52,16 +57,94 @@ fn inverse_bilinear(p: Point, a: Point, b: Point, c: Point, d: Point) -> Option<
         .then(|| (u.clamp(0.0, 1.0), v.clamp(0.0, 1.0)))
 }
 
-impl Lattice {
-    /// A lattice from its rest and moved grids (of one size: checked by the caller's reader).
-    pub fn new(rest: Grid, moved: Grid) -> Lattice {
-        assert_eq!((rest.cols, rest.rows), (moved.cols, moved.rows));
-        Lattice { rest, moved }
+fn cell_corners(g: &Grid, i: usize, j: usize) -> [Point; 4] {
+    [
+        g.at(i, j),
+        g.at(i + 1, j),
+        g.at(i, j + 1),
+        g.at(i + 1, j + 1),
+    ]
+}
+
+fn bbox(c: &[Point; 4]) -> (Point, Point) {
+    let lo = Point::new(
+        c.iter().map(|p| p.x).fold(f64::INFINITY, f64::min),
+        c.iter().map(|p| p.y).fold(f64::INFINITY, f64::min),
+    );
+    let hi = Point::new(
+        c.iter().map(|p| p.x).fold(f64::NEG_INFINITY, f64::max),
+        c.iter().map(|p| p.y).fold(f64::NEG_INFINITY, f64::max),
+    );
+    (lo, hi)
+}
+
+impl CellIndex {
+    fn new(g: &Grid) -> CellIndex {
+        let cells = (g.cols - 1) * (g.rows - 1);
+        let boxes: Vec<(Point, Point)> = (0..g.rows - 1)
+            .flat_map(|j| (0..g.cols - 1).map(move |i| (i, j)))
+            .map(|(i, j)| bbox(&cell_corners(g, i, j)))
+            .collect();
+        let lo = Point::new(
+            boxes.iter().map(|b| b.0.x).fold(f64::INFINITY, f64::min),
+            boxes.iter().map(|b| b.0.y).fold(f64::INFINITY, f64::min),
+        );
+        let hi = Point::new(
+            boxes
+                .iter()
+                .map(|b| b.1.x)
+                .fold(f64::NEG_INFINITY, f64::max),
+            boxes
+                .iter()
+                .map(|b| b.1.y)
+                .fold(f64::NEG_INFINITY, f64::max),
+        );
+        let side = (cells as f64).sqrt().ceil().clamp(1.0, 512.0) as usize;
+        let size = (
+            ((hi.x - lo.x) / side as f64).max(1e-300),
+            ((hi.y - lo.y) / side as f64).max(1e-300),
+        );
+        let mut index = CellIndex {
+            origin: lo,
+            size,
+            dims: (side, side),
+            buckets: vec![Vec::new(); side * side],
+        };
+        for (k, (blo, bhi)) in boxes.iter().enumerate() {
+            let (i0, j0) = index.bucket(*blo);
+            let (i1, j1) = index.bucket(*bhi);
+            let (i, j) = ((k % (g.cols - 1)) as u32, (k / (g.cols - 1)) as u32);
+            for bj in j0..=j1 {
+                for bi in i0..=i1 {
+                    index.buckets[bj * side + bi].push((i, j));
+                }
+            }
+        }
+        index
     }
 
-    /// Whether the moved grid equals the rest grid.
-    pub fn is_identity(&self) -> bool {
-        self.rest == self.moved
+    fn bucket(&self, p: Point) -> (usize, usize) {
+        let f = |v: f64, o: f64, s: f64, n: usize| {
+            let k = ((v - o) / s).floor();
+            if k.is_nan() || k < 0.0 {
+                0
+            } else {
+                (k as usize).min(n - 1)
+            }
+        };
+        (
+            f(p.x, self.origin.x, self.size.0, self.dims.0),
+            f(p.y, self.origin.y, self.size.1, self.dims.1),
+        )
+    }
+}
+
+impl Lattice {
+    /// A lattice from its rest and moved grids (of one size).
+    pub fn new(rest: Grid, moved: Grid) -> Lattice {
+        assert!(rest.same_size(&moved), "rest and moved grids of one size");
+        let index = CellIndex::new(&rest);
+        Lattice { rest, moved, index }
     }
 
     /// The rest grid.
@@ -69,60 +152,65 @@ impl Lattice {
         &self.rest
     }
 
-    /// The lattice a fraction `t` of the way from rest to moved.
-    pub fn at(&self, t: f64) -> Lattice {
-        let mut moved = self.rest.clone();
-        for (m, (r, q)) in moved
-            .points
-            .iter_mut()
-            .zip(self.rest.points.iter().zip(&self.moved.points))
-        {
-            *m = r.lerp(*q, t);
-        }
-        Lattice {
-            rest: self.rest.clone(),
-            moved,
-        }
+    /// The moved grid.
+    pub fn moved(&self) -> &Grid {
+        &self.moved
     }
 
-    /// The cell (i, j) of the rest grid holding `p`, with p's (u, v) in it.
+    /// The cell (i, j) of the rest grid holding `p`, with p's (u, v) in it; of several, the
+    /// first in row order.
     pub fn locate(&self, p: Point) -> Option<(usize, usize, f64, f64)> {
-        let g = &self.rest;
-        for j in 0..g.rows - 1 {
-            for i in 0..g.cols - 1 {
-                let (a, b, c, d) = (
-                    g.at(i, j),
-                    g.at(i + 1, j),
-                    g.at(i, j + 1),
-                    g.at(i + 1, j + 1),
-                );
-                // Cheap rejection by bounding box.
-                let (x0, x1) = (
-                    a.x.min(b.x).min(c.x).min(d.x),
-                    a.x.max(b.x).max(c.x).max(d.x),
-                );
-                let (y0, y1) = (
-                    a.y.min(b.y).min(c.y).min(d.y),
-                    a.y.max(b.y).max(c.y).max(d.y),
-                );
-                if p.x < x0 - 1e-9 || p.x > x1 + 1e-9 || p.y < y0 - 1e-9 || p.y > y1 + 1e-9 {
-                    continue;
-                }
-                if let Some((u, v)) = inverse_bilinear(p, a, b, c, d) {
-                    return Some((i, j, u, v));
-                }
+        if !p.is_finite() {
+            return None;
+        }
+        let (bi, bj) = self.index.bucket(p);
+        let mut best: Option<(usize, usize, f64, f64)> = None;
+        for &(i, j) in &self.index.buckets[bj * self.index.dims.0 + bi] {
+            let (i, j) = (i as usize, j as usize);
+            if best.is_some_and(|b| (b.1, b.0) < (j, i)) {
+                continue;
+            }
+            let c = cell_corners(&self.rest, i, j);
+            let (lo, hi) = bbox(&c);
+            if p.x < lo.x - 1e-9 || p.x > hi.x + 1e-9 || p.y < lo.y - 1e-9 || p.y > hi.y + 1e-9 {
+                continue;
+            }
+            if let Some((u, v)) = inverse_bilinear(p, c[0], c[1], c[2], c[3]) {
+                best = Some((i, j, u, v));
             }
         }
-        None
+        best
     }
+}
 
-    /// The deformed position of `p`.
-    pub fn apply(&self, p: Point) -> Result<Point, OutsideLattice> {
-        let (i, j, u, v) = self.locate(p).ok_or(OutsideLattice { x: p.x, y: p.y })?;
+impl Map for Lattice {
+    fn apply(&self, p: Point) -> Option<Point> {
+        let (i, j, u, v) = self.locate(p)?;
         let m = &self.moved;
         let top = m.at(i, j).lerp(m.at(i + 1, j), u);
         let bottom = m.at(i, j + 1).lerp(m.at(i + 1, j + 1), u);
-        Ok(top.lerp(bottom, v))
+        Some(top.lerp(bottom, v))
+    }
+    fn kind(&self) -> &'static str {
+        "lattice"
+    }
+    fn domain(&self) -> &'static str {
+        OUTSIDE_LATTICE
+    }
+    fn is_identity(&self) -> bool {
+        self.rest == self.moved
+    }
+}
+
+impl Timed for Lattice {
+    type Output = Lattice;
+    /// The lattice a fraction `t` of the way from rest to moved.
+    fn at(&self, t: f64) -> Lattice {
+        Lattice {
+            rest: self.rest.clone(),
+            moved: self.rest.lerp(&self.moved, t),
+            index: self.index.clone(),
+        }
     }
 }
 
@@ -193,9 +281,38 @@ mod tests {
         ] {
             assert!(l.apply(q).unwrap().distance(q + Vec2::new(3.0, 4.0)) < 1e-9);
         }
+        assert_eq!(l.apply(Point::new(120.0, 5.0)), None);
         assert_eq!(
-            l.apply(Point::new(120.0, 5.0)),
-            Err(OutsideLattice { x: 120.0, y: 5.0 })
+            l.at(0.0).apply(Point::new(62.0, 43.0)),
+            Some(Point::new(62.0, 43.0))
         );
+    }
+
+    #[test]
+    fn the_index_finds_the_cell_a_linear_scan_finds() {
+        let mut g = Grid::regular(300, 200, 12, 9);
+        let mut rng = crate::testutil::Lcg::new(2);
+        for p in g.points.iter_mut() {
+            *p += Vec2::new(rng.unit() * 6.0 - 3.0, rng.unit() * 6.0 - 3.0);
+        }
+        let l = Lattice::new(g.clone(), g.clone());
+        for _ in 0..2000 {
+            let p = Point::new(rng.unit() * 320.0 - 10.0, rng.unit() * 220.0 - 10.0);
+            let scan = (0..g.rows - 1)
+                .flat_map(|j| (0..g.cols - 1).map(move |i| (i, j)))
+                .find_map(|(i, j)| {
+                    let c = cell_corners(&g, i, j);
+                    let (lo, hi) = bbox(&c);
+                    if p.x < lo.x - 1e-9
+                        || p.x > hi.x + 1e-9
+                        || p.y < lo.y - 1e-9
+                        || p.y > hi.y + 1e-9
+                    {
+                        return None;
+                    }
+                    inverse_bilinear(p, c[0], c[1], c[2], c[3]).map(|(u, v)| (i, j, u, v))
+                });
+            assert_eq!(l.locate(p), scan, "{p:?}");
+        }
     }
 }

@@ -4,6 +4,7 @@
 //! A' + r(B' - A') + offset·N', N' the unit normal of the moved segment. Suits serpentine shapes.
 
 use crate::geom::{Point, Vec2};
+use crate::map::{Map, Timed};
 
 /// A rest polyline and its moved copy (same number of vertices, at least 2).
 #[derive(Clone, Debug)]
@@ -47,24 +48,6 @@ impl PolylineDeform {
         Ok(PolylineDeform { rest, moved })
     }
 
-    /// Whether the moved polyline equals the rest one.
-    pub fn is_identity(&self) -> bool {
-        self.rest == self.moved
-    }
-
-    /// The deformation a fraction `t` of the way.
-    pub fn at(&self, t: f64) -> PolylineDeform {
-        PolylineDeform {
-            rest: self.rest.clone(),
-            moved: self
-                .rest
-                .iter()
-                .zip(&self.moved)
-                .map(|(r, m)| r.lerp(*m, t))
-                .collect(),
-        }
-    }
-
     /// The nearest rest segment of `p`, its relative position r in [0, 1] and signed offset.
     pub fn register(&self, p: Point) -> (usize, f64, f64) {
         let mut best = (0usize, 0.0f64, 0.0f64, f64::INFINITY);
@@ -81,7 +64,7 @@ impl PolylineDeform {
     }
 
     /// The deformed position of `p`.
-    pub fn apply(&self, p: Point) -> Point {
+    pub fn deform(&self, p: Point) -> Point {
         let (k, r, offset) = self.register(p);
         let (a, b) = (self.moved[k], self.moved[k + 1]);
         let d = b - a;
@@ -98,6 +81,35 @@ impl PolylineDeform {
             Vec2::new(0.0, 0.0)
         };
         foot + normal(d) * offset + extra
+    }
+}
+
+impl Map for PolylineDeform {
+    fn apply(&self, p: Point) -> Option<Point> {
+        Some(self.deform(p))
+    }
+    fn kind(&self) -> &'static str {
+        "polyline"
+    }
+    /// Whether the moved polyline equals the rest one.
+    fn is_identity(&self) -> bool {
+        self.rest == self.moved
+    }
+}
+
+impl Timed for PolylineDeform {
+    type Output = PolylineDeform;
+    /// The deformation a fraction `t` of the way.
+    fn at(&self, t: f64) -> PolylineDeform {
+        PolylineDeform {
+            rest: self.rest.clone(),
+            moved: self
+                .rest
+                .iter()
+                .zip(&self.moved)
+                .map(|(r, m)| r.lerp(*m, t))
+                .collect(),
+        }
     }
 }
 
@@ -123,7 +135,7 @@ mod tests {
             Point::new(-10.0, 3.0),
             Point::new(170.0, 2.0),
         ] {
-            assert!(d.apply(p).distance(p) < 1e-9, "{p:?}");
+            assert!(d.deform(p).distance(p) < 1e-9, "{p:?}");
         }
     }
 
@@ -133,7 +145,7 @@ mod tests {
         let moved = vec![Point::new(0.0, 0.0), Point::new(0.0, 50.0)];
         let d = PolylineDeform::new(rest, moved).unwrap();
         // r = 0.3 along, 10 units to the left of the segment (its normal), stays so.
-        let q = d.apply(Point::new(30.0, 10.0));
+        let q = d.deform(Point::new(30.0, 10.0));
         assert!(q.distance(Point::new(-10.0, 15.0)) < 1e-9, "{q:?}");
         assert_eq!(
             PolylineDeform::new(vec![Point::new(1.0, 1.0)], vec![]).unwrap_err(),

@@ -3,9 +3,18 @@
 //! vertices farther than n steps stay. Steps are graph distance along the edges of a shape or the
 //! rings of an image mesh; the Euclidean variant uses S(d) = 1 - (d/r)^k for a vertex at distance
 //! d < r from the seed (and 0 beyond), so it reaches zero at the radius r.
+//!
+//! A pull acts on a vertex graph ([`Map::apply_vertices`]); a lone point (with no graph) is
+//! moved as if it were a vertex of an image mesh with nodes [`RING_SPACING`] pixels apart around
+//! the pick: ring i is the square of half-side i·spacing.
 
 use crate::geom::{Point, Vec2};
+use crate::map::{Map, MapError, Timed};
 use std::collections::VecDeque;
+
+/// Spacing of the square rings of a pull evaluated at a lone point (the image mesh's node
+/// spacing for pulls).
+pub const RING_SPACING: f64 = 4.0;
 
 /// The falloff S(i) = 1 - (i/(n+1))^k for i <= n, 0 beyond.
 pub fn falloff(i: usize, n: usize, k: f64) -> f64 {
@@ -17,7 +26,7 @@ pub fn falloff(i: usize, n: usize, k: f64) -> f64 {
         // which would leave the seed still; the seed always moves by D).
         return if i == 0 { 1.0 } else { 0.0 };
     }
-    1.0 - (i as f64 / (n + 1) as f64).powf(k)
+    1.0 - (i as f64 / (n as f64 + 1.0)).powf(k)
 }
 
 /// A pull that cannot be made.
@@ -25,11 +34,11 @@ pub fn falloff(i: usize, n: usize, k: f64) -> f64 {
 #[non_exhaustive]
 pub enum PullError {
     /// k below zero.
-    #[error("the falloff power k must be >= 0, got {0}")]
+    #[error("the falloff power k must be >= 0, got {}", crate::fmt::Num(*.0))]
     NegativePower(f64),
-    /// No vertex to pull.
-    #[error("there is no vertex to pull")]
-    Empty,
+    /// A number that is not finite.
+    #[error("the pull's numbers must be finite")]
+    NotFinite,
 }
 
 /// A pick-and-pull: seed, displacement, range and power.
@@ -56,6 +65,9 @@ impl Pull {
         power: f64,
         euclidean: bool,
     ) -> Result<Pull, PullError> {
+        if !(at.is_finite() && by.x.is_finite() && by.y.is_finite() && range.is_finite()) {
+            return Err(PullError::NotFinite);
+        }
         if power.is_nan() || power < 0.0 {
             return Err(PullError::NegativePower(power));
         }
@@ -68,25 +80,17 @@ impl Pull {
         })
     }
 
-    /// The pull a fraction `t` of the way (D scaled by t).
-    pub fn at_time(&self, t: f64) -> Pull {
-        Pull {
-            by: self.by * t,
-            ..*self
-        }
-    }
-
     /// Displacements of every vertex of a graph (`neighbours[v]` lists v's neighbours).
     pub fn displacements(
         &self,
         vertices: &[Point],
         neighbours: &[Vec<u32>],
-    ) -> Result<Vec<Vec2>, PullError> {
+    ) -> Result<Vec<Vec2>, MapError> {
         let seed = vertices
             .iter()
             .enumerate()
             .min_by(|a, b| a.1.distance(self.at).total_cmp(&b.1.distance(self.at)))
-            .ok_or(PullError::Empty)?
+            .ok_or(MapError::NothingToPull)?
             .0;
         let mut out = vec![Vec2::new(0.0, 0.0); vertices.len()];
         if self.euclidean {
@@ -126,6 +130,57 @@ impl Pull {
             }
         }
         Ok(out)
+    }
+}
+
+impl Map for Pull {
+    /// A lone point, as a vertex of square rings [`RING_SPACING`] apart around the pick (or by
+    /// its distance from the pick, for the Euclidean variant).
+    fn apply(&self, p: Point) -> Option<Point> {
+        let d = p - self.at;
+        let s = if self.euclidean {
+            let r = d.length();
+            if r == 0.0 {
+                1.0
+            } else if r < self.range && self.power > 0.0 {
+                1.0 - (r / self.range).powf(self.power)
+            } else {
+                0.0
+            }
+        } else {
+            let ring = (d.x.abs().max(d.y.abs()) / RING_SPACING).round();
+            if ring > self.range {
+                0.0
+            } else {
+                falloff(ring as usize, self.range as usize, self.power)
+            }
+        };
+        Some(p + self.by * s)
+    }
+    fn kind(&self) -> &'static str {
+        "pull"
+    }
+    fn apply_vertices(&self, pts: &mut [Point], neighbours: &[Vec<u32>]) -> Result<(), MapError> {
+        let d = self.displacements(pts, neighbours)?;
+        pts.iter_mut().zip(d).for_each(|(p, dp)| *p += dp);
+        Ok(())
+    }
+    fn follows_graph(&self) -> bool {
+        true
+    }
+    fn is_identity(&self) -> bool {
+        self.by.x == 0.0 && self.by.y == 0.0
+    }
+}
+
+impl Timed for Pull {
+    type Output = Pull;
+    /// The pull a fraction `t` of the way (D scaled by t).
+    fn at(&self, t: f64) -> Pull {
+        Pull {
+            by: self.by * t,
+            ..*self
+        }
     }
 }
 

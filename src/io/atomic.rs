@@ -1,19 +1,271 @@
-//! Atomic file writes: a temporary file in the target's folder, renamed over the target.
+//! Writing output files the way users expect.
+//!
+//! - A regular file (or a new one) is written atomically: a hidden temporary file in the same
+//!   folder, renamed over the target, so readers see the old file or the whole new one. The new
+//!   file gets the permissions a plain create gives under the umask (an existing file keeps its
+//!   own).
+//! - A symbolic link is followed: the file it points to is replaced atomically and the link
+//!   stays a link.
+//! - A character device (`/dev/stdout`, `/dev/null`) or a FIFO is written straight into.
+//! - `-` is standard output.
+//!
+//! Temporary files still in flight are registered, so an interrupted run can remove them
+//! ([`remove_temporaries`], called by the command's signal handler).
 
+use std::collections::HashSet;
+use std::fs::{File, OpenOptions};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
-/// Writes `bytes` to `path` so that readers see the old file or the whole new one, never a part.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
+static TEMPORARIES: Mutex<Option<HashSet<PathBuf>>> = Mutex::new(None);
+
+fn register(p: &Path) {
+    let mut g = TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner());
+    g.get_or_insert_with(HashSet::new).insert(p.to_path_buf());
+}
+
+fn unregister(p: &Path) {
+    let mut g = TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(s) = g.as_mut() {
+        s.remove(p);
+    }
+}
+
+/// Removes every temporary file still being written (for a signal handler: after this the
+/// process should exit without writing more).
+pub fn remove_temporaries() {
+    let mut g = TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(s) = g.as_mut() {
+        for p in s.drain() {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
+/// Where and how a path is written.
+#[derive(Debug)]
+enum Target {
+    /// Standard output.
+    Stdout,
+    /// A device or FIFO: written in place.
+    Stream(PathBuf),
+    /// A regular file (existing or not), replaced by renaming a temporary file over it.
+    File(PathBuf),
+}
+
+fn resolve(path: &Path) -> std::io::Result<Target> {
+    if path.as_os_str() == "-" {
+        return Ok(Target::Stdout);
+    }
+    let mut p = path.to_path_buf();
+    // Follow links (a chain of them too), each relative to its own folder.
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let to = std::fs::read_link(&p)?;
+                p = if to.is_absolute() {
+                    to
+                } else {
+                    p.parent().unwrap_or(Path::new(".")).join(to)
+                };
+            }
+            Ok(m) if m.is_dir() => {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::IsADirectory,
+                    "it is a directory",
+                ))
+            }
+            Ok(m) if !m.is_file() => return Ok(Target::Stream(p)),
+            _ => return Ok(Target::File(p)),
+        }
+    }
+    Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+fn folder(p: &Path) -> &Path {
+    match p.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
+    }
+}
+
+/// A file being written: bytes go to a temporary sibling (or straight to a stream), and
+/// [`Output::commit`] puts it in place. Dropped without a commit, the temporary file is removed.
+pub struct Output {
+    file: Option<Box<dyn Write + Send + Sync>>,
+    temp: Option<PathBuf>,
+    target: Option<PathBuf>,
+}
+
+impl Output {
+    /// Opens `path` for writing (see the module documentation for what kind of file gets what).
+    pub fn create(path: &Path) -> std::io::Result<Output> {
+        match resolve(path)? {
+            Target::Stdout => Ok(Output {
+                file: Some(Box::new(std::io::stdout())),
+                temp: None,
+                target: None,
+            }),
+            Target::Stream(p) => Ok(Output {
+                file: Some(Box::new(OpenOptions::new().write(true).open(p)?)),
+                temp: None,
+                target: None,
+            }),
+            Target::File(p) => {
+                let (file, temp) = temporary(&p)?;
+                Ok(Output {
+                    file: Some(Box::new(std::io::BufWriter::new(file))),
+                    temp: Some(temp),
+                    target: Some(p),
+                })
+            }
+        }
+    }
+
+    /// Puts the written file in place.
+    pub fn commit(mut self) -> std::io::Result<()> {
+        let mut w = self.file.take().expect("open until committed");
+        w.flush()?;
+        drop(w);
+        if let (Some(temp), Some(target)) = (self.temp.take(), self.target.take()) {
+            let r = std::fs::rename(&temp, &target);
+            unregister(&temp);
+            if r.is_err() {
+                let _ = std::fs::remove_file(&temp);
+            }
+            r?;
+        }
+        Ok(())
+    }
+}
+
+impl Write for Output {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.as_mut().expect("open").write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().expect("open").flush()
+    }
+}
+
+impl Drop for Output {
+    fn drop(&mut self) {
+        self.file.take();
+        if let Some(t) = self.temp.take() {
+            let _ = std::fs::remove_file(&t);
+            unregister(&t);
+        }
+    }
+}
+
+/// A new hidden file beside `target`, created with the mode a plain create of `target` gives
+/// (0666 under the umask, or the mode of the file it replaces).
+fn temporary(target: &Path) -> std::io::Result<(File, PathBuf)> {
+    let dir = folder(target);
+    let base = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    #[cfg(unix)]
+    let existing_mode = {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::metadata(target)
+            .ok()
+            .map(|m| m.permissions().mode() & 0o7777)
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".warpmorph-")
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
-    tmp.write_all(bytes)?;
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
+    let mut attempt = 0u32;
+    loop {
+        let name = format!(
+            ".warpmorph-{}-{}-{attempt}.tmp",
+            std::process::id(),
+            unique(&base)
+        );
+        let p = dir.join(name);
+        let mut o = OpenOptions::new();
+        o.write(true).create_new(true);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::OpenOptionsExt;
+            o.mode(0o666);
+        }
+        match o.open(&p) {
+            Ok(f) => {
+                register(&p);
+                #[cfg(unix)]
+                if let Some(mode) = existing_mode {
+                    use std::os::unix::fs::PermissionsExt;
+                    let _ = f.set_permissions(std::fs::Permissions::from_mode(mode));
+                }
+                return Ok((f, p));
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < 100 => {
+                attempt += 1
+            }
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+/// A number that differs between calls (and threads), for temporary names.
+fn unique(seed: &str) -> u64 {
+    use std::hash::{BuildHasher, Hasher};
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write(seed.as_bytes());
+    h.write_u64(COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed));
+    h.finish() & 0xffff_ffff
+}
+
+/// Writes `bytes` to `path` (see the module documentation).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut o = Output::create(path)?;
+    o.write_all(bytes)?;
+    o.commit()
+}
+
+/// Checks that `path` can be written, before any work: its folder exists and takes a new file
+/// (nothing is left behind), or it is an existing stream, or `-`.
+pub fn check_writable(path: &Path) -> std::io::Result<()> {
+    match resolve(path)? {
+        Target::Stdout => Ok(()),
+        Target::Stream(p) => OpenOptions::new().write(true).open(p).map(drop),
+        Target::File(p) => {
+            let (f, t) = temporary(&p)?;
+            drop(f);
+            let _ = std::fs::remove_file(&t);
+            unregister(&t);
+            Ok(())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn files_are_replaced_whole_and_links_are_kept() {
+        let d = tempfile::tempdir().unwrap();
+        let t = d.path().join("target.txt");
+        std::fs::write(&t, "old").unwrap();
+        let link = d.path().join("link.txt");
+        #[cfg(unix)]
+        std::os::unix::fs::symlink("target.txt", &link).unwrap();
+        #[cfg(unix)]
+        {
+            write_atomic(&link, b"new").unwrap();
+            assert!(std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink());
+            assert_eq!(std::fs::read_to_string(&t).unwrap(), "new");
+        }
+        // An output dropped without a commit leaves nothing behind.
+        let o = Output::create(&d.path().join("never.txt")).unwrap();
+        drop(o);
+        let names: Vec<_> = std::fs::read_dir(d.path()).unwrap().collect();
+        assert_eq!(names.len(), if cfg!(unix) { 2 } else { 1 });
+        assert!(write_atomic(d.path(), b"x").is_err());
+    }
 }

@@ -2,21 +2,10 @@
 //! (top row first, left to right) in the point-file syntax.
 
 use super::points::{PointFile, PointsError};
-use crate::geom::Point;
+use crate::geom::Grid;
 use std::path::Path;
 
-/// A control grid of `cols` x `rows` points, row-major.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Grid {
-    /// Points per row (at least 2).
-    pub cols: usize,
-    /// Rows (at least 2).
-    pub rows: usize,
-    /// The points, row by row.
-    pub points: Vec<Point>,
-}
-
-/// A grid file or pair of grids that cannot be used.
+/// A grid file that cannot be used.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum GridError {
@@ -67,41 +56,28 @@ pub enum GridError {
     },
 }
 
-impl Grid {
-    /// The regular grid over a `width` x `height` image: corners at the corner pixel centres.
-    pub fn regular(width: u32, height: u32, cols: usize, rows: usize) -> Grid {
-        assert!(cols >= 2 && rows >= 2);
-        let (w, h) = ((width - 1) as f64, (height - 1) as f64);
-        let points = (0..rows)
-            .flat_map(|j| {
-                (0..cols).map(move |i| {
-                    Point::new(
-                        w * i as f64 / (cols - 1) as f64,
-                        h * j as f64 / (rows - 1) as f64,
-                    )
-                })
-            })
-            .collect();
-        Grid { cols, rows, points }
-    }
+/// A grid read from a file, with the file's name for messages.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridFile {
+    /// The name used in messages (the path as given).
+    pub name: String,
+    /// The grid.
+    pub grid: Grid,
+}
 
-    /// The point in column `i`, row `j`.
-    pub fn at(&self, i: usize, j: usize) -> Point {
-        self.points[j * self.cols + i]
-    }
-
+impl GridFile {
     /// Reads a grid file.
-    pub fn read(path: &Path) -> Result<Grid, GridError> {
+    pub fn read(path: &Path) -> Result<GridFile, GridError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| PointsError::Io {
+        let text = super::read_text(path).map_err(|cause| PointsError::Io {
             file: name.clone(),
-            source,
+            cause,
         })?;
-        Grid::parse(&text, &name)
+        GridFile::parse(&text, &name)
     }
 
     /// Parses grid-file text; `name` is used in messages.
-    pub fn parse(text: &str, name: &str) -> Result<Grid, GridError> {
+    pub fn parse(text: &str, name: &str) -> Result<GridFile, GridError> {
         let mut lines = text.lines().enumerate();
         let (line, header) = loop {
             match lines.next() {
@@ -123,7 +99,7 @@ impl Grid {
         let bad = || GridError::Header {
             file: name.into(),
             line,
-            text: header.clone(),
+            text: super::points::shorten(&header),
         };
         let words: Vec<&str> = header.split_whitespace().collect();
         let (cols, rows) = match words[..] {
@@ -137,85 +113,78 @@ impl Grid {
             return Err(bad());
         }
         // The rest is a point file whose line numbers continue after the header.
-        let rest: String = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| {
-                if i < line {
-                    "\n".to_string()
-                } else {
-                    format!("{l}\n")
-                }
-            })
-            .collect();
-        let pts = PointFile::parse(&rest, name)?;
-        if pts.points.len() != cols * rows {
+        let body_start: usize = text.split_inclusive('\n').take(line).map(str::len).sum();
+        let pts = PointFile::parse_from(&text[body_start.min(text.len())..], name, line)?;
+        if pts.points.len() != cols.saturating_mul(rows) {
             return Err(GridError::Count {
                 file: name.into(),
                 cols,
                 rows,
-                want: cols * rows,
+                want: cols.saturating_mul(rows),
                 got: pts.points.len(),
             });
         }
-        Ok(Grid {
-            cols,
-            rows,
-            points: pts.points,
+        Ok(GridFile {
+            name: name.to_string(),
+            grid: Grid {
+                cols,
+                rows,
+                points: pts.points,
+            },
         })
     }
 
-    /// The grid as file text.
-    pub fn to_text(&self) -> String {
-        let mut s = format!("grid {} {}\n", self.cols, self.rows);
-        for j in 0..self.rows {
-            s.push_str(&format!("# row {j}\n"));
-            for i in 0..self.cols {
-                let p = self.at(i, j);
-                s.push_str(&format!("{} {}\n", p.x, p.y));
-            }
-        }
-        s
-    }
-
     /// Checks that `other` has this grid's size.
-    pub fn check_same_size(&self, a: &str, other: &Grid, b: &str) -> Result<(), GridError> {
-        if (self.cols, self.rows) != (other.cols, other.rows) {
+    pub fn check_same_size(&self, other: &GridFile) -> Result<(), GridError> {
+        if !self.grid.same_size(&other.grid) {
             return Err(GridError::SizeMismatch {
-                a: a.into(),
-                ac: self.cols,
-                ar: self.rows,
-                b: b.into(),
-                bc: other.cols,
-                br: other.rows,
+                a: self.name.clone(),
+                ac: self.grid.cols,
+                ar: self.grid.rows,
+                b: other.name.clone(),
+                bc: other.grid.cols,
+                br: other.grid.rows,
             });
         }
         Ok(())
     }
 }
 
+/// The grid as file text.
+pub fn grid_text(g: &Grid) -> String {
+    let mut s = format!("grid {} {}\n", g.cols, g.rows);
+    for j in 0..g.rows {
+        s.push_str(&format!("# row {j}\n"));
+        for i in 0..g.cols {
+            let p = g.at(i, j);
+            s.push_str(&format!("{} {}\n", p.x, p.y));
+        }
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::Point;
 
     #[test]
     fn round_trip_and_errors() {
         let g = Grid::regular(101, 51, 3, 2);
         assert_eq!(g.at(2, 1), Point::new(100.0, 50.0));
-        assert_eq!(g.at(1, 0), Point::new(50.0, 0.0));
-        assert_eq!(Grid::parse(&g.to_text(), "g").unwrap(), g);
-        let e = Grid::parse("# c\ngrid 2 x\n", "g.txt")
+        assert_eq!(GridFile::parse(&grid_text(&g), "g").unwrap().grid, g);
+        let e = GridFile::parse("# c\ngrid 2 x\n", "g.txt")
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("g.txt:2: expected the header"), "{e}");
-        let e = Grid::parse("grid 2 2\n0 0\n1 0\n0 1\n", "g.txt")
+        let e = GridFile::parse("grid 2 2\n0 0\n1 0\n0 1\n", "g.txt")
             .unwrap_err()
             .to_string();
         assert_eq!(
             e,
             "g.txt: the header says 2x2 = 4 points but the file has 3"
         );
-        let e = Grid::parse("grid 2 2\n0 0\n1 0\n0 1\nz 1\n", "g.txt")
+        let e = GridFile::parse("grid 2 2\n0 0\n1 0\n0 1\nz 1\n", "g.txt")
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("g.txt:5:"), "{e}");

@@ -1,11 +1,8 @@
-//! Point files and the correspondences built from two of them.
-//!
-//! Format: UTF-8 text, one point per line as `x y` (spaces, tabs or one comma between), `#` starts
-//! a comment, blank lines are skipped. Coordinates are pixels with pixel centres at integers.
+//! Point files: UTF-8 text, one point per line as `x y` (spaces, tabs or one comma between), `#`
+//! starts a comment, blank lines are skipped, a byte-order mark at the start is ignored.
+//! Coordinates are pixels with pixel centres at integers.
 
 use crate::geom::Point;
-use crate::mesh::{MeshError, PointSet};
-use std::fmt;
 use std::path::Path;
 
 /// A point file that could not be used.
@@ -13,12 +10,12 @@ use std::path::Path;
 #[non_exhaustive]
 pub enum PointsError {
     /// The file could not be read.
-    #[error("{file}: cannot read: {source}")]
+    #[error("{file}: cannot read: {}", super::io_reason(cause))]
     Io {
         /// The file.
         file: String,
         /// The cause.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A line is not two numbers.
     #[error("{file}:{line}: expected a point 'x y', found '{text}'")]
@@ -27,7 +24,7 @@ pub enum PointsError {
         file: String,
         /// 1-based line number.
         line: usize,
-        /// The offending text.
+        /// The offending text (shortened when long).
         text: String,
     },
     /// A coordinate is NaN or infinite.
@@ -37,7 +34,7 @@ pub enum PointsError {
         file: String,
         /// 1-based line number.
         line: usize,
-        /// The offending text.
+        /// The offending text (shortened when long).
         text: String,
     },
     /// The same point twice in one file.
@@ -54,39 +51,12 @@ pub enum PointsError {
         /// Its y.
         y: f64,
     },
-    /// The two files disagree on the number of points.
-    #[error(
-        "{a} has {na} points but {b} has {nb}: both files need the same points in the same order"
-    )]
-    CountMismatch {
-        /// First file.
-        a: String,
-        /// Its count.
-        na: usize,
-        /// Second file.
-        b: String,
-        /// Its count.
-        nb: usize,
-    },
-    /// A point lies beyond the image.
-    #[error("{file}:{line}: point ({x}, {y}) lies outside the {width}x{height} image (x must be in [-0.5, {xmax}], y in [-0.5, {ymax}])", xmax = *width as f64 - 0.5, ymax = *height as f64 - 0.5)]
-    Outside {
+    /// No point at all (an empty file, or comments only).
+    #[error("{file} has no points (one 'x y' per line; '#' starts a comment)")]
+    Empty {
         /// The file.
         file: String,
-        /// 1-based line number.
-        line: usize,
-        /// Its x.
-        x: f64,
-        /// Its y.
-        y: f64,
-        /// Image width.
-        width: u32,
-        /// Image height.
-        height: u32,
     },
-    /// The points cannot be triangulated.
-    #[error("{0}")]
-    Mesh(String),
 }
 
 /// The points of one file, with the line each came from.
@@ -100,24 +70,48 @@ pub struct PointFile {
     pub lines: Vec<usize>,
 }
 
-fn parse_number(s: &str) -> Option<f64> {
-    // Rust's parser also accepts "inf" and "nan"; those are reported as not finite by the caller.
-    s.parse::<f64>().ok()
+/// At most this many characters of a user's text are echoed in a message.
+const ECHO: usize = 60;
+
+/// `text` trimmed and cut to a readable length for a one-line message.
+pub(crate) fn shorten(text: &str) -> String {
+    let t = text.trim();
+    match t.char_indices().nth(ECHO) {
+        Some((i, _)) => format!("{}…", &t[..i]),
+        None => t.to_string(),
+    }
 }
 
 impl PointFile {
-    /// Reads and parses a point file.
+    /// Reads and parses a point file (`-` reads standard input); a file with no points is refused.
     pub fn read(path: &Path) -> Result<PointFile, PointsError> {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| PointsError::Io {
+        let name = super::display_name(path);
+        let text = super::read_text(path).map_err(|cause| PointsError::Io {
             file: name.clone(),
-            source,
+            cause,
         })?;
         PointFile::parse(&text, &name)
     }
 
-    /// Parses point-file text; `name` is used in messages.
+    /// Parses point-file text; `name` is used in messages. A text with no points is refused.
     pub fn parse(text: &str, name: &str) -> Result<PointFile, PointsError> {
+        let f = PointFile::parse_from(text, name, 0)?;
+        if f.points.is_empty() {
+            return Err(PointsError::Empty {
+                file: name.to_string(),
+            });
+        }
+        Ok(f)
+    }
+
+    /// Parses point-file text whose first line is line `skipped + 1` of its file (so messages
+    /// name the file's own lines); an empty list is allowed.
+    pub(crate) fn parse_from(
+        text: &str,
+        name: &str,
+        skipped: usize,
+    ) -> Result<PointFile, PointsError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut out = PointFile {
             name: name.to_string(),
             points: Vec::new(),
@@ -125,7 +119,7 @@ impl PointFile {
         };
         let mut seen = std::collections::HashMap::new();
         for (i, raw) in text.lines().enumerate() {
-            let line = i + 1;
+            let line = skipped + i + 1;
             let body = raw.split('#').next().unwrap_or("").trim();
             if body.is_empty() {
                 continue;
@@ -133,7 +127,7 @@ impl PointFile {
             let malformed = || PointsError::Malformed {
                 file: name.to_string(),
                 line,
-                text: raw.trim().to_string(),
+                text: shorten(raw),
             };
             let fields: Vec<&str> = if body.matches(',').count() == 1 {
                 body.split(',').map(str::trim).collect()
@@ -143,14 +137,14 @@ impl PointFile {
             let [xs, ys] = fields[..] else {
                 return Err(malformed());
             };
-            let (Some(x), Some(y)) = (parse_number(xs), parse_number(ys)) else {
+            let (Ok(x), Ok(y)) = (xs.parse::<f64>(), ys.parse::<f64>()) else {
                 return Err(malformed());
             };
             if !x.is_finite() || !y.is_finite() {
                 return Err(PointsError::NotFinite {
                     file: name.to_string(),
                     line,
-                    text: raw.trim().to_string(),
+                    text: shorten(raw),
                 });
             }
             let key = ((x + 0.0).to_bits(), (y + 0.0).to_bits());
@@ -170,161 +164,28 @@ impl PointFile {
         Ok(out)
     }
 
-    /// Refuses points outside the `width` x `height` image (beyond its outer pixel edges).
-    pub fn check_inside(&self, width: u32, height: u32) -> Result<(), PointsError> {
-        let (xmax, ymax) = (width as f64 - 0.5, height as f64 - 0.5);
-        for (p, &line) in self.points.iter().zip(&self.lines) {
-            if !(-0.5..=xmax).contains(&p.x) || !(-0.5..=ymax).contains(&p.y) {
-                return Err(PointsError::Outside {
-                    file: self.name.clone(),
-                    line,
-                    x: p.x,
-                    y: p.y,
-                    width,
-                    height,
-                });
-            }
-        }
-        Ok(())
-    }
-
     /// Scales the points with their image, from `from` to `to` pixels (pixel edges stay edges).
     pub fn rescale(&mut self, from: (u32, u32), to: (u32, u32)) {
-        let sx = to.0 as f64 / from.0 as f64;
-        let sy = to.1 as f64 / from.1 as f64;
         for p in &mut self.points {
-            *p = Point::new((p.x + 0.5) * sx - 0.5, (p.y + 0.5) * sy - 0.5);
+            *p = rescale_point(*p, from, to);
         }
     }
 }
 
-/// The names of the 8 border points, in the order [`border_points`] gives them.
-pub const BORDER_NAMES: [&str; 8] = [
-    "top-left",
-    "top",
-    "top-right",
-    "right",
-    "bottom-right",
-    "bottom",
-    "bottom-left",
-    "left",
-];
-
-/// The 4 corners and 4 edge midpoints of a `width` x `height` frame, at pixel centres.
-pub fn border_points(width: u32, height: u32) -> [Point; 8] {
-    let (w, h) = (width as f64 - 1.0, height as f64 - 1.0);
-    let (cx, cy) = (w / 2.0, h / 2.0);
-    [
-        Point::new(0.0, 0.0),
-        Point::new(cx, 0.0),
-        Point::new(w, 0.0),
-        Point::new(w, cy),
-        Point::new(w, h),
-        Point::new(cx, h),
-        Point::new(0.0, h),
-        Point::new(0.0, cy),
-    ]
+/// A point of a `from`-sized image in the same place of the image scaled to `to` (pixel edges
+/// stay edges, centres stay centres).
+pub fn rescale_point(p: Point, from: (u32, u32), to: (u32, u32)) -> Point {
+    let sx = to.0 as f64 / from.0 as f64;
+    let sy = to.1 as f64 / from.1 as f64;
+    Point::new((p.x + 0.5) * sx - 0.5, (p.y + 0.5) * sy - 0.5)
 }
 
-#[derive(Clone, Debug)]
-enum Origin {
-    User(usize),
-    Border(&'static str),
-}
-
-/// Two corresponding point sets (A and B) with where each point came from, for messages.
-#[derive(Clone, Debug)]
-pub struct Correspondence {
-    /// Points in A.
-    pub a: Vec<Point>,
-    /// Points in B, in the same order.
-    pub b: Vec<Point>,
-    origin: Vec<Origin>,
-    files: [PointFile; 2],
-}
-
-impl Correspondence {
-    /// Pairs two point files, which must hold the same number of points.
-    pub fn new(a: PointFile, b: PointFile) -> Result<Correspondence, PointsError> {
-        if a.points.len() != b.points.len() {
-            return Err(PointsError::CountMismatch {
-                a: a.name,
-                na: a.points.len(),
-                b: b.name,
-                nb: b.points.len(),
-            });
-        }
-        Ok(Correspondence {
-            a: a.points.clone(),
-            b: b.points.clone(),
-            origin: (0..a.points.len()).map(Origin::User).collect(),
-            files: [a, b],
-        })
-    }
-
-    /// Adds the 8 border points of the frame to both sets (a border point that a user point
-    /// already occupies in either set is left out).
-    pub fn with_border(mut self, width: u32, height: u32) -> Correspondence {
-        for (p, name) in border_points(width, height).into_iter().zip(BORDER_NAMES) {
-            if self.a.contains(&p) || self.b.contains(&p) {
-                continue;
-            }
-            self.a.push(p);
-            self.b.push(p);
-            self.origin.push(Origin::Border(name));
-        }
-        self
-    }
-
-    /// A description of point `i` for messages: its lines in both files, or its border name.
-    pub fn describe(&self, i: usize) -> String {
-        match &self.origin[i] {
-            Origin::User(k) => format!(
-                "point {} ({}:{}, {}:{})",
-                k + 1,
-                self.files[0].name,
-                self.files[0].lines[*k],
-                self.files[1].name,
-                self.files[1].lines[*k]
-            ),
-            Origin::Border(name) => format!("the {name} border point"),
-        }
-    }
-
-    /// A mesh error of the set `which` ("A", "B", the mean...) told in terms of the files.
-    pub fn explain(&self, e: &MeshError, which: PointSet) -> PointsError {
-        let set = match which {
-            PointSet::A => self.files[0].name.clone(),
-            PointSet::B => self.files[1].name.clone(),
-            PointSet::Mean => format!(
-                "the mean of {} and {}",
-                self.files[0].name, self.files[1].name
-            ),
-        };
-        PointsError::Mesh(match e {
-            MeshError::SamePosition { first, second } => format!(
-                "{set}: {} and {} fall on the same position",
-                self.describe(*first),
-                self.describe(*second)
-            ),
-            MeshError::TooFew { count } => {
-                format!("{set}: {count} point(s); at least 3 are needed")
-            }
-            MeshError::Collinear { count } => format!(
-                "{set}: all {count} points lie on one line; a mesh needs points that span an area"
-            ),
-            other => format!("{set}: {other}"),
-        })
-    }
-}
-
-impl fmt::Display for PointFile {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for p in &self.points {
-            writeln!(f, "{} {}", p.x, p.y)?;
-        }
-        Ok(())
-    }
+/// The points as point-file text.
+pub fn points_text(points: &[Point]) -> String {
+    points
+        .iter()
+        .map(|p| format!("{} {}\n", p.x, p.y))
+        .collect()
 }
 
 #[cfg(test)]
@@ -332,8 +193,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn separators_comments_and_blank_lines() {
-        let f = PointFile::parse("# header\n1 2\n\n3.5,\t4 # note\n  5\t-6e1\n", "p.txt").unwrap();
+    fn separators_comments_blank_lines_and_a_bom() {
+        let f = PointFile::parse(
+            "\u{feff}# header\n1 2\n\n3.5,\t4 # note\n  5\t-6e1\n",
+            "p.txt",
+        )
+        .unwrap();
         assert_eq!(
             f.points,
             vec![
@@ -363,15 +228,16 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert_eq!(e, "p.txt:3: point (1, 2) repeats the point of line 1");
-    }
-
-    #[test]
-    fn border_points_follow_the_convention() {
-        let b = border_points(512, 256);
-        assert_eq!(b[0], Point::new(0.0, 0.0));
-        assert_eq!(b[1], Point::new(255.5, 0.0));
-        assert_eq!(b[4], Point::new(511.0, 255.0));
-        assert_eq!(b[7], Point::new(0.0, 127.5));
+        let e = PointFile::parse("# nothing\n\n", "p.txt")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "p.txt has no points (one 'x y' per line; '#' starts a comment)"
+        );
+        let long = format!("1 {}", "9".repeat(10_000));
+        let e = PointFile::parse(&long, "p.txt").unwrap_err().to_string();
+        assert!(e.len() < 200, "{e}");
     }
 
     #[test]

@@ -1,17 +1,225 @@
-//! The one raster engine: a seam-free mesh rasteriser, sampling filters and edge modes, blending.
+//! The one raster engine: draws images through maps. A map's [`Plan`] (a triangle mesh over the
+//! destination, each vertex knowing where it reads in the source) is rasterised seam-free —
+//! every destination pixel centre belongs to exactly one triangle — and each pixel is pulled
+//! from the source through its triangle's affine map (inverse mapping), sampled with a filter
+//! and an edge mode, one image or two blended.
 //!
-//! Inverse mapping only: for every destination pixel the engine finds where it comes from and
-//! samples there. It knows no file formats.
+//! The engine decides the rest itself: it samples premultiplied alpha whenever a source has a
+//! pixel that is not opaque or the edge mode reads transparent pixels beyond the edge, and runs
+//! the fixed-point vector kernel whenever the settings allow (bilinear, clamped edges, opaque
+//! sources, sRGB blend). It knows no file formats, and its bytes do not depend on the number of
+//! threads.
 
-pub mod fast;
-pub mod field;
-pub mod rasterize;
-pub mod render;
-pub mod sample;
-pub mod srgb;
+mod fill;
+mod kernel;
+mod listed;
+mod mesh_driver;
+mod painter;
+mod rasterize;
+mod sample;
+mod srgb;
 
-pub use rasterize::{MeshRaster, BAND_ROWS};
-pub use render::{
-    render, render_into, BlendSpace, Layer, Layers, Painter, Sampling, Source, SpanMap,
-};
 pub use sample::{EdgeMode, Filter};
+
+use crate::geom::{Affine, Point};
+use crate::map::{Map, MapError, Plan, PlanRequest};
+use image::RgbaImage;
+use std::borrow::Cow;
+use std::sync::OnceLock;
+
+/// How two layers are mixed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BlendSpace {
+    /// Mix the 8-bit sRGB values (what most tools do).
+    #[default]
+    Srgb,
+    /// Mix in linear light.
+    Linear,
+}
+
+/// Sampling settings: the reconstruction filter and what is read beyond the source's edge.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Sampling {
+    /// Reconstruction filter.
+    pub filter: Filter,
+    /// What is read beyond the source edge.
+    pub edge: EdgeMode,
+}
+
+/// How an image is drawn through a map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WarpSettings {
+    /// Filter and edge mode.
+    pub sampling: Sampling,
+    /// How far, in pixels, the drawn mesh may stray from a smooth map (default 0.25).
+    pub tolerance: f64,
+    /// A mesh (or node) spacing in pixels, overriding the tolerance.
+    pub step: Option<usize>,
+}
+
+impl Default for WarpSettings {
+    fn default() -> Self {
+        WarpSettings {
+            sampling: Sampling::default(),
+            tolerance: 0.25,
+            step: None,
+        }
+    }
+}
+
+/// A source image ready to be sampled: whether it is opaque is found once, and its
+/// premultiplied texels are made once, when first needed.
+pub struct Source<'a> {
+    image: Cow<'a, RgbaImage>,
+    opaque: bool,
+    premul: OnceLock<sample::PremulTexels>,
+}
+
+impl<'a> Source<'a> {
+    /// A source borrowing `image`.
+    pub fn new(image: &'a RgbaImage) -> Source<'a> {
+        Source::of(Cow::Borrowed(image))
+    }
+
+    /// A source owning `image`.
+    pub fn owned(image: RgbaImage) -> Source<'static> {
+        Source::of(Cow::Owned(image))
+    }
+
+    fn of(image: Cow<'a, RgbaImage>) -> Source<'a> {
+        let opaque = image.pixels().all(|p| p[3] == 255);
+        Source {
+            image,
+            opaque,
+            premul: OnceLock::new(),
+        }
+    }
+
+    /// The image.
+    pub fn image(&self) -> &RgbaImage {
+        &self.image
+    }
+
+    /// Whether every pixel is opaque.
+    pub fn is_opaque(&self) -> bool {
+        self.opaque
+    }
+
+    /// Width and height.
+    pub fn dims(&self) -> (usize, usize) {
+        (self.image.width() as usize, self.image.height() as usize)
+    }
+
+    fn premultiplied(&self) -> &sample::PremulTexels {
+        self.premul
+            .get_or_init(|| sample::PremulTexels::new(&self.image))
+    }
+}
+
+/// One layer of a blended draw: a source and where each plan vertex reads in it.
+#[derive(Clone, Copy)]
+pub struct Layer<'a> {
+    /// The image read from.
+    pub source: &'a Source<'a>,
+    /// The source position of each vertex of the destination mesh.
+    pub src: &'a [Point],
+}
+
+/// Per-triangle maps from destination triangles (`dst`) onto source triangles (`src`).
+/// Degenerate destination triangles cover no pixel and get the identity.
+pub(crate) fn triangle_maps(triangles: &[[u32; 3]], dst: &[Point], src: &[Point]) -> Vec<Affine> {
+    triangles
+        .iter()
+        .map(|t| {
+            let d = t.map(|i| dst[i as usize]);
+            let s = t.map(|i| src[i as usize]);
+            Affine::from_triangles(d, s).unwrap_or(Affine::IDENTITY)
+        })
+        .collect()
+}
+
+/// Draws `source` through `plan` into `out`; pixels the plan's mesh does not cover are left as
+/// they are.
+pub fn draw(source: &Source, plan: &Plan, sampling: Sampling, out: &mut RgbaImage) {
+    let layer = Layer {
+        source,
+        src: &plan.src,
+    };
+    draw_layer(layer, &plan.dst, &plan.triangles, sampling, out)
+}
+
+/// [`draw`] of one layer over a destination mesh given by parts.
+pub fn draw_layer(
+    layer: Layer,
+    dst: &[Point],
+    triangles: &[[u32; 3]],
+    sampling: Sampling,
+    out: &mut RgbaImage,
+) {
+    let (w, h) = (out.width() as usize, out.height() as usize);
+    let raster = rasterize::MeshRaster::new(dst, triangles, w, h);
+    let maps = triangle_maps(triangles, dst, layer.src);
+    let painter = painter::Painter::new(layer.source, None, sampling);
+    mesh_driver::mesh_bands(&raster, &painter, &maps, &maps, out);
+}
+
+/// The two-layer form (a morph frame): `(1 - d)·a + d·b`, mixed in `space`, both layers read
+/// through one destination mesh (`dst`, `triangles`) with their own source positions.
+#[allow(clippy::too_many_arguments)]
+pub fn draw_blend(
+    a: Layer,
+    b: Layer,
+    dst: &[Point],
+    triangles: &[[u32; 3]],
+    d: f32,
+    space: BlendSpace,
+    sampling: Sampling,
+    out: &mut RgbaImage,
+) {
+    let (w, h) = (out.width() as usize, out.height() as usize);
+    let raster = rasterize::MeshRaster::new(dst, triangles, w, h);
+    let maps_a = triangle_maps(triangles, dst, a.src);
+    let maps_b = triangle_maps(triangles, dst, b.src);
+    let painter = painter::Painter::new(a.source, Some((b.source, d, space)), sampling);
+    mesh_driver::mesh_bands(&raster, &painter, &maps_a, &maps_b, out);
+}
+
+/// Draws `source` through `map` into `out` (the map's plan for this source and target size).
+pub fn warp_image_into(
+    source: &Source,
+    map: &(impl Map + ?Sized),
+    settings: &WarpSettings,
+    out: &mut RgbaImage,
+) -> Result<(), MapError> {
+    let (w, h) = source.image().dimensions();
+    let plan = map.plan(&PlanRequest {
+        source: (w, h),
+        target: out.dimensions(),
+        tolerance: settings.tolerance,
+        step: settings.step,
+    })?;
+    draw(source, &plan, settings.sampling, out);
+    Ok(())
+}
+
+/// `image` drawn through `map` into a new image of its size; pixels the map leaves uncovered
+/// are transparent.
+///
+/// ```
+/// use warpmorph::{warp_image, WarpSettings};
+/// use warpmorph::deform::Pull;
+/// use warpmorph::geom::{Point, Vec2};
+/// let img = image::RgbaImage::from_pixel(32, 32, image::Rgba([200, 40, 40, 255]));
+/// let pull = Pull::new(Point::new(16.0, 16.0), Vec2::new(3.0, 0.0), 3.0, 1.0, false).unwrap();
+/// let out = warp_image(&img, &pull, &WarpSettings::default()).unwrap();
+/// assert_eq!(out.dimensions(), (32, 32));
+/// ```
+pub fn warp_image(
+    image: &RgbaImage,
+    map: &(impl Map + ?Sized),
+    settings: &WarpSettings,
+) -> Result<RgbaImage, MapError> {
+    let mut out = RgbaImage::new(image.width(), image.height());
+    warp_image_into(&Source::new(image), map, settings, &mut out)?;
+    Ok(out)
+}

@@ -15,7 +15,7 @@ const FIX: i64 = 1 << FIX_BITS;
 const FIX_BITS: u32 = 8;
 
 /// Rows per band. Fixed, so that the work split (and so the bytes) never depend on thread count.
-pub const BAND_ROWS: usize = 32;
+pub(crate) const BAND_ROWS: usize = 32;
 
 #[derive(Clone, Copy, Debug)]
 struct Edge {
@@ -55,7 +55,7 @@ struct Tri {
 
 /// A destination mesh prepared for rasterisation into a `width` x `height` pixel grid.
 #[derive(Clone, Debug)]
-pub struct MeshRaster {
+pub(crate) struct MeshRaster {
     width: usize,
     height: usize,
     tris: Vec<Option<Tri>>,
@@ -100,7 +100,12 @@ fn ceil_div(a: i64, b: i64) -> i64 {
 impl MeshRaster {
     /// Prepares `triangles` (indices into `points`, destination positions) for a pixel grid.
     /// Triangles may come in either orientation; degenerate ones cover nothing.
-    pub fn new(points: &[Point], triangles: &[[u32; 3]], width: usize, height: usize) -> Self {
+    pub(crate) fn new(
+        points: &[Point],
+        triangles: &[[u32; 3]],
+        width: usize,
+        height: usize,
+    ) -> Self {
         let fixed: Vec<(i64, i64)> = points.iter().map(|&p| fix(p)).collect();
         let mut tris = Vec::with_capacity(triangles.len());
         let mut oriented = Vec::with_capacity(triangles.len());
@@ -229,24 +234,20 @@ impl MeshRaster {
     }
 
     /// Width of the pixel grid.
-    pub fn width(&self) -> usize {
+    pub(crate) fn width(&self) -> usize {
         self.width
-    }
-
-    /// Height of the pixel grid.
-    pub fn height(&self) -> usize {
-        self.height
     }
 
     /// Mean number of pixels of the grid per drawable triangle: a measure of how long the spans
     /// are (about the square root of it).
-    pub fn pixels_per_triangle(&self) -> usize {
+    pub(crate) fn pixels_per_triangle(&self) -> usize {
         let n = self.tris.iter().filter(|t| t.is_some()).count().max(1);
         self.width * self.height / n
     }
 
     /// Number of bands of [`BAND_ROWS`] rows.
-    pub fn band_count(&self) -> usize {
+    #[cfg(test)]
+    pub(crate) fn band_count(&self) -> usize {
         self.bands.len()
     }
 
@@ -254,7 +255,11 @@ impl MeshRaster {
     /// inside band `band` that `triangle` owns, triangles in index order (each from its top row
     /// down), then the boundary pixels.
     #[inline(always)]
-    pub fn for_each_span(&self, band: usize, mut span: impl FnMut(usize, usize, usize, usize)) {
+    pub(crate) fn for_each_span(
+        &self,
+        band: usize,
+        mut span: impl FnMut(usize, usize, usize, usize),
+    ) {
         let r0 = band * BAND_ROWS;
         let r1 = (r0 + BAND_ROWS).min(self.height);
         for &t in &self.bands[band] {
@@ -488,8 +493,8 @@ mod tests {
             } / FIX as f64;
             for v in [
                 v,
-                f64::from_bits(v.to_bits() + 1),
-                f64::from_bits(v.to_bits() - 1),
+                f64::from_bits(v.to_bits().wrapping_add(1)),
+                f64::from_bits(v.to_bits().wrapping_sub(1)),
             ] {
                 let want = ((v * FIX as f64).round() as i64, 0);
                 assert_eq!(fix(Point::new(v, 0.0)), want, "{v}");
@@ -540,6 +545,96 @@ mod tests {
         for y in 0..6 {
             for x in 0..6 {
                 assert_eq!(c[y * 6 + x], (x + y <= 4) as u32, "({x},{y})");
+            }
+        }
+    }
+
+    use crate::mesh::{border_points, delaunay};
+    use crate::testutil::Lcg;
+
+    fn random_points(rng: &mut Lcg, n: usize, w: u32, h: u32, gap: f64) -> Vec<Point> {
+        let mut out: Vec<Point> = Vec::new();
+        while out.len() < n {
+            let p = Point::new(
+                1.0 + rng.unit() * (w as f64 - 3.0),
+                1.0 + rng.unit() * (h as f64 - 3.0),
+            );
+            if out.iter().all(|q| q.distance(p) >= gap) {
+                out.push(p);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn random_meshes_with_the_border_cover_every_pixel_once() {
+        let mut rng = Lcg::new(7);
+        for case in 0..40 {
+            let w = 20 + (rng.unit() * 90.0) as u32;
+            let h = 20 + (rng.unit() * 90.0) as u32;
+            let n = 3 + (rng.unit() * 60.0) as usize;
+            let mut pts = random_points(&mut rng, n, w, h, 0.7);
+            // Every few cases, put points exactly on pixel centres and on the frame edge.
+            if case % 3 == 0 {
+                for p in pts.iter_mut().step_by(2) {
+                    *p = Point::new(p.x.round(), p.y.round());
+                }
+                pts.push(Point::new(0.0, (h / 3) as f64));
+                pts.push(Point::new((w / 3) as f64, (h - 1) as f64));
+            }
+            pts.sort_by(|a, b| (a.x, a.y).partial_cmp(&(b.x, b.y)).unwrap());
+            pts.dedup();
+            let mut all = pts.clone();
+            for b in border_points(w, h) {
+                if !all.contains(&b) {
+                    all.push(b);
+                }
+            }
+            let tris = delaunay(&all).unwrap();
+            let c = coverage(&all, &tris, w as usize, h as usize);
+            let bad: Vec<usize> = (0..c.len()).filter(|&i| c[i] != 1).collect();
+            assert!(
+                bad.is_empty(),
+                "case {case} ({w}x{h}, {} points): {} pixels not covered once, first at ({}, {}) with count {}",
+                all.len(),
+                bad.len(),
+                bad[0] % w as usize,
+                bad[0] / w as usize,
+                c[bad[0]]
+            );
+        }
+    }
+
+    /// Whether p lies in the closed convex polygon spanned by `points` (exact for dyadic inputs).
+    fn in_closed_hull(p: Point, points: &[Point], tris: &[[u32; 3]]) -> bool {
+        tris.iter().any(|t| {
+            let v = t.map(|i| points[i as usize]);
+            (0..3).all(|k| (v[(k + 1) % 3] - v[k]).cross(p - v[k]) >= 0.0)
+        })
+    }
+
+    #[test]
+    fn random_meshes_without_border_cover_their_closed_hull_once() {
+        let mut rng = Lcg::new(11);
+        for case in 0..40 {
+            let (w, h) = (64u32, 48u32);
+            let n = 3 + (rng.unit() * 40.0) as usize;
+            // Points on the 1/256 grid (what the rasteriser snaps to), half of them on whole pixels.
+            let pts: Vec<Point> = random_points(&mut rng, n, w, h, 1.0)
+                .into_iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let q = if i % 2 == 0 { 1.0 } else { 256.0 };
+                    Point::new((p.x * q).round() / q, (p.y * q).round() / q)
+                })
+                .collect();
+            let Ok(tris) = delaunay(&pts) else { continue };
+            let c = coverage(&pts, &tris, w as usize, h as usize);
+            for y in 0..h as usize {
+                for x in 0..w as usize {
+                    let want = in_closed_hull(Point::new(x as f64, y as f64), &pts, &tris) as u32;
+                    assert_eq!(c[y * w as usize + x], want, "case {case}: pixel ({x}, {y})");
+                }
             }
         }
     }

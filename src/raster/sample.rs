@@ -9,7 +9,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// Premultiplied RGBA on the 0..=255 scale.
-pub type Rgbaf = [f32; 4];
+pub(crate) type Rgbaf = [f32; 4];
 
 /// The reconstruction filter used to read between pixel centres.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -60,18 +60,15 @@ named_enum!(Filter, "filter", "nearest" => Filter::Nearest, "bilinear" => Filter
 named_enum!(EdgeMode, "edge mode", "clamp" => EdgeMode::Clamp, "transparent" => EdgeMode::Transparent, "reflect" => EdgeMode::Reflect);
 
 /// Storage of source pixels for fast sampling.
-pub trait Texels: Sync {
+pub(crate) trait Texels: Sync {
     /// Premultiplied value of pixel index `i` (row-major).
     fn texel(&self, i: usize) -> Rgbaf;
-    /// Whether every pixel is opaque, so unpremultiplying can be skipped.
-    const OPAQUE: bool;
 }
 
 /// An opaque image read straight from its RGBA8 bytes (premultiplied equals straight).
-pub struct OpaqueTexels<'a>(pub &'a [u8]);
+pub(crate) struct OpaqueTexels<'a>(pub &'a [u8]);
 
 impl Texels for OpaqueTexels<'_> {
-    const OPAQUE: bool = true;
     #[inline(always)]
     fn texel(&self, i: usize) -> Rgbaf {
         let p = &self.0[i * 4..i * 4 + 4];
@@ -80,11 +77,11 @@ impl Texels for OpaqueTexels<'_> {
 }
 
 /// An image with alpha, premultiplied once into f32.
-pub struct PremulTexels(pub Vec<Rgbaf>);
+pub(crate) struct PremulTexels(pub Vec<Rgbaf>);
 
 impl PremulTexels {
     /// Premultiplies an RGBA8 image.
-    pub fn new(img: &RgbaImage) -> Self {
+    pub(crate) fn new(img: &RgbaImage) -> Self {
         PremulTexels(
             img.pixels()
                 .map(|p| {
@@ -102,7 +99,6 @@ impl PremulTexels {
 }
 
 impl Texels for PremulTexels {
-    const OPAQUE: bool = false;
     #[inline(always)]
     fn texel(&self, i: usize) -> Rgbaf {
         self.0[i]
@@ -110,15 +106,15 @@ impl Texels for PremulTexels {
 }
 
 /// A source image ready to be sampled: its size, its texels, the edge mode.
-pub struct Sampler<'a, T: Texels> {
+pub(crate) struct Sampler<'a, T: Texels> {
     /// The texels.
-    pub texels: &'a T,
+    pub(crate) texels: &'a T,
     /// Width in pixels.
-    pub width: usize,
+    pub(crate) width: usize,
     /// Height in pixels.
-    pub height: usize,
+    pub(crate) height: usize,
     /// What is read beyond the edge.
-    pub edge: EdgeMode,
+    pub(crate) edge: EdgeMode,
 }
 
 #[inline(always)]
@@ -181,13 +177,13 @@ impl<T: Texels> Sampler<'_, T> {
 
     /// Nearest-neighbour sample (ties round up, as `floor(x + 0.5)`).
     #[inline(always)]
-    pub fn nearest(&self, x: f64, y: f64) -> Rgbaf {
+    pub(crate) fn nearest(&self, x: f64, y: f64) -> Rgbaf {
         self.at(split(x + 0.5).0, split(y + 0.5).0)
     }
 
     /// Bilinear sample.
     #[inline(always)]
-    pub fn bilinear(&self, x: f64, y: f64) -> Rgbaf {
+    pub(crate) fn bilinear(&self, x: f64, y: f64) -> Rgbaf {
         let ((ix, fx), (iy, fy)) = (split(x), split(y));
         let (w, h) = (self.width as isize, self.height as isize);
         let (p00, p10, p01, p11) = if ix >= 0 && iy >= 0 && ix + 1 < w && iy + 1 < h {
@@ -211,7 +207,7 @@ impl<T: Texels> Sampler<'_, T> {
 
     /// Bicubic (Catmull-Rom) sample; the result is clamped to a valid premultiplied value.
     #[inline(always)]
-    pub fn bicubic(&self, x: f64, y: f64) -> Rgbaf {
+    pub(crate) fn bicubic(&self, x: f64, y: f64) -> Rgbaf {
         let ((ix, fx), (iy, fy)) = (split(x), split(y));
         let (wx, wy) = (keys_weights(fx), keys_weights(fy));
         let (ix, iy) = (ix - 1, iy - 1);
@@ -249,7 +245,7 @@ fn keys_weights(t: f32) -> [f32; 4] {
 /// Rounds a premultiplied value to straight RGBA8 (`opaque` skips unpremultiplying). Fully
 /// transparent gives (0, 0, 0, 0).
 #[inline(always)]
-pub fn to_rgba8(v: Rgbaf, opaque: bool) -> [u8; 4] {
+pub(crate) fn to_rgba8(v: Rgbaf, opaque: bool) -> [u8; 4] {
     let r = |c: f32| (c.clamp(0.0, 255.0) + 0.5) as u8;
     if opaque {
         return [r(v[0]), r(v[1]), r(v[2]), r(v[3])];

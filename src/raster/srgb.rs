@@ -3,7 +3,7 @@
 use super::sample::Rgbaf;
 
 /// sRGB-encoded value in [0, 1] to linear light.
-pub fn to_linear(c: f32) -> f32 {
+pub(crate) fn to_linear(c: f32) -> f32 {
     if c <= 0.04045 {
         c / 12.92
     } else {
@@ -12,7 +12,7 @@ pub fn to_linear(c: f32) -> f32 {
 }
 
 /// Linear light in [0, 1] to the sRGB encoding.
-pub fn from_linear(l: f32) -> f32 {
+pub(crate) fn from_linear(l: f32) -> f32 {
     if l <= 0.003_130_8 {
         l * 12.92
     } else {
@@ -21,7 +21,7 @@ pub fn from_linear(l: f32) -> f32 {
 }
 
 /// `(1 - d)·a + d·b` of two premultiplied sRGB values, mixed in linear light; premultiplied sRGB out.
-pub fn blend_linear(a: Rgbaf, b: Rgbaf, d: f32) -> Rgbaf {
+pub(crate) fn blend_linear(a: Rgbaf, b: Rgbaf, d: f32) -> Rgbaf {
     let lin = |v: Rgbaf, c: usize| {
         if v[3] <= 0.0 {
             0.0

@@ -106,35 +106,13 @@ pub fn align_same_structure(
     best.map(|(_, s)| (a.clone(), s))
 }
 
-fn cubic_at(p0: Point, c1: Point, c2: Point, p3: Point, t: f64) -> Point {
-    let u = 1.0 - t;
-    let (a, b, c, d) = (u * u * u, 3.0 * u * u * t, 3.0 * u * t * t, t * t * t);
-    Point::new(
-        a * p0.x + b * c1.x + c * c2.x + d * p3.x,
-        a * p0.y + b * c1.y + c * c2.y + d * p3.y,
-    )
-}
+/// How closely [`dense`] follows curves, in user units.
+pub const DENSE_TOLERANCE: f64 = 0.01;
 
-/// A dense polyline along the outline (closed outlines end back at their start).
+/// A dense polyline along the outline, within [`DENSE_TOLERANCE`] of its curves (closed
+/// outlines end back at their start).
 pub fn dense(sp: &Subpath) -> Vec<Point> {
-    let mut pts = vec![sp.start];
-    let mut last = sp.start;
-    for seg in &sp.segs {
-        match *seg {
-            Seg::Line(p) => pts.push(p),
-            Seg::Cubic(c1, c2, p) => {
-                let n = 64;
-                for i in 1..=n {
-                    pts.push(cubic_at(last, c1, c2, p, i as f64 / n as f64));
-                }
-            }
-        }
-        last = seg.end();
-    }
-    if sp.closed && last != sp.start {
-        pts.push(sp.start);
-    }
-    pts
+    sp.flatten(DENSE_TOLERANCE)
 }
 
 /// Length of a polyline.
@@ -161,7 +139,8 @@ pub fn resample(pts: &[Point], n: usize, closed: bool) -> Vec<Point> {
     out
 }
 
-/// Twice the signed area of a closed polygon (positive: clockwise on screen, y down).
+/// Twice the signed area of a closed polygon (positive: clockwise on screen, y down), by the
+/// shoelace formula.
 pub fn area2(p: &[Point]) -> f64 {
     (0..p.len())
         .map(|i| p[i].to_vec2().cross(p[(i + 1) % p.len()].to_vec2()))

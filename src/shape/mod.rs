@@ -3,6 +3,7 @@
 //! as SVG. Shapes use SVG user units, where pixel (0, 0) covers [0, 1]² (images use pixel centres
 //! at integers: the two differ by half a pixel, see [`crate::overlay::to_svg_units`]).
 
+pub mod align;
 pub mod correspond;
 pub mod deform;
 pub mod render;
@@ -74,4 +75,72 @@ pub struct Drawing {
     pub height: f32,
     /// The shapes, back to front.
     pub shapes: Vec<Shape>,
+}
+
+/// The points of a cubic Bézier from `p0` to `p3`, flattened so that no chord strays more than
+/// `tol` from the curve (split in halves until the control polygon's flatness bound holds),
+/// appended to `out` (`p0` not included, `p3` last).
+pub fn flatten_cubic(p0: Point, c1: Point, c2: Point, p3: Point, tol: f64, out: &mut Vec<Point>) {
+    flatten_cubic_at(p0, c1, c2, p3, tol.max(1e-6), 0, out)
+}
+
+fn flatten_cubic_at(
+    p0: Point,
+    c1: Point,
+    c2: Point,
+    p3: Point,
+    tol: f64,
+    depth: u32,
+    out: &mut Vec<Point>,
+) {
+    // The curve lies within 3/4 of the control points' largest distance from the chord (from the
+    // chord's ends, when it is a point).
+    let chord = p3 - p0;
+    let len = chord.length();
+    let dist = |q: Point| {
+        if len < 1e-12 {
+            q.distance(p0)
+        } else {
+            ((q - p0).cross(chord) / len).abs()
+        }
+    };
+    if depth >= 24 || 0.75 * dist(c1).max(dist(c2)) <= tol || !len.is_finite() {
+        out.push(p3);
+        return;
+    }
+    let m = |a: Point, b: Point| a.midpoint(b);
+    let (a, b, c) = (m(p0, c1), m(c1, c2), m(c2, p3));
+    let (d, e) = (m(a, b), m(b, c));
+    let f = m(d, e);
+    flatten_cubic_at(p0, a, d, f, tol, depth + 1, out);
+    flatten_cubic_at(f, e, c, p3, tol, depth + 1, out);
+}
+
+impl Subpath {
+    /// The outline as a polyline within `tol` of its curves, from its start; a closed outline
+    /// ends back at its start.
+    pub fn flatten(&self, tol: f64) -> Vec<Point> {
+        let mut pts = vec![self.start];
+        let mut last = self.start;
+        for seg in &self.segs {
+            match *seg {
+                Seg::Line(p) => pts.push(p),
+                Seg::Cubic(c1, c2, p) => flatten_cubic(last, c1, c2, p, tol, &mut pts),
+            }
+            last = seg.end();
+        }
+        if self.closed && last != self.start {
+            pts.push(self.start);
+        }
+        pts
+    }
+
+    /// The outline made of straight lines through `pts` (the first is its start).
+    pub fn polyline(pts: &[Point], closed: bool) -> Subpath {
+        Subpath {
+            start: pts[0],
+            segs: pts[1..].iter().map(|&p| Seg::Line(p)).collect(),
+            closed,
+        }
+    }
 }

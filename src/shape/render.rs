@@ -4,11 +4,37 @@ use super::{Drawing, Rgba, Seg};
 use image::RgbaImage;
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
-fn paint(c: Rgba) -> Paint<'static> {
+/// An anti-aliased solid paint of straight-alpha colour `c`.
+pub(crate) fn paint(c: Color) -> Paint<'static> {
     let mut p = Paint::default();
-    p.set_color(Color::from_rgba(c[0], c[1], c[2], c[3].clamp(0.0, 1.0)).unwrap_or(Color::BLACK));
+    p.set_color(c);
     p.anti_alias = true;
     p
+}
+
+/// A colour of components in [0, 1] (out-of-range values clamped).
+pub(crate) fn colour(c: Rgba) -> Color {
+    let f = |v: f32| {
+        if v.is_finite() {
+            v.clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    };
+    Color::from_rgba(f(c[0]), f(c[1]), f(c[2]), f(c[3])).unwrap_or(Color::BLACK)
+}
+
+/// A pixmap as straight-alpha RGBA8.
+pub(crate) fn to_image(pm: &Pixmap) -> RgbaImage {
+    let data: Vec<u8> = pm
+        .pixels()
+        .iter()
+        .flat_map(|p| {
+            let c = p.demultiply();
+            [c.red(), c.green(), c.blue(), c.alpha()]
+        })
+        .collect();
+    RgbaImage::from_raw(pm.width(), pm.height(), data).expect("width x height pixels")
 }
 
 /// Renders `d` at one pixel per user unit over `background` (straight RGBA, or transparent).
@@ -19,7 +45,7 @@ pub fn render(d: &Drawing, background: Option<Rgba>) -> RgbaImage {
     );
     let mut pm = Pixmap::new(w, h).expect("canvas of positive size");
     if let Some(b) = background {
-        pm.fill(Color::from_rgba(b[0], b[1], b[2], b[3]).unwrap_or(Color::WHITE));
+        pm.fill(colour(b));
     }
     for shape in &d.shapes {
         let mut pb = PathBuilder::new();
@@ -44,18 +70,21 @@ pub fn render(d: &Drawing, background: Option<Rgba>) -> RgbaImage {
             } else {
                 FillRule::Winding
             };
-            pm.fill_path(&path, &paint(c), rule, Transform::identity(), None);
+            pm.fill_path(&path, &paint(colour(c)), rule, Transform::identity(), None);
         }
         if let Some((c, width)) = shape.style.stroke {
             let stroke = Stroke {
                 width,
                 ..Stroke::default()
             };
-            pm.stroke_path(&path, &paint(c), &stroke, Transform::identity(), None);
+            pm.stroke_path(
+                &path,
+                &paint(colour(c)),
+                &stroke,
+                Transform::identity(),
+                None,
+            );
         }
     }
-    RgbaImage::from_fn(w, h, |x, y| {
-        let c = pm.pixel(x, y).expect("inside").demultiply();
-        image::Rgba([c.red(), c.green(), c.blue(), c.alpha()])
-    })
+    to_image(&pm)
 }

@@ -153,10 +153,10 @@ fn collect(group: &usvg::Group, opacity: f32, out: &mut Vec<Shape>) {
 
 /// Reads an SVG file into a drawing (paths, basic shapes, transforms, fill, stroke, opacity).
 pub fn read_svg(path: &Path) -> Result<Drawing, SvgError> {
-    let file = path.display().to_string();
-    let data = std::fs::read(path).map_err(|e| SvgError::Read {
+    let file = crate::io::display_name(path);
+    let data = crate::io::read_bytes(path).map_err(|e| SvgError::Read {
         file: file.clone(),
-        reason: e.to_string(),
+        reason: crate::io::io_reason(&e),
     })?;
     let tree =
         usvg::Tree::from_data(&data, &usvg::Options::default()).map_err(|e| SvgError::Read {

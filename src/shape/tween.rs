@@ -8,6 +8,7 @@ use super::correspond::{align_same_structure, centroid, dense, match_outlines, M
 use super::{Drawing, Rgba, Seg, Shape, Style, Subpath};
 use crate::ease::Ease;
 use crate::geom::Point;
+use crate::map::Timed;
 
 /// How outlines are matched.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,20 +28,54 @@ impl Default for MatchOptions {
     }
 }
 
+/// Two outlines paired for in-betweening.
 #[derive(Clone, Debug)]
-enum SubPair {
+pub enum SubPair {
     /// Same structure: control points interpolate directly.
     Same(Subpath, Subpath),
     /// Resampled and matched vertices.
     Matched(Matched),
 }
 
+impl SubPair {
+    /// The pair's corresponding vertices (on-curve points of a same-structure pair, matched
+    /// vertices otherwise), and whether the outlines are closed.
+    pub fn vertices(&self) -> (Vec<Point>, Vec<Point>, bool) {
+        match self {
+            SubPair::Same(a, b) => {
+                let pts = |s: &Subpath| -> Vec<Point> {
+                    std::iter::once(s.start)
+                        .chain(s.segs.iter().map(|g| g.end()))
+                        .collect()
+                };
+                (pts(a), pts(b), a.closed)
+            }
+            SubPair::Matched(m) => (m.a.clone(), m.b.clone(), m.closed),
+        }
+    }
+
+    /// The first outline of the pair, as it is interpolated.
+    pub fn first(&self) -> Subpath {
+        lerp_sub(self, 0.0)
+    }
+
+    /// The second outline of the pair, as it is interpolated.
+    pub fn second(&self) -> Subpath {
+        lerp_sub(self, 1.0)
+    }
+}
+
+/// Two shapes paired for in-betweening: their paints and their outlines, paired.
 #[derive(Clone, Debug)]
-struct ShapePair {
-    a: Style,
-    b: Style,
-    id: String,
-    subs: Vec<SubPair>,
+pub struct ShapePair {
+    /// Paint of the first.
+    pub a: Style,
+    /// Paint of the second.
+    pub b: Style,
+    /// The id the in-between takes.
+    pub id: String,
+    /// Their outlines, paired.
+    pub subs: Vec<SubPair>,
 }
 
 /// Area of an outline's dense polygon (absolute), for ranking.
@@ -92,7 +127,11 @@ fn pair_subpaths(a: &[Subpath], b: &[Subpath], opts: MatchOptions) -> Vec<SubPai
     out
 }
 
-fn pair_shapes(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Vec<ShapePair> {
+/// How two key drawings are paired for in-betweening (what `tween` interpolates and `align`
+/// shows): elements by id where both have one, then the rest in document order; within a pair,
+/// outlines by area rank, matched by [`align_same_structure`] or [`match_outlines`]; an element
+/// or outline without a partner paired with itself collapsed to its centroid.
+pub fn pair_shapes(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Vec<ShapePair> {
     // By id where both sides have it, then the rest in document order.
     let mut used_b = vec![false; b.shapes.len()];
     let mut partner: Vec<Option<usize>> = a
@@ -320,8 +359,16 @@ impl Tween {
         self
     }
 
+    /// The pairs between key `i` and key `i + 1`.
+    pub fn pairs(&self, i: usize) -> &[ShapePair] {
+        &self.pairs[i]
+    }
+}
+
+impl Timed for Tween {
+    type Output = Drawing;
     /// The drawing at time `t` in [0, 1]; at a key's time, that key exactly (without a path).
-    pub fn at(&self, t: f64) -> Drawing {
+    fn at(&self, t: f64) -> Drawing {
         let t = t.clamp(0.0, 1.0);
         let i = self
             .times

@@ -1,4 +1,5 @@
-//! Maps that move points. Images are deformed through them by the raster engine.
+//! Warps from correspondences, each a forward [`crate::map::Map`]: piecewise affine over a
+//! triangle mesh, Catmull-Rom spline grids, thin-plate splines and moving least squares.
 
 pub mod mls;
 pub mod piecewise;
@@ -7,3 +8,5 @@ pub mod spline;
 pub mod tps;
 
 pub use piecewise::PiecewiseAffine;
+pub use scattered::{Scattered, ScatteredError, ScatteredMap, ScatteredWarp};
+pub use spline::{SplineSurface, SplineWarp};

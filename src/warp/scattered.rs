@@ -1,13 +1,12 @@
-//! Scattered-point warps, thin-plate spline or moving least squares, rendered through a dense
-//! inverse field: the map is fitted from destination points to source points and evaluated at
-//! nodes every `grid_step` pixels (1 = every pixel, exact), with bilinear interpolation between.
+//! Scattered-point warps, thin-plate spline or moving least squares. The forward map is fitted
+//! from the source points to the destination points; an image is drawn through the map fitted
+//! the other way (destination to source), sampled at the nodes of a mesh over the destination.
 
 use super::mls::{Mls, MlsKind};
 use super::tps::{FitError, ThinPlate};
 use crate::geom::Point;
-use crate::raster::field::{render_fields, DenseField};
-use crate::raster::{Painter, Sampling, Source};
-use image::RgbaImage;
+use crate::map::{ImageMesh, Map, MapError, Plan, PlanRequest, Timed};
+use rayon::prelude::*;
 use std::fmt;
 use std::str::FromStr;
 
@@ -26,6 +25,17 @@ pub enum Scattered {
         /// α.
         alpha: f64,
     },
+}
+
+impl Scattered {
+    /// The default node spacing of a drawn field, in pixels: 4 for TPS (smooth), 2 for MLS
+    /// (which bends sharply near its control points).
+    pub fn default_step(&self) -> usize {
+        match self {
+            Scattered::Tps { .. } => 4,
+            Scattered::Mls { .. } => 2,
+        }
+    }
 }
 
 /// A fitted scattered-point map.
@@ -47,7 +57,7 @@ impl ScatteredMap {
     }
 
     /// The mapped position of `p`.
-    pub fn apply(&self, p: Point) -> Point {
+    pub fn eval(&self, p: Point) -> Point {
         match self {
             ScatteredMap::Tps(t) => t.apply(p),
             ScatteredMap::Mls(m) => m.apply(p),
@@ -55,43 +65,112 @@ impl ScatteredMap {
     }
 }
 
-/// The inverse field of a warp whose `src` points land on `dst`: fitted dst -> src, sampled every
-/// `step` pixels.
-pub fn inverse_field(
+/// A scattered-point warp: `from[i]` goes to `to[i]`, the rest follows the method's field.
+#[derive(Clone, Debug)]
+pub struct ScatteredWarp {
+    from: Vec<Point>,
+    to: Vec<Point>,
     method: Scattered,
-    src: &[Point],
-    dst: &[Point],
-    width: usize,
-    height: usize,
-    step: usize,
-) -> Result<DenseField, FitError> {
-    let map = ScatteredMap::fit(method, dst, src)?;
-    Ok(DenseField::evaluate(width, height, step, |p| map.apply(p)))
+    forward: ScatteredMap,
+    inverse: ScatteredMap,
 }
 
-/// Warps `image` so that `src` points land on `dst` points. Equal point sets return the input
-/// bit for bit.
-pub fn warp_scattered(
-    image: &RgbaImage,
-    has_alpha: bool,
-    method: Scattered,
-    src: &[Point],
-    dst: &[Point],
-    step: usize,
-    sampling: Sampling,
-) -> Result<RgbaImage, FitError> {
-    if src == dst {
-        ScatteredMap::fit(method, dst, src)?;
-        return Ok(image.clone());
+/// A scattered warp that cannot be fitted: the method and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{method}: {source}")]
+pub struct ScatteredError {
+    /// The method.
+    pub method: Scattered,
+    /// Why.
+    pub source: FitError,
+}
+
+impl ScatteredWarp {
+    /// Fits the warp both ways (the forward map for points, its inverse for drawing).
+    pub fn new(
+        from: Vec<Point>,
+        to: Vec<Point>,
+        method: Scattered,
+    ) -> Result<ScatteredWarp, ScatteredError> {
+        let err = |source| ScatteredError { method, source };
+        let forward = ScatteredMap::fit(method, &from, &to).map_err(err)?;
+        let inverse = ScatteredMap::fit(method, &to, &from).map_err(err)?;
+        Ok(ScatteredWarp {
+            from,
+            to,
+            method,
+            forward,
+            inverse,
+        })
     }
-    let (w, h) = (image.width() as usize, image.height() as usize);
-    let field = inverse_field(method, src, dst, w, h, step)?;
-    let source = Source::new(image, has_alpha);
-    Ok(render_fields(
-        &Painter::one(&source, sampling),
-        &field,
-        None,
-    ))
+
+    /// The method.
+    pub fn method(&self) -> Scattered {
+        self.method
+    }
+
+    /// The map fitted from destination to source, which draws images.
+    pub fn inverse(&self) -> &ScatteredMap {
+        &self.inverse
+    }
+}
+
+/// The plan of a field fitted from destination to source: a regular mesh of nodes `step`
+/// pixels apart over the target, each reading where `inverse` sends it.
+pub fn field_plan(inverse: &ScatteredMap, target: (u32, u32), step: usize) -> Plan {
+    let mesh = ImageMesh::new(target.0 as usize, target.1 as usize, step.max(1));
+    let src = mesh.points.par_iter().map(|&p| inverse.eval(p)).collect();
+    Plan {
+        dst: mesh.points,
+        src,
+        triangles: mesh.triangles,
+    }
+}
+
+impl Map for ScatteredWarp {
+    fn apply(&self, p: Point) -> Option<Point> {
+        if self.is_identity() {
+            return Some(p);
+        }
+        let q = self.forward.eval(p);
+        q.is_finite().then_some(q)
+    }
+    fn kind(&self) -> &'static str {
+        match self.method {
+            Scattered::Tps { .. } => "tps",
+            Scattered::Mls { .. } => "mls",
+        }
+    }
+    fn is_identity(&self) -> bool {
+        self.from == self.to
+    }
+    /// Nodes every `request.step` pixels (default [`Scattered::default_step`]) over the
+    /// target, read through the inverse fit.
+    fn plan(&self, request: &PlanRequest) -> Result<Plan, MapError> {
+        if self.is_identity() {
+            return crate::map::forward_plan(&crate::map::Identity, request);
+        }
+        let step = request.step.unwrap_or(self.method.default_step());
+        Ok(field_plan(&self.inverse, request.target, step))
+    }
+}
+
+impl Timed for ScatteredWarp {
+    type Output = ScatteredWarp;
+    /// The warp to the points a fraction `t` of the way; where those points degenerate (all on
+    /// a line), the identity.
+    fn at(&self, t: f64) -> ScatteredWarp {
+        let to: Vec<Point> = self
+            .from
+            .iter()
+            .zip(&self.to)
+            .map(|(a, b)| a.lerp(*b, t))
+            .collect();
+        ScatteredWarp::new(self.from.clone(), to, self.method).unwrap_or_else(|_| ScatteredWarp {
+            to: self.from.clone(),
+            ..self.clone()
+        })
+    }
 }
 
 impl FromStr for Scattered {

@@ -4,9 +4,13 @@
 //! define the warp S_dst(u, v) -> S_src(u, v), rendered as a fine triangle mesh sampled from both
 //! surfaces (so the one piecewise-affine engine draws it, seam-free).
 
-use crate::geom::Point;
-use crate::io::grid::Grid;
+use crate::geom::{lattice_triangles, Grid, Point};
+use crate::map::{interpolation_error, Map, MapError, Plan, PlanRequest, Timed};
 use crate::mesh::Mesh;
+
+/// How far, in pixels, the triangle mesh that draws a spline grid warp may stray from the exact
+/// spline by default (the mesh is refined until it does not).
+pub const GRID_MESH_TOLERANCE: f64 = 0.1;
 
 /// Catmull-Rom weights of the 4 control values around parameter s in [0, 1].
 #[inline]
@@ -17,6 +21,18 @@ fn weights(s: f64) -> [f64; 4] {
         0.5 * (3.0 * s3 - 5.0 * s2 + 2.0),
         0.5 * (-3.0 * s3 + 4.0 * s2 + s),
         0.5 * (s3 - s2),
+    ]
+}
+
+/// Derivatives of the Catmull-Rom weights.
+#[inline]
+fn weight_slopes(s: f64) -> [f64; 4] {
+    let s2 = s * s;
+    [
+        0.5 * (-3.0 * s2 + 4.0 * s - 1.0),
+        0.5 * (9.0 * s2 - 10.0 * s),
+        0.5 * (-9.0 * s2 + 8.0 * s + 1.0),
+        0.5 * (3.0 * s2 - 2.0 * s),
     ]
 }
 
@@ -95,6 +111,88 @@ impl SplineSurface {
         }
         Point::new(x, y)
     }
+
+    /// S and its partial derivatives dS/du, dS/dv at (u, v).
+    fn eval_with_slopes(&self, u: f64, v: f64) -> (Point, [f64; 4]) {
+        let g = &self.grid;
+        let i = (u as isize).clamp(0, g.cols as isize - 2);
+        let j = (v as isize).clamp(0, g.rows as isize - 2);
+        let (fu, fv) = (u - i as f64, v - j as f64);
+        let (wu, wv, du, dv) = (
+            weights(fu),
+            weights(fv),
+            weight_slopes(fu),
+            weight_slopes(fv),
+        );
+        let stride = g.cols + 2;
+        let (mut p, mut d) = ((0.0, 0.0), [0.0; 4]);
+        for b in 0..4 {
+            let row = &self.ext[(j as usize + b) * stride + i as usize..][..4];
+            let (mut rx, mut ry, mut sx, mut sy) = (0.0, 0.0, 0.0, 0.0);
+            for a in 0..4 {
+                rx += wu[a] * row[a].x;
+                ry += wu[a] * row[a].y;
+                sx += du[a] * row[a].x;
+                sy += du[a] * row[a].y;
+            }
+            p.0 += wv[b] * rx;
+            p.1 += wv[b] * ry;
+            d[0] += wv[b] * sx;
+            d[1] += wv[b] * sy;
+            d[2] += dv[b] * rx;
+            d[3] += dv[b] * ry;
+        }
+        (Point::new(p.0, p.1), d)
+    }
+
+    /// The parameters (u, v) with S(u, v) = p, by Newton's method from the cell the grid's
+    /// corners place p in; `None` when p lies outside the surface's parameter rectangle.
+    pub fn invert(&self, p: Point) -> Option<(f64, f64)> {
+        let g = &self.grid;
+        let (umax, vmax) = ((g.cols - 1) as f64, (g.rows - 1) as f64);
+        // Starting guesses: the cells whose control quad holds p (or the nearest cell centre).
+        let mut starts = Vec::new();
+        for j in 0..g.rows - 1 {
+            for i in 0..g.cols - 1 {
+                let c = [
+                    g.at(i, j),
+                    g.at(i + 1, j),
+                    g.at(i, j + 1),
+                    g.at(i + 1, j + 1),
+                ];
+                let cx = 0.25 * (c[0].x + c[1].x + c[2].x + c[3].x);
+                let cy = 0.25 * (c[0].y + c[1].y + c[2].y + c[3].y);
+                starts.push(((p.x - cx).powi(2) + (p.y - cy).powi(2), i, j));
+            }
+        }
+        starts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for &(_, i, j) in starts.iter().take(4) {
+            let (mut u, mut v) = (i as f64 + 0.5, j as f64 + 0.5);
+            for _ in 0..30 {
+                let (q, d) = self.eval_with_slopes(u, v);
+                let (rx, ry) = (p.x - q.x, p.y - q.y);
+                let det = d[0] * d[3] - d[2] * d[1];
+                if det.abs() < 1e-300 || !det.is_finite() {
+                    break;
+                }
+                let du = (rx * d[3] - ry * d[2]) / det;
+                let dv = (ry * d[0] - rx * d[1]) / det;
+                u = (u + du).clamp(-0.5, umax + 0.5);
+                v = (v + dv).clamp(-0.5, vmax + 0.5);
+                if du.abs() < 1e-12 && dv.abs() < 1e-12 {
+                    break;
+                }
+            }
+            let tol = 1e-9;
+            if self.eval(u, v).distance(p) < 1e-6
+                && (-tol..=umax + tol).contains(&u)
+                && (-tol..=vmax + tol).contains(&v)
+            {
+                return Some((u.clamp(0.0, umax), v.clamp(0.0, vmax)));
+            }
+        }
+        None
+    }
 }
 
 impl SplineSurface {
@@ -140,18 +238,26 @@ impl SplineSurface {
     }
 }
 
+/// The parameter samples of a fine mesh over a grid: `sub` per cell along each axis.
+fn parameters(cols: usize, rows: usize, sub: usize) -> (Vec<f64>, Vec<f64>) {
+    let nu = (cols - 1) * sub + 1;
+    let nv = (rows - 1) * sub + 1;
+    (
+        (0..nu).map(|iu| iu as f64 / sub as f64).collect(),
+        (0..nv).map(|jv| jv as f64 / sub as f64).collect(),
+    )
+}
+
 /// A fine triangle mesh sampling two grid surfaces at the same (u, v): `points_a` on `src`,
 /// `points_b` on `dst`, `sub` samples per grid cell along each axis.
 pub fn sampled_mesh(src: &Grid, dst: &Grid, sub: usize) -> Mesh {
-    assert_eq!((src.cols, src.rows), (dst.cols, dst.rows));
+    assert!(src.same_size(dst), "grids of one size");
     let (sa, sb) = (
         SplineSurface::new(src.clone()),
         SplineSurface::new(dst.clone()),
     );
-    let nu = (src.cols - 1) * sub + 1;
-    let nv = (src.rows - 1) * sub + 1;
-    let us: Vec<f64> = (0..nu).map(|iu| iu as f64 / sub as f64).collect();
-    let vs: Vec<f64> = (0..nv).map(|jv| jv as f64 / sub as f64).collect();
+    let (us, vs) = parameters(src.cols, src.rows, sub);
+    let nu = us.len();
     let (mut points_a, mut points_b) = (sa.eval_grid(&us, &vs), sb.eval_grid(&us, &vs));
     // Grid nodes are taken as given: exact, and shared by both when the grids agree there.
     for j in 0..src.rows {
@@ -161,24 +267,15 @@ pub fn sampled_mesh(src: &Grid, dst: &Grid, sub: usize) -> Mesh {
             points_b[k] = dst.at(i, j);
         }
     }
-    let mut triangles = Vec::with_capacity((nu - 1) * (nv - 1) * 2);
-    for jv in 0..nv - 1 {
-        for iu in 0..nu - 1 {
-            let k = (jv * nu + iu) as u32;
-            let (r, d, rd) = (k + 1, k + nu as u32, k + nu as u32 + 1);
-            triangles.push([k, r, rd]);
-            triangles.push([k, rd, d]);
-        }
-    }
     Mesh {
         points_a,
         points_b,
-        triangles,
+        triangles: lattice_triangles(nu, vs.len()),
     }
 }
 
-/// The largest distance, over both surfaces, between the surface at the centre of each sub-cell
-/// and the mean of that sub-cell's corners: how far the fine mesh strays from the spline.
+/// How far the fine mesh of `sub` samples per cell strays from both spline surfaces: the
+/// [`interpolation_error`] of its triangles against each surface, in parameter space.
 pub fn mesh_error(src: &Grid, dst: &Grid, sub: usize) -> f64 {
     let surfaces = [
         SplineSurface::new(src.clone()),
@@ -203,37 +300,21 @@ fn cell_errors(surfaces: &[SplineSurface; 2], sub: usize) -> Vec<((usize, usize)
     out
 }
 
-/// [`mesh_error`] of grid cell `(i, j)` of one surface.
+/// [`mesh_error`] of grid cell `(i, j)` of one surface: its `sub` x `sub` sub-cells split as
+/// [`sampled_mesh`] splits them.
 fn cell_error(s: &SplineSurface, (i, j): (usize, usize), sub: usize) -> f64 {
     let f = sub as f64;
-    let at = |iu: usize, jv: usize| s.eval((i * sub + iu) as f64 / f, (j * sub + jv) as f64 / f);
-    // Corners of the sub-cells, shared between neighbours.
-    let corners: Vec<Point> = (0..=sub)
+    let domain: Vec<Point> = (0..=sub)
         .flat_map(|jv| (0..=sub).map(move |iu| (iu, jv)))
-        .map(|(iu, jv)| at(iu, jv))
+        .map(|(iu, jv)| Point::new((i * sub + iu) as f64 / f, (j * sub + jv) as f64 / f))
         .collect();
-    let mut worst: f64 = 0.0;
-    for jv in 0..sub {
-        for iu in 0..sub {
-            let k = jv * (sub + 1) + iu;
-            let c = [
-                corners[k],
-                corners[k + 1],
-                corners[k + sub + 1],
-                corners[k + sub + 2],
-            ];
-            let mean = Point::new(
-                0.25 * (c[0].x + c[1].x + c[2].x + c[3].x),
-                0.25 * (c[0].y + c[1].y + c[2].y + c[3].y),
-            );
-            let centre = s.eval(
-                (i * sub + iu) as f64 / f + 0.5 / f,
-                (j * sub + jv) as f64 / f + 0.5 / f,
-            );
-            worst = worst.max(mean.distance(centre));
-        }
-    }
-    worst
+    let values: Vec<Point> = domain.iter().map(|p| s.eval(p.x, p.y)).collect();
+    interpolation_error(
+        &domain,
+        &values,
+        &lattice_triangles(sub + 1, sub + 1),
+        |p| Some(s.eval(p.x, p.y)),
+    )
 }
 
 /// Cells whose coarse error is at least this fraction of the largest are checked at the
@@ -259,7 +340,7 @@ pub fn subdivisions(src: &Grid, dst: &Grid, tolerance: f64) -> usize {
             }
         }
     }
-    let coarse = ((longest / 32.0).ceil() as usize).clamp(1, 256);
+    let coarse = ((longest / 32.0).ceil().min(256.0) as usize).max(1);
     let surfaces = [
         SplineSurface::new(src.clone()),
         SplineSurface::new(dst.clone()),
@@ -276,18 +357,118 @@ pub fn subdivisions(src: &Grid, dst: &Grid, tolerance: f64) -> usize {
             .map(|&&(cell, k, _)| cell_error(&surfaces[k], cell, sub))
             .fold(0.0f64, f64::max)
     };
-    let mut sub = ((coarse as f64 * (e / tolerance).sqrt()).ceil() as usize).clamp(coarse, 256);
+    let mut sub = ((coarse as f64 * (e / tolerance).sqrt()).ceil().min(256.0) as usize).max(coarse);
     while sub < 256 && error_at(sub) > tolerance {
         sub += 1;
     }
     sub
 }
 
+/// A spline-grid warp: the content at S_from(u, v) goes to S_to(u, v), both Catmull-Rom
+/// surfaces through control grids of one size.
+#[derive(Clone, Debug)]
+pub struct SplineWarp {
+    from: SplineSurface,
+    to: SplineSurface,
+}
+
+/// Two grids that cannot make a warp.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("the grids are {}x{} and {}x{}: a spline warp needs grids of one size", .from.0, .from.1, .to.0, .to.1)]
+pub struct GridSizes {
+    /// Columns and rows of the first.
+    pub from: (usize, usize),
+    /// Of the second.
+    pub to: (usize, usize),
+}
+
+impl SplineWarp {
+    /// The warp from grid `from` to grid `to`.
+    pub fn new(from: Grid, to: Grid) -> Result<SplineWarp, GridSizes> {
+        if !from.same_size(&to) {
+            return Err(GridSizes {
+                from: (from.cols, from.rows),
+                to: (to.cols, to.rows),
+            });
+        }
+        Ok(SplineWarp {
+            from: SplineSurface::new(from),
+            to: SplineSurface::new(to),
+        })
+    }
+
+    /// The source grid.
+    pub fn from_grid(&self) -> &Grid {
+        self.from.grid()
+    }
+
+    /// The destination grid.
+    pub fn to_grid(&self) -> &Grid {
+        self.to.grid()
+    }
+
+    /// Cells that turn over between the grids (see [`folded_cells`]).
+    pub fn folded_cells(&self) -> Vec<(usize, usize)> {
+        folded_cells(self.from.grid(), self.to.grid())
+    }
+
+    /// The fine mesh that draws the warp within `tolerance` pixels of both surfaces
+    /// (`points_a` on the source surface, `points_b` on the destination one).
+    pub fn mesh(&self, tolerance: f64) -> Mesh {
+        let (f, t) = (self.from.grid(), self.to.grid());
+        sampled_mesh(f, t, subdivisions(f, t, tolerance))
+    }
+}
+
+impl Map for SplineWarp {
+    fn apply(&self, p: Point) -> Option<Point> {
+        let (u, v) = self.from.invert(p)?;
+        Some(self.to.eval(u, v))
+    }
+    fn kind(&self) -> &'static str {
+        "mesh"
+    }
+    fn domain(&self) -> &'static str {
+        "the source control grid"
+    }
+    fn is_identity(&self) -> bool {
+        self.from.grid() == self.to.grid()
+    }
+    /// The sampled mesh, refined to the request's tolerance (at most
+    /// [`GRID_MESH_TOLERANCE`]), or `step` samples per cell when given.
+    fn plan(&self, request: &PlanRequest) -> Result<Plan, MapError> {
+        let (f, t) = (self.from.grid(), self.to.grid());
+        let sub = match request.step {
+            Some(s) => s.clamp(1, 256),
+            None => subdivisions(f, t, request.tolerance.min(GRID_MESH_TOLERANCE)),
+        };
+        let m = sampled_mesh(f, t, sub);
+        Ok(Plan {
+            dst: m.points_b,
+            src: m.points_a,
+            triangles: m.triangles,
+        })
+    }
+}
+
+impl Timed for SplineWarp {
+    type Output = SplineWarp;
+    /// The warp to the grid a fraction `t` of the way from the source grid to the destination
+    /// one (the spline is linear in its control points, so this is the in-between surface).
+    fn at(&self, t: f64) -> SplineWarp {
+        let to = self.from.grid().lerp(self.to.grid(), t);
+        SplineWarp {
+            from: self.from.clone(),
+            to: SplineSurface::new(to),
+        }
+    }
+}
+
 /// Cells (column, row) that turn over between the two grids: whichever diagonal splits the
 /// cell, one of its two triangles flips (or collapses) in `dst`. A cell that merely becomes
 /// concave keeps one split unflipped and is not reported.
 pub fn folded_cells(src: &Grid, dst: &Grid) -> Vec<(usize, usize)> {
-    let area = |a: Point, b: Point, c: Point| (b - a).cross(c - a);
+    let area = |a: Point, b: Point, c: Point| crate::geom::signed_area2([a, b, c]);
     let splits = |g: &Grid, i: usize, j: usize| -> [[f64; 2]; 2] {
         let (p00, p10, p11, p01) = (
             g.at(i, j),

@@ -19,7 +19,7 @@ pub enum FitError {
         need: usize,
     },
     /// The linear system is singular: the points are collinear or coincide.
-    #[error("the points are collinear (or coincide), so the system is singular")]
+    #[error("the points all lie on one line (or coincide), so the system is singular")]
     Singular,
     /// The two sets differ in length.
     #[error("the two point sets have {0} and {1} points")]

@@ -2,9 +2,10 @@
 
 use crate::cli::{assert_bad, run, s, tmp};
 use crate::common::{pattern, sample};
-use warpmorph::deform::{deform_image, image_mesh, Chain, Deformer, Ffd, Frame, Lattice};
+use warpmorph::deform::{Ffd, Frame, Lattice};
 use warpmorph::geom::{Point, Vec2};
-use warpmorph::io::grid::Grid;
+use warpmorph::io::grid::GridFile;
+use warpmorph::{warp_image, Map};
 
 #[test]
 fn identity_deformers_return_the_image_bit_for_bit_from_the_command_line() {
@@ -135,9 +136,10 @@ fn sample_lattice_and_ffd_match_their_golden_images() {
     let img = warpmorph::io::image::load(&sample("astronaut.png"))
         .unwrap()
         .image;
+    let grid = |n: &str| GridFile::read(&sample(n)).unwrap().grid;
     let lat = Lattice::new(
-        Grid::read(&sample("astronaut-lattice.txt")).unwrap(),
-        Grid::read(&sample("astronaut-lattice-moved.txt")).unwrap(),
+        grid("astronaut-lattice.txt"),
+        grid("astronaut-lattice-moved.txt"),
     );
     let frame = Frame::new(
         Point::new(150.0, 10.0),
@@ -145,15 +147,14 @@ fn sample_lattice_and_ffd_match_their_golden_images() {
         Vec2::new(0.0, 180.0),
     )
     .unwrap();
-    let g = Grid::read(&sample("astronaut-ffd.txt")).unwrap();
-    let ffd = Ffd::new(frame, g.cols - 1, g.rows - 1, g.points);
-    for (name, d) in [
-        ("deform_lattice", Deformer::Lattice(lat)),
-        ("deform_ffd", Deformer::Ffd(ffd)),
-    ] {
-        let chain = Chain(vec![d]);
-        let (mesh, moved) = image_mesh(&chain, 512, 512, None, 0.25).unwrap();
-        let out = deform_image(&img, false, &mesh, &moved, Default::default());
-        crate::golden::check_golden(name, &out);
+    let g = grid("astronaut-ffd.txt");
+    let ffd = Ffd::new(frame, g.cols - 1, g.rows - 1, g.points).unwrap();
+    let maps: [(&str, Box<dyn Map>); 2] = [
+        ("deform_lattice", Box::new(lat)),
+        ("deform_ffd", Box::new(ffd)),
+    ];
+    for (name, map) in maps {
+        let out = warp_image(&img, &map, &Default::default()).unwrap();
+        crate::golden::check_golden(name, &crate::golden::crop(&out), 0);
     }
 }

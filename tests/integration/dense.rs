@@ -1,18 +1,21 @@
 //! Dense warps: spline control grids, thin-plate splines, moving least squares.
 
 use crate::common::{on_threads, pattern, random_points, sample, Rng};
-use warpmorph::geom::Point;
-use warpmorph::io::grid::Grid;
+use warpmorph::geom::{Grid, Point};
+use warpmorph::io::grid::GridFile;
 use warpmorph::io::image::load;
-use warpmorph::io::points::{border_points, PointFile};
-use warpmorph::mesh::Mesh;
-use warpmorph::morph::{Morph, MorphMap, MorphSettings};
-use warpmorph::raster::field::DenseField;
-use warpmorph::raster::Sampling;
+use warpmorph::io::points::PointFile;
+use warpmorph::map::{interpolation_error, Map, PlanRequest};
+use warpmorph::mesh::border_points;
 use warpmorph::warp::mls::MlsKind;
-use warpmorph::warp::scattered::{inverse_field, warp_scattered, Scattered, ScatteredMap};
+use warpmorph::warp::scattered::{field_plan, Scattered, ScatteredMap, ScatteredWarp};
 use warpmorph::warp::spline::sampled_mesh;
-use warpmorph::warp::PiecewiseAffine;
+use warpmorph::warp::{PiecewiseAffine, SplineWarp};
+use warpmorph::{warp_image, Morph, MorphMap, MorphSettings, Timed, WarpSettings};
+
+fn grid(name: &str) -> Grid {
+    GridFile::read(&sample(name)).unwrap().grid
+}
 
 const METHODS: [Scattered; 4] = [
     Scattered::Tps { smooth: 0.0 },
@@ -44,13 +47,15 @@ fn identity_grids_and_equal_point_sets_return_the_input_bit_for_bit() {
     let img = pattern(90, 70, true);
     let g = Grid::regular(90, 70, 5, 4);
     let mesh = sampled_mesh(&g, &g, 6);
-    assert!(PiecewiseAffine::new(mesh).apply(&img, true, Sampling::default()) == img);
+    let s = WarpSettings::default();
+    assert!(warp_image(&img, &PiecewiseAffine::new(mesh), &s).unwrap() == img);
+    assert!(warp_image(&img, &SplineWarp::new(g.clone(), g).unwrap(), &s).unwrap() == img);
     let mut rng = Rng::new(4);
     let mut pts = random_points(&mut rng, 12, 90, 70, 3.0);
     pts.extend(border_points(90, 70));
     for m in METHODS {
-        let out = warp_scattered(&img, true, m, &pts, &pts, 8, Sampling::default()).unwrap();
-        assert!(out == img, "{m}");
+        let w = ScatteredWarp::new(pts.clone(), pts.clone(), m).unwrap();
+        assert!(warp_image(&img, &w, &s).unwrap() == img, "{m}");
     }
 }
 
@@ -62,14 +67,11 @@ fn coarse_fields_stay_close_to_the_exact_map() {
     let mid: Vec<Point> = a.iter().zip(&b).map(|(p, q)| p.midpoint(*q)).collect();
     for (m, step, bound) in [(METHODS[0], 4, 0.4), (METHODS[3], 2, 0.5)] {
         let exact = ScatteredMap::fit(m, &mid, &a).unwrap();
-        let coarse = inverse_field(m, &a, &mid, 512, 512, step).unwrap();
-        let mut worst = 0.0f64;
-        for y in 0..512 {
-            for x in 0..512 {
-                let p = Point::new(x as f64, y as f64);
-                worst = worst.max(coarse.at(x, y).distance(exact.apply(p)));
-            }
-        }
+        let plan = field_plan(&exact, (512, 512), step);
+        // Measured on the drawn mesh itself: its triangles' edge midpoints and centroids.
+        let worst = interpolation_error(&plan.dst, &plan.src, &plan.triangles, |p| {
+            Some(exact.eval(p))
+        });
         println!("{m}: largest position error at step {step}: {worst:.4} px");
         assert!(worst < bound, "{m}: {worst}");
     }
@@ -91,7 +93,12 @@ fn mls_at_a_control_pixel_reads_its_source_exactly_and_no_pixel_is_nan_black() {
         Point::new(7.0, 31.0),
     ];
     for m in &METHODS[1..] {
-        let out = warp_scattered(&img, false, *m, &src, &dst, 1, Sampling::default()).unwrap();
+        let w = ScatteredWarp::new(src.clone(), dst.clone(), *m).unwrap();
+        let settings = WarpSettings {
+            step: Some(1),
+            ..WarpSettings::default()
+        };
+        let out = warp_image(&img, &w, &settings).unwrap();
         for (s, d) in src.iter().zip(&dst) {
             assert_eq!(
                 out.get_pixel(d.x as u32, d.y as u32),
@@ -114,71 +121,55 @@ fn morph_ends_are_the_inputs_for_every_method() {
             a: pa.clone(),
             b: pb.clone(),
             method,
-            grid_step: 8,
+            step: Some(8),
         })
         .collect();
-    let ga = Grid::read(&sample("astronaut-grid.txt")).unwrap();
-    let gb = Grid::read(&sample("cat-grid.txt")).unwrap();
+    let (ga, gb) = (grid("astronaut-grid.txt"), grid("cat-grid.txt"));
     maps.push(MorphMap::Mesh(sampled_mesh(&ga, &gb, 8)));
     for map in maps {
-        let m = Morph::with_map(&a, &b, false, map, MorphSettings::default()).unwrap();
-        assert!(m.frame_at(0.0) == a);
-        assert!(m.frame_at(1.0) == b);
-        let one = on_threads(1, || m.frame_at(0.4));
-        let two = on_threads(2, || m.frame_at(0.4));
+        let m = Morph::new(a.clone(), b.clone(), map, MorphSettings::default()).unwrap();
+        assert!(m.at(0.0) == a);
+        assert!(m.at(1.0) == b);
+        let one = on_threads(1, || m.at(0.4));
+        let two = on_threads(2, || m.at(0.4));
         assert!(one == two);
     }
 }
 
 #[test]
 fn the_rendered_mesh_warp_follows_the_spline_within_a_tenth_of_a_pixel() {
-    // The fine triangle mesh that draws a spline grid warp against the exact spline surface, at
-    // the centres of its sub-cells, for the sample grids.
-    use warpmorph::warp::spline::SplineSurface;
-    let ga = Grid::read(&sample("astronaut-grid.txt")).unwrap();
-    let gb = Grid::read(&sample("cat-grid.txt")).unwrap();
-    let sub = warpmorph::warp::spline::subdivisions(&ga, &gb, warpmorph::job::GRID_MESH_TOLERANCE);
-    assert!(
-        warpmorph::warp::spline::mesh_error(&ga, &gb, sub) <= warpmorph::job::GRID_MESH_TOLERANCE
-    );
-    let mesh: Mesh = sampled_mesh(&ga, &gb, sub);
-    let sb = SplineSurface::new(gb.clone());
+    // The fine triangle mesh that draws a spline grid warp against the exact spline surface,
+    // measured on the triangles drawn (edge midpoints, diagonals included, and centroids), for
+    // the sample grids and both surfaces.
+    use warpmorph::warp::spline::GRID_MESH_TOLERANCE;
+    use warpmorph::warp::SplineSurface;
+    let (ga, gb) = (grid("astronaut-grid.txt"), grid("cat-grid.txt"));
+    let warp = SplineWarp::new(ga.clone(), gb.clone()).unwrap();
+    let plan = warp.plan(&PlanRequest::same_size(512, 512)).unwrap();
+    let sub = warpmorph::warp::spline::subdivisions(&ga, &gb, GRID_MESH_TOLERANCE);
     let nu = (ga.cols - 1) * sub + 1;
-    let mut worst = 0.0f64;
-    for jv in 0..(ga.rows - 1) * sub {
-        for iu in 0..(ga.cols - 1) * sub {
-            let k = jv * nu + iu;
-            // Centre of a sub-cell: mean of its 4 corners (what the two triangles give there, to
-            // first order) against the surface at the centre parameter.
-            let c = [k, k + 1, k + nu, k + nu + 1].map(|i| mesh.points_b[i]);
-            let mean = Point::new(
-                c.iter().map(|p| p.x).sum::<f64>() / 4.0,
-                c.iter().map(|p| p.y).sum::<f64>() / 4.0,
-            );
-            let exact = sb.eval(
-                (iu as f64 + 0.5) / sub as f64,
-                (jv as f64 + 0.5) / sub as f64,
-            );
-            worst = worst.max(mean.distance(exact));
-        }
+    let params: Vec<Point> = (0..plan.dst.len())
+        .map(|k| Point::new((k % nu) as f64 / sub as f64, (k / nu) as f64 / sub as f64))
+        .collect();
+    for (surface, values) in [
+        (SplineSurface::new(ga), &plan.src),
+        (SplineSurface::new(gb), &plan.dst),
+    ] {
+        let e = interpolation_error(&params, values, &plan.triangles, |p| {
+            Some(surface.eval(p.x, p.y))
+        });
+        assert!(e <= GRID_MESH_TOLERANCE, "{e}");
     }
-    assert!(worst < 0.1, "{worst}");
 }
 
 #[test]
 fn dense_fields_do_not_depend_on_thread_count() {
     let (a, b) = sample_points();
-    let f1 = on_threads(1, || {
-        DenseField::evaluate(512, 512, 4, |p| {
-            ScatteredMap::fit(METHODS[0], &b, &a).unwrap().apply(p)
-        })
-    });
-    let f2 = on_threads(2, || {
-        DenseField::evaluate(512, 512, 4, |p| {
-            ScatteredMap::fit(METHODS[0], &b, &a).unwrap().apply(p)
-        })
-    });
-    assert!(f1.nodes().zip(f2.nodes()).all(|(x, y)| x == y));
+    let w = ScatteredWarp::new(a, b, METHODS[0]).unwrap();
+    let req = PlanRequest::same_size(512, 512);
+    let f1 = on_threads(1, || w.plan(&req).unwrap());
+    let f2 = on_threads(2, || w.plan(&req).unwrap());
+    assert!(f1 == f2);
 }
 
 mod cli {
@@ -316,7 +307,7 @@ mod cli {
             "-o",
             s(&out),
         ]);
-        assert_bad(&r, &["--method mesh reads control grids"], &out);
+        assert_bad(&r, &["the mesh method reads control grids"], &out);
         let r = run(&[
             "warp",
             s(&img),

@@ -1,118 +1,259 @@
-//! Golden images, compared through the project's own pixel diff.
+//! Golden images, compared through the project's own pixel diff, each with its own tolerance:
+//! 0 where the whole path is integer or exactly rounded f64 (the fixed-point kernel, nearest
+//! sampling), 1 level where f32 arithmetic of the general sampler or the SVG rasteriser may round
+//! differently across machines. References are 256² crops (or the whole image when smaller),
+//! RGBA, stored with the strongest PNG compression.
 //!
-//! Tolerance: a channel may differ by at most 1 (float rounding across compilers and CPUs) and no
-//! pixel may differ by more. `WARPMORPH_BLESS=1 cargo test` rewrites the references; nothing else
-//! does. On a failure, expected / actual / heat map land in `tests/output/` (git-ignored).
+//! `WARPMORPH_BLESS=1 cargo test` rewrites a reference that is missing or differs and then
+//! fails, so that a blessed run never passes by accident ("golden written, rerun"); nothing else
+//! writes them. On a failure, expected / actual / heat map land in `tests/output/` (git-ignored)
+//! and the first differing pixels are printed.
 
 use crate::common::{root, sample};
-use image::RgbaImage;
+use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+use image::{ImageEncoder, RgbaImage};
 use warpmorph::diff::{compare, heatmap};
+use warpmorph::geom::Point;
 use warpmorph::io::image::{load, save_png};
-use warpmorph::job::{build_mesh, morph_inputs, MeshKind, PointOptions};
-use warpmorph::morph::{Morph, MorphSettings};
-use warpmorph::overlay::draw_overlay;
+use warpmorph::io::points::PointFile;
+use warpmorph::mesh::{border_points, Mesh};
+use warpmorph::{warp_image, Morph, MorphMap, MorphSettings, Timed, WarpSettings};
 
-const TOLERANCE: u8 = 1;
-
-pub(crate) fn check_golden(name: &str, actual: &RgbaImage) {
-    let path = root().join("tests/golden").join(format!("{name}.png"));
-    if std::env::var_os("WARPMORPH_BLESS").is_some() {
-        save_png(&path, actual, false).unwrap();
-        return;
-    }
-    let expected = load(&path)
-        .unwrap_or_else(|e| panic!("{e}: run WARPMORPH_BLESS=1 cargo test to create it"))
-        .image;
-    let report = compare(&expected, actual, TOLERANCE).expect("golden image of another size");
-    if !report.passes(0) {
-        let out = root().join("tests/output");
-        std::fs::create_dir_all(&out).unwrap();
-        save_png(&out.join(format!("{name}-expected.png")), &expected, true).unwrap();
-        save_png(&out.join(format!("{name}-actual.png")), actual, true).unwrap();
-        let heat = heatmap(&expected, actual, TOLERANCE).unwrap();
-        save_png(&out.join(format!("{name}-diff.png")), &heat, false).unwrap();
-        panic!(
-            "{name}: {} of {} pixels differ by more than {TOLERANCE} (max {}, psnr {:.2} dB); see tests/output/",
-            report.differing, report.pixels, report.max, report.psnr
-        );
-    }
+/// The central 256² crop of `img` (the face of the 512² samples; all of a smaller image).
+pub(crate) fn crop(img: &RgbaImage) -> RgbaImage {
+    let (w, h) = img.dimensions();
+    let (cw, ch) = (w.min(256), h.min(256));
+    let (x, y) = ((w - cw) / 2, (h - ch) / 4);
+    image::imageops::crop_imm(img, x, y, cw, ch).to_image()
 }
 
-fn sample_inputs() -> warpmorph::job::MorphInputs {
-    morph_inputs(
-        &sample("astronaut.png"),
-        &sample("cat.png"),
-        &sample("astronaut.txt"),
-        &sample("cat.txt"),
-        PointOptions {
-            border: true,
-            resize: false,
-        },
-    )
-    .unwrap()
+fn write_reference(path: &std::path::Path, img: &RgbaImage) {
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    let mut bytes = Vec::new();
+    PngEncoder::new_with_quality(&mut bytes, CompressionType::Best, FilterType::Adaptive)
+        .write_image(
+            img.as_raw(),
+            img.width(),
+            img.height(),
+            image::ExtendedColorType::Rgba8,
+        )
+        .unwrap();
+    std::fs::write(path, bytes).unwrap();
+}
+
+/// Compares `actual` with the reference `name` allowing `tolerance` levels per channel.
+pub(crate) fn check_golden(name: &str, actual: &RgbaImage, tolerance: u8) {
+    let path = root().join("tests/golden").join(format!("{name}.png"));
+    let bless = std::env::var("WARPMORPH_BLESS").is_ok_and(|v| v == "1");
+    let expected = load(&path).ok().map(|l| l.image);
+    let report = expected
+        .as_ref()
+        .and_then(|e| compare(e, actual, tolerance));
+    if report.as_ref().is_some_and(|r| r.passes(0)) {
+        return;
+    }
+    if bless {
+        write_reference(&path, actual);
+        panic!(
+            "golden {name} written ({}x{}); rerun without WARPMORPH_BLESS",
+            actual.width(),
+            actual.height()
+        );
+    }
+    let Some(expected) = expected else {
+        panic!(
+            "{}: no reference; run WARPMORPH_BLESS=1 cargo test to create it",
+            path.display()
+        );
+    };
+    let Some(report) = report else {
+        panic!(
+            "{name}: the reference is {}x{} but the image is {}x{}",
+            expected.width(),
+            expected.height(),
+            actual.width(),
+            actual.height()
+        );
+    };
+    let out = root().join("tests/output");
+    std::fs::create_dir_all(&out).unwrap();
+    save_png(&out.join(format!("{name}-expected.png")), &expected, true).unwrap();
+    save_png(&out.join(format!("{name}-actual.png")), actual, true).unwrap();
+    let heat = heatmap(&expected, actual, tolerance).unwrap();
+    save_png(&out.join(format!("{name}-diff.png")), &heat, false).unwrap();
+    let first: Vec<String> = expected
+        .enumerate_pixels()
+        .zip(actual.pixels())
+        .filter(|((_, _, e), a)| (0..4).any(|c| e[c].abs_diff(a[c]) > tolerance))
+        .take(5)
+        .map(|((x, y, e), a)| format!("({x},{y}) {:?} vs {:?}", e.0, a.0))
+        .collect();
+    panic!(
+        "{name}: {} of {} pixels differ by more than {tolerance} (max {}, psnr {:.2} dB), first {}; see tests/output/",
+        report.differing,
+        report.pixels,
+        report.max,
+        report.psnr,
+        first.join(", ")
+    );
+}
+
+fn points(name: &str) -> Vec<Point> {
+    let mut p = PointFile::read(&sample(name)).unwrap().points;
+    p.extend(border_points(512, 512));
+    p
+}
+
+fn image(name: &str) -> RgbaImage {
+    load(&sample(name)).unwrap().image
+}
+
+fn sample_mesh() -> Mesh {
+    Mesh::for_morph(points("astronaut.txt"), points("cat.txt")).unwrap()
 }
 
 #[test]
 fn sample_morph_midpoint_matches_its_golden_frame() {
-    let inputs = sample_inputs();
-    assert!(inputs.warnings.is_empty(), "{:?}", inputs.warnings);
     let m = Morph::new(
-        &inputs.a.image,
-        &inputs.b.image,
-        false,
-        inputs.mesh.clone(),
+        image("astronaut.png"),
+        image("cat.png"),
+        MorphMap::Mesh(sample_mesh()),
         MorphSettings::default(),
     )
     .unwrap();
-    check_golden("morph_astronaut_cat_t050", &m.frame_at(0.5));
+    check_golden("morph_astronaut_cat_t050", &crop(&m.at(0.5)), 0);
+}
+
+#[test]
+fn a_morph_with_alpha_in_linear_light_matches_its_golden_frame() {
+    // The astronaut fading out towards its corners, into the opaque cat, mixed in linear light.
+    let mut a = image("astronaut.png");
+    for (x, y, p) in a.enumerate_pixels_mut() {
+        let d = ((x as f64 - 256.0).powi(2) + (y as f64 - 256.0).powi(2)).sqrt();
+        p[3] = (255.0 * (1.0 - d / 380.0).clamp(0.0, 1.0)) as u8;
+    }
+    let settings = MorphSettings {
+        blend: warpmorph::BlendSpace::Linear,
+        ..MorphSettings::default()
+    };
+    let m = Morph::new(a, image("cat.png"), MorphMap::Mesh(sample_mesh()), settings).unwrap();
+    check_golden("morph_alpha_linear_t040", &crop(&m.at(0.4)), 1);
 }
 
 #[test]
 fn sample_overlay_matches_its_golden_image() {
-    let inputs = sample_inputs();
-    let mesh = build_mesh(&inputs.points, MeshKind::Morph).unwrap();
-    let labelled = inputs.points.a.len() - 8;
-    let img = draw_overlay(
-        &inputs.b.image,
+    let mesh = sample_mesh();
+    let img = warpmorph::overlay::draw_overlay(
+        &image("cat.png"),
         &mesh.points_b,
         &mesh.triangles,
-        labelled,
+        mesh.points_a.len() - 8,
         &[],
     );
-    check_golden("overlay_cat", &img);
+    check_golden("overlay_cat", &crop(&img), 1);
 }
 
 #[test]
 fn sample_grid_warp_and_tps_morph_match_their_golden_images() {
-    use warpmorph::morph::MorphMap;
-    use warpmorph::warp::scattered::Scattered;
-    let g = warpmorph::job::grid_inputs(
-        &sample("astronaut.png"),
-        None,
-        &sample("astronaut-grid.txt"),
-        &sample("cat-grid.txt"),
-        false,
-    )
-    .unwrap();
-    assert!(g.warnings.is_empty() && g.covers);
-    let warped =
-        warpmorph::warp::PiecewiseAffine::new(g.mesh).apply(&g.a.image, false, Default::default());
-    check_golden("mesh_warp_astronaut_to_cat_grid", &warped);
+    use warpmorph::io::grid::GridFile;
+    use warpmorph::warp::{Scattered, SplineWarp};
+    let grid = |n: &str| GridFile::read(&sample(n)).unwrap().grid;
+    let warp = SplineWarp::new(grid("astronaut-grid.txt"), grid("cat-grid.txt")).unwrap();
+    let warped = warp_image(&image("astronaut.png"), &warp, &WarpSettings::default()).unwrap();
+    check_golden("mesh_warp_astronaut_to_cat_grid", &crop(&warped), 0);
 
-    let inputs = sample_inputs();
     let map = MorphMap::Scattered {
-        a: inputs.points.a.clone(),
-        b: inputs.points.b.clone(),
+        a: points("astronaut.txt"),
+        b: points("cat.txt"),
         method: Scattered::Tps { smooth: 0.0 },
-        grid_step: 4,
+        step: None,
     };
-    let m = Morph::with_map(
-        &inputs.a.image,
-        &inputs.b.image,
-        false,
+    let m = Morph::new(
+        image("astronaut.png"),
+        image("cat.png"),
         map,
         MorphSettings::default(),
     )
     .unwrap();
-    check_golden("tps_morph_astronaut_cat_t050", &m.frame_at(0.5));
+    check_golden("tps_morph_astronaut_cat_t050", &crop(&m.at(0.5)), 1);
+}
+
+/// The astronaut shrunk towards its centre by a thin-plate spline, so that the frame's edges
+/// read beyond the source's: what each edge mode is for.
+fn shrunk(sampling: warpmorph::Sampling) -> RgbaImage {
+    use warpmorph::warp::{Scattered, ScatteredWarp};
+    let from = points("astronaut.txt");
+    let to: Vec<Point> = from
+        .iter()
+        .map(|p| {
+            Point::new(
+                256.0 + (p.x - 256.0) * 0.8,
+                256.0 + (p.y - 256.0) * 0.8 + 10.0,
+            )
+        })
+        .collect();
+    let warp = ScatteredWarp::new(from, to, Scattered::Tps { smooth: 0.0 }).unwrap();
+    let settings = WarpSettings {
+        sampling,
+        ..WarpSettings::default()
+    };
+    let out = warp_image(&image("astronaut.png"), &warp, &settings).unwrap();
+    // The bottom-left corner, where the edge is read.
+    image::imageops::crop_imm(&out, 0, 256, 256, 256).to_image()
+}
+
+#[test]
+fn edge_modes_and_filters_match_their_golden_images() {
+    use warpmorph::{EdgeMode, Filter, Sampling};
+    for (name, filter, edge, tol) in [
+        (
+            "warp_tps_shrink_bicubic_clamp",
+            Filter::Bicubic,
+            EdgeMode::Clamp,
+            1,
+        ),
+        (
+            "warp_tps_shrink_bilinear_transparent",
+            Filter::Bilinear,
+            EdgeMode::Transparent,
+            1,
+        ),
+        (
+            "warp_tps_shrink_nearest_reflect",
+            Filter::Nearest,
+            EdgeMode::Reflect,
+            1,
+        ),
+    ] {
+        check_golden(name, &shrunk(Sampling { filter, edge }), tol);
+    }
+}
+
+#[test]
+fn mls_and_pull_warps_match_their_golden_images() {
+    use warpmorph::deform::Pull;
+    use warpmorph::geom::Vec2;
+    use warpmorph::warp::mls::MlsKind;
+    use warpmorph::warp::{Scattered, ScatteredWarp};
+    let mls = ScatteredWarp::new(
+        points("astronaut.txt"),
+        points("cat.txt"),
+        Scattered::Mls {
+            kind: MlsKind::Rigid,
+            alpha: 1.0,
+        },
+    )
+    .unwrap();
+    let out = warp_image(&image("astronaut.png"), &mls, &WarpSettings::default()).unwrap();
+    check_golden("warp_mls_rigid_astronaut_to_cat", &crop(&out), 1);
+    let pull = Pull::new(
+        Point::new(250.0, 180.0),
+        Vec2::new(10.0, -30.0),
+        8.0,
+        2.0,
+        false,
+    )
+    .unwrap();
+    let out = warp_image(&image("astronaut.png"), &pull, &WarpSettings::default()).unwrap();
+    check_golden("deform_pull_astronaut", &crop(&out), 0);
 }

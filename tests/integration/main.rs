@@ -2,11 +2,12 @@
 
 mod cli;
 mod common;
-mod coverage;
 mod deform;
 mod dense;
 mod golden;
+mod identity;
 mod morph;
+mod sequence;
 mod shapes;
 mod tween;
 mod warp;

@@ -3,10 +3,8 @@
 use crate::common::{on_threads, pattern, random_points, Rng};
 use warpmorph::ease::Ease;
 use warpmorph::geom::Point;
-use warpmorph::io::points::border_points;
-use warpmorph::mesh::Mesh;
-use warpmorph::morph::{Morph, MorphSettings};
-use warpmorph::raster::{BlendSpace, Filter, Sampling};
+use warpmorph::mesh::{border_points, Mesh};
+use warpmorph::{BlendSpace, Filter, Morph, MorphMap, MorphSettings, Sampling, Timed};
 
 fn setup(alpha: bool) -> (image::RgbaImage, image::RgbaImage, Mesh) {
     let (w, h) = (120u32, 90u32);
@@ -51,9 +49,9 @@ fn end_frames_equal_the_inputs_byte_for_byte() {
                 },
                 blend: BlendSpace::Linear,
             };
-            let m = Morph::new(&a, &b, alpha, mesh, settings).unwrap();
-            assert!(m.frame_at(0.0) == a, "t=0, alpha {alpha}");
-            assert!(m.frame_at(1.0) == b, "t=1, alpha {alpha}");
+            let m = Morph::new(a.clone(), b.clone(), MorphMap::Mesh(mesh), settings).unwrap();
+            assert!(m.at(0.0) == a, "t=0, alpha {alpha}");
+            assert!(m.at(1.0) == b, "t=1, alpha {alpha}");
         }
     }
 }
@@ -65,9 +63,15 @@ fn a_morph_between_equal_point_sets_is_a_cross_dissolve() {
         points_b: mesh.points_a.clone(),
         ..mesh
     };
-    let m = Morph::new(&a, &b, false, fixed, MorphSettings::default()).unwrap();
+    let m = Morph::new(
+        a.clone(),
+        b.clone(),
+        MorphMap::Mesh(fixed),
+        MorphSettings::default(),
+    )
+    .unwrap();
     let t = 0.3;
-    let f = m.frame_at(t);
+    let f = m.at(t);
     for (x, y, p) in f.enumerate_pixels() {
         for c in 0..3 {
             let want = (1.0 - t) * a.get_pixel(x, y)[c] as f64 + t * b.get_pixel(x, y)[c] as f64;
@@ -83,10 +87,10 @@ fn a_morph_between_equal_point_sets_is_a_cross_dissolve() {
 #[test]
 fn frames_are_identical_on_one_and_two_threads() {
     let (a, b, mesh) = setup(true);
-    let m = Morph::new(&a, &b, true, mesh, MorphSettings::default()).unwrap();
+    let m = Morph::new(a, b, MorphMap::Mesh(mesh), MorphSettings::default()).unwrap();
     for t in [0.25, 0.5, 0.77] {
-        let one = on_threads(1, || m.frame_at(t));
-        let two = on_threads(2, || m.frame_at(t));
+        let one = on_threads(1, || m.at(t));
+        let two = on_threads(2, || m.at(t));
         assert!(one == two, "t={t}");
     }
 }

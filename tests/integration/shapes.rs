@@ -2,19 +2,17 @@
 
 use crate::cli::{assert_bad, run, s, tmp};
 use crate::common::sample;
-use warpmorph::deform::{Chain, Deformer, PolylineDeform};
+use warpmorph::deform::PolylineDeform;
 use warpmorph::diff::compare;
 use warpmorph::io::points::PointFile;
 use warpmorph::shape::{deform::deform_drawing, render::render, svg, Seg};
 
-fn snake_chain() -> Chain {
+fn snake_chain() -> PolylineDeform {
     let rest = PointFile::read(&sample("snake-spine.txt")).unwrap().points;
     let bent = PointFile::read(&sample("snake-spine-bent.txt"))
         .unwrap()
         .points;
-    Chain(vec![Deformer::Polyline(
-        PolylineDeform::new(rest, bent).unwrap(),
-    )])
+    PolylineDeform::new(rest, bent).unwrap()
 }
 
 #[test]
@@ -35,9 +33,7 @@ fn the_sample_svg_reads_with_its_curves_and_canvas() {
 fn identity_keeps_the_drawing_and_svg_output_round_trips() {
     let d = svg::read_svg(&sample("snake.svg")).unwrap();
     let rest = PointFile::read(&sample("snake-spine.txt")).unwrap().points;
-    let same = Chain(vec![Deformer::Polyline(
-        PolylineDeform::new(rest.clone(), rest).unwrap(),
-    )]);
+    let same = PolylineDeform::new(rest.clone(), rest).unwrap();
     assert_eq!(deform_drawing(&d, &same, 0.25).unwrap(), d);
     let bent = deform_drawing(&d, &snake_chain(), 0.25).unwrap();
     let dir = tmp();
@@ -55,7 +51,8 @@ fn the_bent_snake_matches_its_golden_image() {
     let bent = deform_drawing(&d, &snake_chain(), 0.25).unwrap();
     crate::golden::check_golden(
         "snake_polyline",
-        &render(&bent, Some([0.957, 0.937, 0.882, 1.0])),
+        &crate::golden::crop(&render(&bent, Some([0.957, 0.937, 0.882, 1.0]))),
+        1,
     );
 }
 

@@ -3,6 +3,7 @@
 use crate::cli::{assert_bad, run, s, tmp};
 use crate::common::sample;
 use warpmorph::shape::{render::render, svg};
+use warpmorph::Timed;
 
 fn keys() -> [std::path::PathBuf; 3] {
     ["keys/circle.svg", "keys/star.svg", "keys/frame.svg"].map(sample)
@@ -60,7 +61,25 @@ fn a_midway_frame_matches_its_golden_image() {
     .unwrap();
     crate::golden::check_golden(
         "tween_circle_star_t050",
-        &render(&tw.at(0.5), Some([1.0, 1.0, 1.0, 1.0])),
+        &crate::golden::crop(&render(&tw.at(0.5), Some([1.0, 1.0, 1.0, 1.0]))),
+        1,
+    );
+    // A key with a hole: the hole grows from its centroid.
+    let drawings: Vec<_> = [&k[0], &k[2]]
+        .iter()
+        .map(|p| svg::read_svg(p).unwrap())
+        .collect();
+    let tw = warpmorph::shape::tween::Tween::new(
+        drawings,
+        vec![0.0, 1.0],
+        vec![warpmorph::ease::Ease::Linear],
+        Default::default(),
+    )
+    .unwrap();
+    crate::golden::check_golden(
+        "tween_circle_frame_t050",
+        &crate::golden::crop(&render(&tw.at(0.5), Some([1.0, 1.0, 1.0, 1.0]))),
+        1,
     );
 }
 
@@ -82,7 +101,7 @@ fn bad_tween_inputs_are_refused_in_one_line() {
         (vec![s(&k[0]), s(&empty)], "no drawable path"),
         (
             vec![s(&k[0]), s(&k[1]), "--keys", "0,5,3"],
-            "--keys gives 3 frames for 2 keys",
+            "3 key frames given for 2 keys",
         ),
         (
             vec![s(&k[0]), s(&k[1]), s(&k[2]), "--keys", "0,5,3"],
@@ -98,7 +117,7 @@ fn bad_tween_inputs_are_refused_in_one_line() {
             ],
             "3 eases for 2 segments",
         ),
-        (vec![s(&k[0]), s(&k[1]), "--path", "M 10 10"], "--path"),
+        (vec![s(&k[0]), s(&k[1]), "--path", "M 10 10"], "motion path"),
     ];
     for (args, needle) in cases {
         let mut a = vec!["tween"];
@@ -135,4 +154,40 @@ fn align_writes_the_matched_pair() {
     let count = |d: &warpmorph::shape::Drawing| d.shapes[0].subpaths[0].segs.len();
     assert_eq!(count(&a), count(&b));
     assert!(out.join("pair.png").exists());
+}
+
+#[test]
+fn align_shows_exactly_the_pairing_the_tween_interpolates() {
+    use warpmorph::shape::align::align;
+    use warpmorph::shape::tween::{MatchOptions, Tween};
+    use warpmorph::shape::Drawing;
+    let k = keys();
+    let d: Vec<Drawing> = k.iter().map(|p| svg::read_svg(p).unwrap()).collect();
+    // Ids (the dot), different outline counts and a hole (the frame), in both orders.
+    for (a, b) in [(&d[0], &d[2]), (&d[2], &d[1]), (&d[1], &d[0])] {
+        let opts = MatchOptions::default();
+        let al = align(a, b, opts);
+        let tw = Tween::new(
+            vec![a.clone(), b.clone()],
+            vec![0.0, 1.0],
+            vec![warpmorph::Ease::Linear],
+            opts,
+        )
+        .unwrap();
+        for (t, side) in [(1e-12, &al.a), (1.0 - 1e-12, &al.b)] {
+            let mid = tw.at(t);
+            assert_eq!(mid.shapes.len(), side.shapes.len());
+            for (x, y) in mid.shapes.iter().zip(&side.shapes) {
+                assert_eq!(x.id, y.id);
+                assert_eq!(x.subpaths.len(), y.subpaths.len());
+                for (p, q) in x.subpaths.iter().zip(&y.subpaths) {
+                    assert_eq!(p.segs.len(), q.segs.len());
+                    assert!(p.start.distance(q.start) < 1e-6);
+                    for (s1, s2) in p.segs.iter().zip(&q.segs) {
+                        assert!(s1.end().distance(s2.end()) < 1e-6);
+                    }
+                }
+            }
+        }
+    }
 }

@@ -4,10 +4,17 @@ use crate::common::{on_threads, pattern, random_points, Rng};
 use image::{Rgba, RgbaImage};
 use warpmorph::diff::compare;
 use warpmorph::geom::{Affine, Point};
-use warpmorph::io::points::border_points;
-use warpmorph::mesh::Mesh;
-use warpmorph::raster::{EdgeMode, Filter, Sampling};
+use warpmorph::mesh::{border_points, Mesh};
 use warpmorph::warp::PiecewiseAffine;
+use warpmorph::{warp_image, EdgeMode, Filter, Sampling, WarpSettings};
+
+fn apply(warp: &PiecewiseAffine, img: &RgbaImage, sampling: Sampling) -> RgbaImage {
+    let settings = WarpSettings {
+        sampling,
+        ..WarpSettings::default()
+    };
+    warp_image(img, warp, &settings).unwrap()
+}
 
 fn with_border(mut pts: Vec<Point>, w: u32, h: u32) -> Vec<Point> {
     pts.extend(border_points(w, h));
@@ -35,7 +42,7 @@ fn identity_warp_returns_the_input_bit_for_bit() {
             filter,
             edge: EdgeMode::Clamp,
         };
-        let out = warp.apply(&img, alpha, sampling);
+        let out = apply(&warp, &img, sampling);
         assert!(out == img, "alpha {alpha}, {filter}");
     }
 }
@@ -68,7 +75,7 @@ fn a_mesh_moved_by_one_affine_map_warps_like_that_map() {
     let back = m.inverse().unwrap();
     let src: Vec<Point> = dst.iter().map(|&p| back.apply(p)).collect();
     let warp = PiecewiseAffine::new(Mesh::for_warp(src, dst).unwrap());
-    let out = warp.apply(&img, false, Sampling::default());
+    let out = apply(&warp, &img, Sampling::default());
     let mut worst = 0.0f64;
     for y in 0..h {
         for x in 0..w {
@@ -117,7 +124,7 @@ fn premultiplied_sampling_leaves_no_dark_fringe() {
     let shifted: Vec<Point> = pts.iter().map(|p| Point::new(p.x + 0.5, p.y)).collect();
     // Destination x reads source x + 0.5.
     let warp = PiecewiseAffine::new(Mesh::for_warp(shifted, pts).unwrap());
-    let out = warp.apply(&img, true, Sampling::default());
+    let out = apply(&warp, &img, Sampling::default());
     let p = out.get_pixel(3, 1).0;
     assert_eq!((p[0], p[1], p[2]), (255, 0, 0), "{p:?}");
     assert!((127..=128).contains(&p[3]), "{p:?}");
@@ -147,9 +154,9 @@ fn output_bytes_do_not_depend_on_the_thread_count() {
             filter,
             edge: EdgeMode::Reflect,
         };
-        let one = on_threads(1, || warp.apply(&img, true, s));
-        let two = on_threads(2, || warp.apply(&img, true, s));
-        let three = on_threads(3, || warp.apply(&img, true, s));
+        let one = on_threads(1, || apply(&warp, &img, s));
+        let two = on_threads(2, || apply(&warp, &img, s));
+        let three = on_threads(3, || apply(&warp, &img, s));
         assert!(one == two && two == three, "{filter}");
     }
 }
@@ -163,7 +170,7 @@ fn uncovered_pixels_are_transparent_without_the_border() {
         Point::new(5.0, 30.0),
     ];
     let warp = PiecewiseAffine::new(Mesh::for_warp(tri.clone(), tri).unwrap());
-    let out = warp.apply(&img, true, Sampling::default());
+    let out = apply(&warp, &img, Sampling::default());
     assert_eq!(out.get_pixel(35, 35).0, [0, 0, 0, 0]);
     assert_eq!(out.get_pixel(10, 10), img.get_pixel(10, 10));
     let r = compare(&img, &out, 0).unwrap();

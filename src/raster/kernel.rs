@@ -8,8 +8,10 @@
 //! the same positions.
 //!
 //! The arithmetic is fixed point, defined once (see [`portable`]) and done the same way by two
-//! implementations that give the same bytes (tested): an SSE4.1 one, four pixels at a time, chosen
-//! at run time, and a portable one.
+//! implementations that give the same bytes (tested): an SSE4.1 one, four pixels at a time, and a
+//! portable one. Which one runs is decided once per process ([`Kernel::detect`]): SSE4.1 when the
+//! CPU has it, unless the environment variable `WARPMORPH_KERNEL=portable` asks for the portable
+//! twin (CI runs the tests both ways).
 //!
 //! 1. Source positions are f32 (on a line, `start + k·step` per pixel: no drift), clamped to the
 //!    image and rounded to 1/256 px: `q = round(p·256)`, cell `i = min(q >> 8, n-2)`, fraction
@@ -27,7 +29,7 @@
 
 /// Source positions along a straight run: `start + k·step` for pixel `k`.
 #[derive(Clone, Copy, Debug)]
-pub struct Line {
+pub(crate) struct Line {
     /// Source (x, y) of the first pixel.
     pub start: (f32, f32),
     /// Source step per destination pixel.
@@ -36,7 +38,7 @@ pub struct Line {
 
 /// Source positions listed per pixel.
 #[derive(Clone, Copy, Debug)]
-pub struct Listed<'a> {
+pub(crate) struct Listed<'a> {
     /// Source x of each pixel.
     pub xs: &'a [f32],
     /// Source y of each pixel (as many as `xs`).
@@ -51,7 +53,7 @@ mod sealed {
 
 /// Where a run's pixels are read in a source: along a [`Line`] or at [`Listed`] positions
 /// (sealed: the kernels rely on exactly these two).
-pub trait Track: Copy + sealed::Sealed {
+pub(crate) trait Track: Copy + sealed::Sealed {
     /// Source position of pixel `k`.
     fn point(&self, k: usize) -> (f32, f32);
 
@@ -107,6 +109,7 @@ impl Track for Listed<'_> {
         // copied out first).
         unsafe {
             if first + 4 <= self.xs.len() && first + 4 <= self.ys.len() {
+                debug_assert!(first + 4 <= self.xs.len().min(self.ys.len()));
                 (
                     _mm_loadu_ps(self.xs.as_ptr().add(first)),
                     _mm_loadu_ps(self.ys.as_ptr().add(first)),
@@ -131,7 +134,7 @@ impl Track for Listed<'_> {
 
 /// One layer of a run: the source's RGBA8 bytes and where the run reads them.
 #[derive(Clone, Copy, Debug)]
-pub struct RunSource<'a, T> {
+pub(crate) struct RunSource<'a, T> {
     /// RGBA8 bytes, row-major.
     pub raw: &'a [u8],
     /// Source positions of the run's pixels.
@@ -139,7 +142,7 @@ pub struct RunSource<'a, T> {
 }
 
 /// A layer read along a straight span.
-pub type SpanSource<'a> = RunSource<'a, Line>;
+pub(crate) type SpanSource<'a> = RunSource<'a, Line>;
 
 /// Sum of the layer weights.
 const TOTAL: i32 = 1 << 14;
@@ -154,34 +157,62 @@ fn layer_totals(d: Option<f32>) -> (i32, i32) {
     (TOTAL - db, db)
 }
 
-/// Samples `out.len() / 4` pixels of `a` (and `b`, blended as `a + (b - a)·d`) into `out`.
-/// Images are `w` x `h` with `w, h >= 2`; listed tracks hold at least `out.len() / 4` positions.
-pub fn span<T: Track>(
-    a: RunSource<T>,
-    b: Option<(RunSource<T>, f32)>,
-    w: usize,
-    h: usize,
-    out: &mut [u8],
-) {
-    assert!(w >= 2 && h >= 2 && a.raw.len() == w * h * 4);
-    if let Some((b, _)) = &b {
-        assert_eq!(b.raw.len(), w * h * 4);
-    }
+/// Which implementation of the kernel runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Kernel {
+    /// Four pixels at a time with SSE4.1 (only ever made when the CPU has it).
     #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("sse4.1") {
-            // SAFETY: SSE4.1 was detected; the image sizes were checked above.
-            return unsafe { sse41::span(a, b, w, h, out) };
-        }
-    }
-    portable::span(a, b, w, h, out)
+    Sse41,
+    /// The portable definition.
+    Portable,
 }
 
-/// The portable implementation, the definition of the arithmetic; public so that tests can
-/// compare it with the SIMD one.
+impl Kernel {
+    /// The kernel of this process, decided on first use: SSE4.1 when the CPU has it and
+    /// `WARPMORPH_KERNEL` is not `portable`.
+    pub(crate) fn detect() -> Kernel {
+        static CHOICE: std::sync::OnceLock<Kernel> = std::sync::OnceLock::new();
+        *CHOICE.get_or_init(|| {
+            let forced = std::env::var("WARPMORPH_KERNEL").is_ok_and(|v| v == "portable");
+            #[cfg(target_arch = "x86_64")]
+            if !forced && std::is_x86_feature_detected!("sse4.1") {
+                return Kernel::Sse41;
+            }
+            let _ = forced;
+            Kernel::Portable
+        })
+    }
+
+    /// Samples `out.len() / 4` pixels of `a` (and `b`, blended as `a + (b - a)·d`) into
+    /// `out`. Images are `w` x `h` with `w, h >= 2`; listed tracks hold at least
+    /// `out.len() / 4` positions.
+    #[inline]
+    pub(crate) fn span<T: Track>(
+        self,
+        a: RunSource<T>,
+        b: Option<(RunSource<T>, f32)>,
+        w: usize,
+        h: usize,
+        out: &mut [u8],
+    ) {
+        assert!(w >= 2 && h >= 2 && a.raw.len() == w * h * 4);
+        if let Some((b, _)) = &b {
+            assert_eq!(b.raw.len(), w * h * 4);
+        }
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Sse41` is only made where SSE4.1 was detected; the image sizes were
+            // checked above.
+            Kernel::Sse41 => unsafe { sse41::span(a, b, w, h, out) },
+            Kernel::Portable => portable::span(a, b, w, h, out),
+        }
+    }
+}
+
+/// The portable implementation, the definition of the arithmetic.
 // max/min rather than clamp: they mirror SSE's maxps/minps exactly, NaN included.
 #[allow(clippy::manual_clamp)]
-pub mod portable {
+pub(crate) mod portable {
     use super::{layer_totals, RunSource, Track, SHIFT};
 
     /// Position -> (clamped cell index, fraction in 0..=256) on an axis of length `n`.
@@ -212,8 +243,8 @@ pub mod portable {
         r
     }
 
-    /// See [`super::span`].
-    pub fn span<T: Track>(
+    /// See [`super::Kernel::span`].
+    pub(crate) fn span<T: Track>(
         a: RunSource<T>,
         b: Option<(RunSource<T>, f32)>,
         w: usize,
@@ -244,6 +275,7 @@ mod sse41 {
     /// Per layer, constants of the run.
     struct Layer<T> {
         raw: *const u8,
+        len: usize,
         track: T,
         total: __m128i,
     }
@@ -304,7 +336,18 @@ mod sse41 {
     /// One pixel of one layer: `fy` and `wx` already broadcast to every lane.
     #[inline]
     #[target_feature(enable = "sse4.1")]
-    unsafe fn tap(raw: *const u8, offset: i32, stride: usize, fy: __m128i, wx: __m128i) -> __m128i {
+    unsafe fn tap(
+        raw: *const u8,
+        len: usize,
+        offset: i32,
+        stride: usize,
+        fy: __m128i,
+        wx: __m128i,
+    ) -> __m128i {
+        // SAFETY: `cells` clamps the cell to ix <= w - 2 and iy <= h - 2, so the offset
+        // (iy·w + ix)·4 is non-negative and the two 8-byte rows read from it, at `offset` and
+        // `offset + stride`, end at most at (iy + 1)·w·4 + stride <= h·w·4 = len.
+        debug_assert!(offset >= 0 && offset as usize + stride + 8 <= len);
         let p = raw.add(offset as usize);
         // 16-bit words r0 g0 b0 a0 r1 g1 b1 a1 of the two taps of each row.
         let t = _mm_cvtepu8_epi16(_mm_loadl_epi64(p as *const __m128i));
@@ -328,7 +371,7 @@ mod sse41 {
     /// The four pixels of one layer's block.
     #[inline]
     #[target_feature(enable = "sse4.1")]
-    unsafe fn taps(raw: *const u8, stride: usize, bl: &Block) -> [__m128i; 4] {
+    unsafe fn taps(raw: *const u8, len: usize, stride: usize, bl: &Block) -> [__m128i; 4] {
         // The rows below are read when the next destination row comes (a mesh is drawn row
         // by row): asking for them now hides most of the cache misses. A prefetch never faults.
         _mm_prefetch::<_MM_HINT_T0>(
@@ -338,6 +381,7 @@ mod sse41 {
             ($j:literal) => {
                 tap(
                     raw,
+                    len,
                     bl.offset[$j],
                     stride,
                     broadcast!(bl.fy, $j),
@@ -363,11 +407,13 @@ mod sse41 {
         let (ta, tb) = layer_totals(b.as_ref().map(|(_, d)| *d));
         let la = Layer {
             raw: a.raw.as_ptr(),
+            len: a.raw.len(),
             track: a.track,
             total: _mm_set1_epi32(ta),
         };
         let lb = b.as_ref().map(|(s, _)| Layer {
             raw: s.raw.as_ptr(),
+            len: s.raw.len(),
             track: s.track,
             total: _mm_set1_epi32(tb),
         });
@@ -403,9 +449,9 @@ mod sse41 {
         for first in (0..n).step_by(4) {
             let na = block(la, first + 4, lim);
             let nb = if TWO { block(lb, first + 4, lim) } else { na };
-            let mut v = taps(la.raw, stride, &ba);
+            let mut v = taps(la.raw, la.len, stride, &ba);
             if TWO {
-                let vb = taps(lb.raw, stride, &bb);
+                let vb = taps(lb.raw, lb.len, stride, &bb);
                 for j in 0..4 {
                     v[j] = _mm_add_epi32(v[j], vb[j]);
                 }
@@ -416,6 +462,7 @@ mod sse41 {
             let bytes = _mm_packus_epi16(_mm_packs_epi32(v[0], v[1]), _mm_packs_epi32(v[2], v[3]));
             let dst = &mut out[first * 4..];
             if dst.len() >= 16 {
+                // SAFETY: the 16 bytes stored lie inside `dst` (checked just above).
                 _mm_storeu_si128(dst.as_mut_ptr() as *mut __m128i, bytes);
             } else {
                 let mut part = [0u8; 16];
@@ -432,6 +479,16 @@ mod sse41 {
 mod tests {
     use super::*;
     use crate::testutil::Lcg;
+
+    /// The vector kernel where the CPU has one (the test compares it with the portable one
+    /// even when the environment forces the portable kernel for the rest).
+    fn simd() -> Kernel {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("sse4.1") {
+            return Kernel::Sse41;
+        }
+        Kernel::Portable
+    }
 
     fn random_image(w: usize, h: usize, rng: &mut Lcg) -> Vec<u8> {
         (0..w * h * 4).map(|_| (rng.unit() * 256.0) as u8).collect()
@@ -474,10 +531,10 @@ mod tests {
             }
             let len = 1 + n % 23;
             let (mut o1, mut o2) = (vec![0u8; 4 * len], vec![0u8; 4 * len]);
-            span(a, Some((b, d)), w, h, &mut o1);
+            simd().span(a, Some((b, d)), w, h, &mut o1);
             portable::span(a, Some((b, d)), w, h, &mut o2);
             assert_eq!(o1, o2);
-            span(a, None, w, h, &mut o1);
+            simd().span(a, None, w, h, &mut o1);
             portable::span(a, None, w, h, &mut o2);
             assert_eq!(o1, o2);
 
@@ -495,8 +552,8 @@ mod tests {
                 track: Listed { xs: &xb, ys: &yb },
             };
             let mut o3 = vec![0u8; 4 * len];
-            span(a, Some((b, d)), w, h, &mut o1);
-            span(la, Some((lb, d)), w, h, &mut o2);
+            simd().span(a, Some((b, d)), w, h, &mut o1);
+            simd().span(la, Some((lb, d)), w, h, &mut o2);
             portable::span(la, Some((lb, d)), w, h, &mut o3);
             assert_eq!(o1, o2);
             assert_eq!(o1, o3);
@@ -534,7 +591,7 @@ mod tests {
                 rng.unit() as f32 * (h + 2) as f32 - 1.0,
             );
             let mut px = [0u8; 4];
-            span(line(&smooth, (x, y), (0.0, 0.0)), None, w, h, &mut px);
+            Kernel::detect().span(line(&smooth, (x, y), (0.0, 0.0)), None, w, h, &mut px);
             for (c, &v) in px.iter().enumerate() {
                 worst = worst.max((v as f64 - exact(&smooth, x, y, c)).abs());
             }
@@ -543,7 +600,7 @@ mod tests {
         let noisy = random_image(w, h, &mut rng);
         for j in 0..h {
             let mut row = vec![0u8; w * 4];
-            span(
+            Kernel::detect().span(
                 line(&noisy, (0.0, j as f32), (1.0, 0.0)),
                 None,
                 w,

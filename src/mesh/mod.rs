@@ -1,6 +1,12 @@
 //! Correspondences to a triangle mesh: spade's Delaunay triangulation, validated, one topology
 //! shared by both point sets.
 
+mod correspondence;
+
+pub use correspondence::{
+    border_points, border_points_in, Correspondence, CorrespondenceError, BORDER_NAMES,
+};
+
 use crate::geom::{orient, Orientation, Point};
 use spade::{DelaunayTriangulation, Point2, Triangulation};
 use std::collections::HashMap;
@@ -18,6 +24,12 @@ pub enum MeshError {
     /// A coordinate is NaN or infinite.
     #[error("point {index} is not finite")]
     NotFinite {
+        /// Index of the point.
+        index: usize,
+    },
+    /// A coordinate is too large for exact geometric predicates (beyond 2^201).
+    #[error("point {index} lies too far out (coordinates beyond 3e60)")]
+    TooFar {
         /// Index of the point.
         index: usize,
     },
@@ -81,6 +93,23 @@ pub fn delaunay(points: &[Point]) -> Result<Vec<[u32; 3]>, MeshError> {
     if let Some(index) = points.iter().position(|p| !p.is_finite()) {
         return Err(MeshError::NotFinite { index });
     }
+    let too_far = |v: f64| v.abs() > spade::MAX_ALLOWED_VALUE;
+    if let Some(index) = points.iter().position(|p| too_far(p.x) || too_far(p.y)) {
+        return Err(MeshError::TooFar { index });
+    }
+    // Spade refuses magnitudes below 2^-142; at image scales they are zero.
+    let flush = |v: f64| {
+        if v.abs() < spade::MIN_ALLOWED_VALUE {
+            0.0
+        } else {
+            v
+        }
+    };
+    let points: Vec<Point> = points
+        .iter()
+        .map(|p| Point::new(flush(p.x), flush(p.y)))
+        .collect();
+    let points = &points[..];
     let mut seen: HashMap<(u64, u64), usize> = HashMap::new();
     for (i, p) in points.iter().enumerate() {
         // +0.0 and -0.0 are one position.
@@ -92,7 +121,7 @@ pub fn delaunay(points: &[Point]) -> Result<Vec<[u32; 3]>, MeshError> {
     }
     let verts: Vec<Point2<f64>> = points.iter().map(|p| Point2::new(p.x, p.y)).collect();
     let dt = DelaunayTriangulation::<Point2<f64>>::bulk_load_stable(verts)
-        .map_err(|_| MeshError::NotFinite { index: 0 })?;
+        .expect("coordinates were checked against spade's limits");
     debug_assert_eq!(dt.num_vertices(), points.len());
     if dt.num_inner_faces() == 0 {
         return Err(MeshError::Collinear {

@@ -1,0 +1,64 @@
+//! How far a drawn mesh strays from the map it stands for.
+
+use crate::geom::Point;
+
+/// The largest distance between a mesh's piecewise-linear interpolation and the exact map it
+/// samples: `values[i]` is the map at `domain[i]`, and inside each triangle the mesh takes the
+/// affine combination of its vertices' values. The distance is measured where linear
+/// interpolation of a smooth map errs most, at each triangle's three edge midpoints and its
+/// centroid, against `exact` there (points where `exact` is undefined are skipped). This is the
+/// map the raster engine draws, triangle by triangle, so the bound holds for what is rendered.
+pub fn interpolation_error(
+    domain: &[Point],
+    values: &[Point],
+    triangles: &[[u32; 3]],
+    exact: impl Fn(Point) -> Option<Point>,
+) -> f64 {
+    let mut worst = 0.0f64;
+    let mut probe = |weights: [f64; 3], t: &[u32; 3]| {
+        let mix = |pts: &[Point]| {
+            let [a, b, c] = t.map(|i| pts[i as usize]);
+            Point::new(
+                weights[0] * a.x + weights[1] * b.x + weights[2] * c.x,
+                weights[0] * a.y + weights[1] * b.y + weights[2] * c.y,
+            )
+        };
+        if let Some(e) = exact(mix(domain)) {
+            worst = worst.max(e.distance(mix(values)));
+        }
+    };
+    const THIRD: f64 = 1.0 / 3.0;
+    for t in triangles {
+        probe([0.5, 0.5, 0.0], t);
+        probe([0.0, 0.5, 0.5], t);
+        probe([0.5, 0.0, 0.5], t);
+        probe([THIRD, THIRD, THIRD], t);
+    }
+    worst
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn affine_maps_are_interpolated_exactly_and_curved_ones_are_measured() {
+        let domain = vec![
+            Point::new(0.0, 0.0),
+            Point::new(4.0, 0.0),
+            Point::new(0.0, 4.0),
+            Point::new(4.0, 4.0),
+        ];
+        let tris = [[0, 1, 3], [0, 3, 2]];
+        let affine = |p: Point| Point::new(2.0 * p.x + p.y + 1.0, p.y - 3.0);
+        let values: Vec<Point> = domain.iter().map(|&p| affine(p)).collect();
+        let e = interpolation_error(&domain, &values, &tris, |p| Some(affine(p)));
+        assert!(e < 1e-12, "{e}");
+        // f(x, y) = (x, y + x·y/4) is linear along the cell's edges, so its error is at the
+        // diagonal's midpoint (2, 2): exact y = 3, interpolated (0 + 8)/2 = 4.
+        let bend = |p: Point| Point::new(p.x, p.y + p.x * p.y / 4.0);
+        let values: Vec<Point> = domain.iter().map(|&p| bend(p)).collect();
+        let e = interpolation_error(&domain, &values, &tris, |p| Some(bend(p)));
+        assert!((e - 1.0).abs() < 1e-12, "{e}");
+    }
+}

@@ -1,0 +1,253 @@
+//! Maps: functions that move points. Every warp and deformer of warpmorph is a [`Map`] — the
+//! forward map from source to destination (content at `p` ends at `map.apply(p)`), for images
+//! and SVG drawings alike — and everything that animates is [`Timed`]: `at(t)` gives it a
+//! fraction t of the way from rest (t = 0) to the whole (t = 1).
+//!
+//! Maps know no pixels and no files. An image is drawn through a map from its [`Plan`]: a
+//! triangle mesh over the destination whose vertices know where they read in the source, which
+//! the raster engine rasterises with a per-triangle affine inverse. The plan is exact for affine
+//! and mesh maps, a sampled inverse for the fitted maps (TPS and MLS are fitted the other way,
+//! destination to source), and by default a fine mesh laid over the source whose vertices the
+//! forward map moves (lattice, FFD, polyline, pull, compositions), refined until it stays within
+//! a tolerance of the exact map (measured by [`interpolation_error`]).
+
+mod image_mesh;
+mod measure;
+
+pub use image_mesh::{forward_plan, image_mesh_for, ImageMesh, MAX_PLAN_VERTICES};
+pub use measure::interpolation_error;
+
+use crate::fmt::Num;
+use crate::geom::Point;
+
+/// Why a map cannot move a point, or cannot be drawn.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MapError {
+    /// A point outside the map's domain.
+    #[error("point ({}, {}) lies outside {domain}", Num(*x), Num(*y))]
+    Outside {
+        /// What the point is outside of ("every cell of the rest lattice").
+        domain: &'static str,
+        /// Its x.
+        x: f64,
+        /// Its y.
+        y: f64,
+    },
+    /// A map of a chain failed.
+    #[error("deformer {index} ({kind}): {source}")]
+    InChain {
+        /// 1-based place in the chain.
+        index: usize,
+        /// Which kind of map.
+        kind: &'static str,
+        /// What went wrong.
+        source: Box<MapError>,
+    },
+    /// A pull with no vertex to pull.
+    #[error("there is no vertex to pull")]
+    NothingToPull,
+    /// The mesh that would draw the map is too large.
+    #[error("drawing this map needs a mesh of more than {limit} vertices (a finer tolerance or a far-reaching map); give a coarser mesh step")]
+    TooManyVertices {
+        /// The budget.
+        limit: usize,
+    },
+}
+
+/// A map of the plane: the forward map from source to destination.
+pub trait Map: Send + Sync {
+    /// Where the content at `p` goes, or `None` where the map is undefined (outside a lattice's
+    /// cells or a triangle mesh).
+    fn apply(&self, p: Point) -> Option<Point>;
+
+    /// A short name of the kind of map, for messages ("lattice", "tps").
+    fn kind(&self) -> &'static str;
+
+    /// What a point the map refuses lies outside of, for messages.
+    fn domain(&self) -> &'static str {
+        "the map's domain"
+    }
+
+    /// Moves every point in place (the batch form: one dynamic call for all of them).
+    fn apply_all(&self, pts: &mut [Point]) -> Result<(), MapError> {
+        for p in pts.iter_mut() {
+            *p = self.apply(*p).ok_or(MapError::Outside {
+                domain: self.domain(),
+                x: p.x,
+                y: p.y,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Moves the vertices of a graph (`neighbours[v]` lists v's neighbours). Pulls walk the
+    /// graph's edges; every other map moves each vertex on its own ([`Map::apply_all`]).
+    fn apply_vertices(&self, pts: &mut [Point], neighbours: &[Vec<u32>]) -> Result<(), MapError> {
+        let _ = neighbours;
+        self.apply_all(pts)
+    }
+
+    /// Whether [`Map::apply_vertices`] depends on the graph (a pull does), so the map cannot be
+    /// evaluated between vertices.
+    fn follows_graph(&self) -> bool {
+        false
+    }
+
+    /// Whether the map moves nothing (then every point is returned exactly).
+    fn is_identity(&self) -> bool {
+        false
+    }
+
+    /// The mesh that draws an image through this map (see the module documentation).
+    fn plan(&self, request: &PlanRequest) -> Result<Plan, MapError> {
+        forward_plan(self, request)
+    }
+
+    /// This map followed by `next`.
+    fn then<M: Map>(self, next: M) -> Then<Self, M>
+    where
+        Self: Sized,
+    {
+        Then(self, next)
+    }
+}
+
+/// Things that animate: `at(t)` is the thing a fraction `t` of the way from rest (t = 0, for
+/// maps the identity) to the whole (t = 1).
+pub trait Timed {
+    /// What a time gives.
+    type Output;
+    /// The state at time `t` in [0, 1].
+    fn at(&self, t: f64) -> Self::Output;
+}
+
+/// The identity map.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Identity;
+
+impl Map for Identity {
+    fn apply(&self, p: Point) -> Option<Point> {
+        Some(p)
+    }
+    fn kind(&self) -> &'static str {
+        "identity"
+    }
+    fn is_identity(&self) -> bool {
+        true
+    }
+}
+
+/// Two maps, one after the other: `Then(a, b)` sends p to b(a(p)).
+#[derive(Clone, Debug)]
+pub struct Then<A, B>(pub A, pub B);
+
+impl<A: Map, B: Map> Map for Then<A, B> {
+    fn apply(&self, p: Point) -> Option<Point> {
+        self.1.apply(self.0.apply(p)?)
+    }
+    fn kind(&self) -> &'static str {
+        "composition"
+    }
+    fn apply_all(&self, pts: &mut [Point]) -> Result<(), MapError> {
+        self.0.apply_all(pts)?;
+        self.1.apply_all(pts)
+    }
+    fn apply_vertices(&self, pts: &mut [Point], neighbours: &[Vec<u32>]) -> Result<(), MapError> {
+        self.0.apply_vertices(pts, neighbours)?;
+        self.1.apply_vertices(pts, neighbours)
+    }
+    fn follows_graph(&self) -> bool {
+        self.0.follows_graph() || self.1.follows_graph()
+    }
+    fn is_identity(&self) -> bool {
+        self.0.is_identity() && self.1.is_identity()
+    }
+    fn plan(&self, request: &PlanRequest) -> Result<Plan, MapError> {
+        match (self.0.is_identity(), self.1.is_identity()) {
+            (true, _) => self.1.plan(request),
+            (_, true) => self.0.plan(request),
+            _ => forward_plan(self, request),
+        }
+    }
+}
+
+impl<A: Timed, B: Timed> Timed for Then<A, B> {
+    type Output = Then<A::Output, B::Output>;
+    fn at(&self, t: f64) -> Self::Output {
+        Then(self.0.at(t), self.1.at(t))
+    }
+}
+
+impl<M: Map + ?Sized> Map for Box<M> {
+    fn apply(&self, p: Point) -> Option<Point> {
+        (**self).apply(p)
+    }
+    fn kind(&self) -> &'static str {
+        (**self).kind()
+    }
+    fn domain(&self) -> &'static str {
+        (**self).domain()
+    }
+    fn apply_all(&self, pts: &mut [Point]) -> Result<(), MapError> {
+        (**self).apply_all(pts)
+    }
+    fn apply_vertices(&self, pts: &mut [Point], neighbours: &[Vec<u32>]) -> Result<(), MapError> {
+        (**self).apply_vertices(pts, neighbours)
+    }
+    fn follows_graph(&self) -> bool {
+        (**self).follows_graph()
+    }
+    fn is_identity(&self) -> bool {
+        (**self).is_identity()
+    }
+    fn plan(&self, request: &PlanRequest) -> Result<Plan, MapError> {
+        (**self).plan(request)
+    }
+}
+
+/// What an image drawn through a map looks like from the map's side.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanRequest {
+    /// Size of the source image in pixels.
+    pub source: (u32, u32),
+    /// Size of the destination image in pixels.
+    pub target: (u32, u32),
+    /// How far, in pixels, the drawn mesh may stray from the exact map where the map is
+    /// smooth.
+    pub tolerance: f64,
+    /// A mesh (or node) spacing in pixels chosen by the user, overriding the tolerance.
+    pub step: Option<usize>,
+}
+
+impl PlanRequest {
+    /// An image of `width` x `height` drawn into an image of its size, within 0.25 px.
+    pub fn same_size(width: u32, height: u32) -> PlanRequest {
+        PlanRequest {
+            source: (width, height),
+            target: (width, height),
+            tolerance: 0.25,
+            step: None,
+        }
+    }
+}
+
+/// What the raster engine draws for a map: a triangle mesh over the destination (`dst`), and
+/// for each vertex the position it reads in the source (`src`). Inside a triangle the source
+/// position is the affine interpolation of its vertices'.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// Vertex positions in the destination.
+    pub dst: Vec<Point>,
+    /// Where each vertex reads in the source.
+    pub src: Vec<Point>,
+    /// Triangles (indices into both lists), either orientation.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Plan {
+    /// Whether every vertex reads where it lies (the plan draws the source unchanged).
+    pub fn is_identity(&self) -> bool {
+        self.dst == self.src
+    }
+}

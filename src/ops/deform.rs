@@ -1,0 +1,304 @@
+//! `deform`: an image or an SVG drawing moved by a chain of deformers (and warps).
+
+use super::inputs::load_image;
+use super::warp::{read_grids, read_points};
+use super::{Correspond, Done, Method, MethodOptions, Output, Report};
+use crate::deform::{folded_triangles, Chain, Ffd, Frame, Lattice, PolylineDeform, Pull};
+use crate::error::{Error, Invalid, Warning};
+use crate::geom::{Point, Vec2};
+use crate::io::grid::GridFile;
+use crate::io::points::PointFile;
+use crate::io::sequence::Frame as SeqFrame;
+use crate::map::{Map, PlanRequest, Timed};
+use crate::mesh::border_points_in;
+use crate::raster::{draw, Filter, Sampling, Source};
+use crate::shape::deform::deform_drawing;
+use crate::shape::render::render;
+use crate::shape::{svg, Rgba};
+use crate::warp::{PiecewiseAffine, ScatteredWarp, SplineWarp};
+use image::RgbaImage;
+use std::path::{Path, PathBuf};
+
+/// An FFD: its moved control lattice (a grid file of (l+1) x (m+1) points) on a frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FfdSpec {
+    /// The grid file of the moved control points.
+    pub lattice: PathBuf,
+    /// The frame: origin x, y, then S, then T.
+    pub frame: [f64; 6],
+    /// Nested in the FFD before it (frame and lattice in its local (s, t) units).
+    pub inner: bool,
+}
+
+/// One deformer of a chain, as given.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DeformerSpec {
+    /// 2D grid deformation: rest and moved grid files.
+    Lattice {
+        /// Rest grid.
+        rest: PathBuf,
+        /// Moved grid.
+        moved: PathBuf,
+    },
+    /// Free-form deformation.
+    Ffd(FfdSpec),
+    /// Polyline deformation: rest and moved point files.
+    Polyline {
+        /// Rest polyline.
+        rest: PathBuf,
+        /// Moved polyline.
+        moved: PathBuf,
+    },
+    /// Picking and pulling.
+    Pull {
+        /// The pick.
+        at: Point,
+        /// The seed's displacement.
+        by: Vec2,
+        /// Range (rings, or pixels when Euclidean).
+        range: f64,
+        /// Falloff power.
+        power: f64,
+        /// Euclidean falloff.
+        euclidean: bool,
+    },
+    /// A warp of a correspondence (points or grids) by a method.
+    Warp {
+        /// Points or grids, and where they go.
+        correspond: Correspond,
+        /// The method.
+        method: Option<Method>,
+        /// Settings of smooth-field methods.
+        options: MethodOptions,
+        /// Add border points (of the image, or the SVG canvas).
+        border: bool,
+    },
+}
+
+/// A deformation of an image or SVG drawing.
+#[derive(Clone, Debug)]
+pub struct DeformJob {
+    /// The image, or an SVG drawing (`.svg`; its coordinates, and the deformers', are then SVG
+    /// user units).
+    pub input: PathBuf,
+    /// The deformers, in order.
+    pub deformers: Vec<DeformerSpec>,
+    /// Image mesh spacing in pixels (default: chosen from the measured error).
+    pub mesh_step: Option<usize>,
+    /// SVG: how far a deformed outline may stray from the exact deformed shape.
+    pub tolerance: f64,
+    /// Reconstruction filter of images.
+    pub filter: Filter,
+    /// SVG: background of rendered images (default transparent).
+    pub background: Option<Rgba>,
+    /// One file (PNG/JPEG, or SVG for SVG input), or frames from rest to the full deformation.
+    pub output: Output,
+    /// Largest input image, in pixels.
+    pub max_pixels: u64,
+}
+
+fn is_svg(p: &Path) -> bool {
+    super::is_svg(p)
+}
+
+/// Builds the chain of `specs` for an input of `size` whose border runs from `lo` to `hi`.
+fn build_chain(specs: &[DeformerSpec], lo: Point, hi: Point) -> Result<Chain, Error> {
+    let mut chain = Chain::new();
+    let mut last_ffd: Option<(usize, Ffd)> = None;
+    let flush = |chain: &mut Chain, f: &mut Option<(usize, Ffd)>| {
+        if let Some((_, ffd)) = f.take() {
+            chain.push(Box::new(ffd));
+        }
+    };
+    for spec in specs {
+        match spec {
+            DeformerSpec::Ffd(f) => {
+                let name = crate::io::display_name(&f.lattice);
+                let e = |err: Error| err.within(format!("the FFD of {name}"));
+                let g = GridFile::read(&f.lattice)?;
+                let [x0, y0, sx, sy, tx, ty] = f.frame;
+                let frame = Frame::new(Point::new(x0, y0), Vec2::new(sx, sy), Vec2::new(tx, ty))
+                    .map_err(|x| e(x.into()))?;
+                let ffd = Ffd::new(frame, g.grid.cols - 1, g.grid.rows - 1, g.grid.points)
+                    .map_err(|x| e(x.into()))?;
+                if f.inner {
+                    match last_ffd.take() {
+                        Some((k, parent)) => last_ffd = Some((k, parent.with_child(ffd))),
+                        None => {
+                            return Err(Invalid::Combination(format!(
+                                "the inner FFD of {name} must follow the FFD it nests in"
+                            ))
+                            .into())
+                        }
+                    }
+                } else {
+                    flush(&mut chain, &mut last_ffd);
+                    last_ffd = Some((0, ffd));
+                }
+                continue;
+            }
+            _ => flush(&mut chain, &mut last_ffd),
+        }
+        match spec {
+            DeformerSpec::Lattice { rest, moved } => {
+                let (r, m) = (GridFile::read(rest)?, GridFile::read(moved)?);
+                r.check_same_size(&m)?;
+                chain.push(Box::new(Lattice::new(r.grid, m.grid)));
+            }
+            DeformerSpec::Polyline { rest, moved } => {
+                let (r, m) = (PointFile::read(rest)?, PointFile::read(moved)?);
+                let d = PolylineDeform::new(r.points, m.points).map_err(|x| {
+                    Error::from(x).within(format!("the polyline of {} and {}", r.name, m.name))
+                })?;
+                chain.push(Box::new(d));
+            }
+            DeformerSpec::Pull {
+                at,
+                by,
+                range,
+                power,
+                euclidean,
+            } => {
+                let p = Pull::new(*at, *by, *range, *power, *euclidean).map_err(|x| {
+                    Error::from(x).within(format!(
+                        "the pull at ({}, {})",
+                        crate::fmt::Num(at.x),
+                        crate::fmt::Num(at.y)
+                    ))
+                })?;
+                chain.push(Box::new(p));
+            }
+            DeformerSpec::Warp {
+                correspond,
+                method,
+                options,
+                border,
+            } => {
+                let method = Method::resolve(*method, correspond.is_grids())?;
+                let scattered = method.scattered(options)?;
+                match correspond {
+                    Correspond::Grids { a, b } => {
+                        let (ga, gb) = read_grids(a, b, |p| p, &super::Silent)?;
+                        chain.push(Box::new(SplineWarp::new(ga.grid, gb.grid)?));
+                    }
+                    Correspond::Points { a, b } => {
+                        let mut c = read_points(a, b)?;
+                        if *border {
+                            c = c.with_border_points(border_points_in(lo, hi));
+                        }
+                        match scattered {
+                            Some(s) => chain.push(Box::new(ScatteredWarp::new(
+                                c.a.clone(),
+                                c.b.clone(),
+                                s,
+                            )?)),
+                            None => chain.push(Box::new(PiecewiseAffine::new(c.warp_mesh()?))),
+                        }
+                    }
+                }
+            }
+            DeformerSpec::Ffd(_) => unreachable!("handled above"),
+        }
+    }
+    flush(&mut chain, &mut last_ffd);
+    if chain.deformers().is_empty() {
+        return Err(Invalid::Combination(
+            "no deformer given: a lattice, an FFD, a polyline, a pull or a warp".into(),
+        )
+        .into());
+    }
+    Ok(chain)
+}
+
+/// Runs a deform job.
+pub fn deform(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
+    super::check_output(&job.output, is_svg(&job.input))?;
+    if is_svg(&job.input) {
+        return deform_svg(job, report);
+    }
+    let img = load_image(&job.input, job.max_pixels)?;
+    let (w, h) = img.image.dimensions();
+    let chain = build_chain(
+        &job.deformers,
+        Point::new(0.0, 0.0),
+        Point::new(w as f64 - 1.0, h as f64 - 1.0),
+    )?;
+    let request = PlanRequest {
+        source: (w, h),
+        target: (w, h),
+        tolerance: 0.25,
+        step: job.mesh_step,
+    };
+    let sampling = Sampling {
+        filter: job.filter,
+        ..Sampling::default()
+    };
+    let source = Source::new(&img.image);
+    let name = crate::io::display_name(&job.input);
+    let plan_of = |m: &dyn Map| {
+        m.plan(&request)
+            .map_err(|e| Error::from(e).within(name.clone()))
+    };
+    let render = |plan: &crate::map::Plan| {
+        let mut out = RgbaImage::new(w, h);
+        draw(&source, plan, sampling, &mut out);
+        out
+    };
+    // The full deformation first: its errors and fold-overs before anything is written.
+    let plan = plan_of(&chain)?;
+    let folds = folded_triangles(&plan);
+    if folds > 0 {
+        report.warn(&Warning::FoldedTriangles {
+            count: folds,
+            total: plan.triangles.len(),
+        });
+    }
+    let full = render(&plan);
+    let alpha = img.has_alpha || full.pixels().any(|p| p[3] < 255);
+    let encoding = job.output.encoding(alpha)?;
+    super::emit(&job.output, encoding, report, |t| {
+        if t >= 1.0 {
+            return Ok(full.clone().into());
+        }
+        Ok(render(&plan_of(&chain.at(t.max(0.0)))?).into())
+    })
+}
+
+fn deform_svg(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
+    if !(job.tolerance.is_finite() && job.tolerance > 0.0) {
+        return Err(
+            Invalid::number("the tolerance", job.tolerance, "must be a positive number").into(),
+        );
+    }
+    let drawing = svg::read_svg(&job.input)?;
+    let (w, h) = (drawing.width as f64, drawing.height as f64);
+    let chain = build_chain(&job.deformers, Point::new(0.0, 0.0), Point::new(w, h))?;
+    let name = crate::io::display_name(&job.input);
+    let deformed = |m: &dyn Map| {
+        deform_drawing(&drawing, m, job.tolerance).map_err(|e| Error::from(e).within(name.clone()))
+    };
+    let full = deformed(&chain)?;
+    let svg_file = matches!(&job.output, Output::Image { path, .. } if is_svg(path));
+    let encoding = if svg_file {
+        crate::io::image::Encoding::png(true)
+    } else {
+        job.output.encoding(job.background.is_none())?
+    };
+    let sidecars =
+        svg_file || matches!(&job.output, Output::Frames { sequence, .. } if sequence.svg);
+    super::emit(&job.output, encoding, report, |t| {
+        let d = if t >= 1.0 {
+            full.clone()
+        } else {
+            deformed(&chain.at(t.max(0.0)))?
+        };
+        Ok(SeqFrame {
+            image: if svg_file {
+                RgbaImage::new(1, 1)
+            } else {
+                render(&d, job.background)
+            },
+            svg: sidecars.then(|| svg::write_svg(&d)),
+        })
+    })
+}

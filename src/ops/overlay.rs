@@ -1,0 +1,60 @@
+//! `overlay`: an image with its points (numbered) and the mesh a morph or warp would use.
+
+use super::inputs::load_image;
+use super::warp::read_points;
+use super::{Done, Report};
+use crate::error::{Error, Warning};
+use crate::overlay::draw_overlay;
+use std::path::PathBuf;
+
+/// A picture of an image's points and mesh.
+#[derive(Clone, Debug)]
+pub struct OverlayJob {
+    /// The image.
+    pub image: PathBuf,
+    /// Its points.
+    pub points: PathBuf,
+    /// The corresponding points of the morph's other image: then the mesh drawn is the morph's
+    /// (Delaunay of the mean of both sets, at this image's positions) and fold-overs are red.
+    pub points_b: Option<PathBuf>,
+    /// Add the 8 border points.
+    pub border: bool,
+    /// The output PNG.
+    pub output: PathBuf,
+    /// Largest input image, in pixels.
+    pub max_pixels: u64,
+}
+
+/// Runs an overlay job.
+pub fn overlay(job: &OverlayJob, report: &dyn Report) -> Result<Done, Error> {
+    let img = load_image(&job.image, job.max_pixels)?;
+    let size = img.image.dimensions();
+    let mut c = read_points(&job.points, job.points_b.as_ref().unwrap_or(&job.points))?;
+    c.check_inside(size, size)?;
+    let labelled = c.user_points();
+    if job.border {
+        c = c.with_border(size.0, size.1);
+    }
+    let mesh = c.morph_mesh()?;
+    let folds = if job.points_b.is_some() {
+        for points in c.fold_overs(&mesh) {
+            report.warn(&Warning::FoldOver {
+                points,
+                first: "A",
+                second: "B",
+            });
+        }
+        mesh.fold_overs()
+    } else {
+        Vec::new()
+    };
+    let out = draw_overlay(
+        &img.image,
+        &mesh.points_a,
+        &mesh.triangles,
+        labelled,
+        &folds,
+    );
+    crate::io::image::save_png(&job.output, &out, img.has_alpha)?;
+    Ok(Done { frames: 1 })
+}

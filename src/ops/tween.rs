@@ -1,0 +1,177 @@
+//! `tween` (key-frame in-betweens of SVG drawings) and `align` (a picture of their pairing).
+
+use super::{write_frames, Done, Report};
+use crate::ease::Ease;
+use crate::error::{Error, Invalid};
+use crate::io::sequence::{Frame, Sequence};
+use crate::map::Timed;
+use crate::shape::align::align as align_drawings;
+use crate::shape::render::render;
+use crate::shape::tween::{MatchOptions, MotionPath, Tween};
+use crate::shape::{correspond, svg, Drawing, Rgba};
+use std::path::PathBuf;
+
+/// A tween of key drawings into frames.
+#[derive(Clone, Debug)]
+pub struct TweenJob {
+    /// The key drawings, in order (at least two).
+    pub keys: Vec<PathBuf>,
+    /// Frames in the sequence; default: the last key frame + 1, else 30.
+    pub frames: Option<usize>,
+    /// The frame of each key, increasing from 0 to the last frame; default: key i of K at
+    /// frame round(i·(N-1)/(K-1)).
+    pub key_frames: Option<Vec<usize>>,
+    /// The ease of each segment between keys (one for all, or one per segment).
+    pub eases: Vec<Ease>,
+    /// How outlines are matched.
+    pub matching: MatchOptions,
+    /// SVG path data of a curve the in-betweens travel along, and whether they turn with it.
+    pub path: Option<(String, bool)>,
+    /// Background of the frames (default transparent).
+    pub background: Option<Rgba>,
+    /// Where the frames go; its count is set from `frames` and `key_frames`.
+    pub sequence: Sequence,
+}
+
+/// A motion path from SVG path data (its first subpath).
+fn motion_path(d: &str) -> Result<MotionPath, Invalid> {
+    let subpaths = svg::parse_path_data(d).map_err(|e| {
+        Invalid::Combination(format!(
+            "the motion path '{}' cannot be read: {e}",
+            crate::io::points::shorten(d)
+        ))
+    })?;
+    let pts = subpaths.first().map(correspond::dense).unwrap_or_default();
+    MotionPath::new(pts).ok_or_else(|| {
+        Invalid::Combination(format!(
+            "the motion path '{}' has no length",
+            crate::io::points::shorten(d)
+        ))
+    })
+}
+
+impl TweenJob {
+    /// The number of frames and the time of each key.
+    fn timing(&self) -> Result<(usize, Vec<f64>), Invalid> {
+        let k = self.keys.len();
+        let n = match (&self.key_frames, self.frames) {
+            (_, Some(n)) => n,
+            (Some(f), None) => f.last().map_or(2, |&l| l.saturating_add(1)),
+            (None, None) => 30,
+        };
+        if n < 2 {
+            return Err(Invalid::Combination(format!(
+                "a tween needs at least 2 frames, got {n}"
+            )));
+        }
+        let frames: Vec<usize> = match &self.key_frames {
+            Some(f) => {
+                if f.len() != k {
+                    return Err(Invalid::Combination(format!(
+                        "{} key frames given for {k} keys",
+                        f.len()
+                    )));
+                }
+                if f[0] != 0 || f[f.len() - 1] != n - 1 || f.windows(2).any(|w| w[0] >= w[1]) {
+                    return Err(Invalid::Combination(format!(
+                        "key frames {}: they must increase from 0 to the last frame ({})",
+                        f.iter()
+                            .map(|x| x.to_string())
+                            .collect::<Vec<_>>()
+                            .join(","),
+                        n - 1
+                    )));
+                }
+                f.clone()
+            }
+            None => {
+                if n < k {
+                    return Err(Invalid::Combination(format!(
+                        "{k} keys need at least {k} frames, got {n}"
+                    )));
+                }
+                (0..k)
+                    .map(|i| ((i * (n - 1)) as f64 / (k - 1) as f64).round() as usize)
+                    .collect()
+            }
+        };
+        let times = frames.iter().map(|&f| f as f64 / (n - 1) as f64).collect();
+        Ok((n, times))
+    }
+}
+
+/// Runs a tween job.
+pub fn tween(job: &TweenJob, report: &dyn Report) -> Result<Done, Error> {
+    if !(job.matching.max_segment.is_finite() && job.matching.max_segment > 0.0) {
+        return Err(Invalid::number(
+            "the longest piece",
+            job.matching.max_segment,
+            "must be a positive number",
+        )
+        .into());
+    }
+    let (n, times) = job.timing()?;
+    let keys: Vec<Drawing> = job
+        .keys
+        .iter()
+        .map(|k| svg::read_svg(k))
+        .collect::<Result<_, _>>()?;
+    let mut tween = Tween::new(keys, times, job.eases.clone(), job.matching)?;
+    if let Some((d, orient)) = &job.path {
+        tween = tween.with_path(motion_path(d)?, *orient);
+    }
+    let mut seq = job.sequence.clone();
+    seq.count = n;
+    seq.encoding = crate::io::image::Encoding::png(job.background.is_none());
+    write_frames(&seq, report, |k| {
+        let d = tween.at(seq.time(k));
+        Ok(Frame {
+            image: render(&d, job.background),
+            svg: seq.svg.then(|| svg::write_svg(&d)),
+        })
+    })
+}
+
+/// A picture of how two drawings pair for a tween.
+#[derive(Clone, Debug)]
+pub struct AlignJob {
+    /// The first drawing.
+    pub a: PathBuf,
+    /// The second.
+    pub b: PathBuf,
+    /// How outlines are matched.
+    pub matching: MatchOptions,
+    /// The folder for `a.svg`, `b.svg` and `pair.png`.
+    pub output: PathBuf,
+}
+
+/// Runs an align job: writes the matched outlines as `a.svg` and `b.svg` and the picture as
+/// `pair.png`.
+pub fn align(job: &AlignJob) -> Result<Done, Error> {
+    let (a, b) = (svg::read_svg(&job.a)?, svg::read_svg(&job.b)?);
+    let al = align_drawings(&a, &b, job.matching);
+    let write_err =
+        |p: &std::path::Path, e: &std::io::Error| crate::io::image::ImageIoError::Write {
+            file: crate::io::display_name(p),
+            reason: crate::io::io_reason(e),
+        };
+    if job.output.exists() && !job.output.is_dir() {
+        return Err(crate::io::image::ImageIoError::Write {
+            file: crate::io::display_name(&job.output),
+            reason: "it exists and is not a folder".into(),
+        }
+        .into());
+    }
+    std::fs::create_dir_all(&job.output).map_err(|e| write_err(&job.output, &e))?;
+    for (name, d) in [("a.svg", &al.a), ("b.svg", &al.b)] {
+        let p = job.output.join(name);
+        crate::io::atomic::write_atomic(&p, svg::write_svg(d).as_bytes())
+            .map_err(|e| write_err(&p, &e))?;
+    }
+    crate::io::image::save_png(
+        &job.output.join("pair.png"),
+        &render(&al.picture, Some([1.0, 1.0, 1.0, 1.0])),
+        false,
+    )?;
+    Ok(Done { frames: 1 })
+}
