@@ -52,6 +52,6 @@ pub use error::{Error, Invalid, Warning};
 pub use map::{Map, MapError, Plan, Timed};
 pub use morph::{Morph, MorphError, MorphMap, MorphSettings};
 pub use raster::{
-    draw, draw_blend, draw_layer, warp_image, warp_image_into, BlendSpace, EdgeMode, Filter, Layer,
-    Sampling, Source, WarpSettings,
+    draw, draw_blend, draw_layer, warp_image, warp_image_into, BlendSpace, DestMesh, EdgeMode,
+    Filter, Layer, Sampling, Source, WarpSettings,
 };

@@ -8,7 +8,7 @@ use crate::ease::Ease;
 use crate::geom::Point;
 use crate::map::{ImageMesh, Timed};
 use crate::mesh::{border_points, Mesh, SetError};
-use crate::raster::{draw_blend, draw_layer, BlendSpace, Layer, Sampling, Source};
+use crate::raster::{draw_blend, draw_layer, BlendSpace, DestMesh, Layer, Sampling, Source};
 use crate::warp::scattered::{Scattered, ScatteredMap};
 use image::RgbaImage;
 use rayon::prelude::*;
@@ -149,7 +149,12 @@ impl Morph {
         match &self.map {
             MorphMap::Mesh(m) => {
                 let dst = m.points_at(bt);
-                self.layers(&dst, &m.triangles, &m.points_a, &m.points_b, d, out);
+                let mesh = DestMesh {
+                    dst: &dst,
+                    triangles: &m.triangles,
+                    lattice: None,
+                };
+                self.layers(mesh, &m.points_a, &m.points_b, d, out);
             }
             MorphMap::Scattered { a, b, method, step } => {
                 // The ends are the inputs themselves (the fitted identity would only come close).
@@ -179,7 +184,12 @@ impl Morph {
                 };
                 let sa = if d < 1.0 { field(a) } else { Vec::new() };
                 let sb = if d > 0.0 { field(b) } else { Vec::new() };
-                self.layers(&nodes.points, &nodes.triangles, &sa, &sb, d, out);
+                let mesh = DestMesh {
+                    dst: &nodes.points,
+                    triangles: &nodes.triangles,
+                    lattice: Some((nodes.cols, nodes.rows)),
+                };
+                self.layers(mesh, &sa, &sb, d, out);
             }
         }
     }
@@ -187,8 +197,7 @@ impl Morph {
     /// Draws A through `src_a` and B through `src_b` (each only where its weight is not 0).
     fn layers(
         &self,
-        dst: &[Point],
-        triangles: &[[u32; 3]],
+        mesh: DestMesh,
         src_a: &[Point],
         src_b: &[Point],
         d: f32,
@@ -204,11 +213,11 @@ impl Morph {
             src: src_b,
         };
         if d == 0.0 {
-            draw_layer(la, dst, triangles, s.sampling, out);
+            draw_layer(la, mesh, s.sampling, out);
         } else if d == 1.0 {
-            draw_layer(lb, dst, triangles, s.sampling, out);
+            draw_layer(lb, mesh, s.sampling, out);
         } else {
-            draw_blend(la, lb, dst, triangles, d, s.blend, s.sampling, out);
+            draw_blend(la, lb, mesh, (d, s.blend), s.sampling, out);
         }
     }
 }

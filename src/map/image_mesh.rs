@@ -1,7 +1,7 @@
 //! The default plan of a map: a regular mesh laid over the source image, its vertices moved by
 //! the forward map, fine enough that the drawn map stays within a tolerance of the exact one.
 
-use super::{interpolation_error, Map, MapError, Plan, PlanRequest};
+use super::{lattice_interpolation_error, Map, MapError, Plan, PlanRequest};
 use crate::geom::{axis_nodes, lattice_triangles, Point};
 
 /// Most vertices a plan may have (some 4 million: a mesh step of 1 px over a 2048² image).
@@ -123,7 +123,7 @@ pub fn image_mesh_for(
         return build(4.max(smallest));
     }
     let error = |m: &ImageMesh, v: &[Point]| {
-        interpolation_error(&m.points, v, &m.triangles, |p| map.apply(p))
+        lattice_interpolation_error((m.cols, m.rows), &m.points, v, |p| map.apply(p))
     };
     let (m16, v16) = build(16.max(smallest))?;
     let e16 = error(&m16, &v16);
@@ -154,6 +154,7 @@ pub fn forward_plan(map: &(impl Map + ?Sized), request: &PlanRequest) -> Result<
         dst: moved,
         src: mesh.points,
         triangles: mesh.triangles,
+        lattice: None,
     })
 }
 

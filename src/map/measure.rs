@@ -37,6 +37,49 @@ pub fn interpolation_error(
     worst
 }
 
+/// [`interpolation_error`] of a lattice of `cols` x `rows` nodes (row by row) triangulated as
+/// [`crate::geom::lattice_triangles`] does: the same probes, each edge midpoint visited once.
+pub fn lattice_interpolation_error(
+    (cols, rows): (usize, usize),
+    domain: &[Point],
+    values: &[Point],
+    exact: impl Fn(Point) -> Option<Point>,
+) -> f64 {
+    let mut worst = 0.0f64;
+    let mut probe = |ks: &[usize], w: f64| {
+        let mix = |pts: &[Point]| {
+            let (mut x, mut y) = (0.0, 0.0);
+            for &k in ks {
+                x += w * pts[k].x;
+                y += w * pts[k].y;
+            }
+            Point::new(x, y)
+        };
+        if let Some(e) = exact(mix(domain)) {
+            worst = worst.max(e.distance(mix(values)));
+        }
+    };
+    const THIRD: f64 = 1.0 / 3.0;
+    for j in 0..rows.saturating_sub(1) {
+        for i in 0..cols.saturating_sub(1) {
+            let k = j * cols + i;
+            let (r, d, rd) = (k + 1, k + cols, k + cols + 1);
+            if j == 0 {
+                probe(&[k, r], 0.5);
+            }
+            if i == 0 {
+                probe(&[k, d], 0.5);
+            }
+            probe(&[r, rd], 0.5);
+            probe(&[d, rd], 0.5);
+            probe(&[k, rd], 0.5);
+            probe(&[k, r, rd], THIRD);
+            probe(&[k, rd, d], THIRD);
+        }
+    }
+    worst
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -60,5 +103,13 @@ mod tests {
         let values: Vec<Point> = domain.iter().map(|&p| bend(p)).collect();
         let e = interpolation_error(&domain, &values, &tris, |p| Some(bend(p)));
         assert!((e - 1.0).abs() < 1e-12, "{e}");
+        // The lattice form probes the same points.
+        let g = crate::geom::Grid::regular(9, 7, 4, 3);
+        let t = crate::geom::lattice_triangles(4, 3);
+        let curve = |p: Point| Point::new(p.x + 0.1 * p.y * p.y, p.y + 0.05 * p.x * p.y);
+        let v: Vec<Point> = g.points.iter().map(|&p| curve(p)).collect();
+        let a = interpolation_error(&g.points, &v, &t, |p| Some(curve(p)));
+        let b = lattice_interpolation_error((4, 3), &g.points, &v, |p| Some(curve(p)));
+        assert_eq!(a, b);
     }
 }

@@ -15,7 +15,7 @@ mod image_mesh;
 mod measure;
 
 pub use image_mesh::{forward_plan, image_mesh_for, ImageMesh, MAX_PLAN_VERTICES};
-pub use measure::interpolation_error;
+pub use measure::{interpolation_error, lattice_interpolation_error};
 
 use crate::fmt::Num;
 use crate::geom::Point;
@@ -243,6 +243,10 @@ pub struct Plan {
     pub src: Vec<Point>,
     /// Triangles (indices into both lists), either orientation.
     pub triangles: Vec<[u32; 3]>,
+    /// `Some((cols, rows))` when `dst` is a lattice of that many node columns and rows, row by
+    /// row, triangulated as [`crate::geom::lattice_triangles`] does (a sampled field): the engine
+    /// then draws it without a general rasteriser (the same bytes, faster).
+    pub lattice: Option<(usize, usize)>,
 }
 
 impl Plan {

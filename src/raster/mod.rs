@@ -12,6 +12,7 @@
 
 mod fill;
 mod kernel;
+mod lattice;
 mod listed;
 mod mesh_driver;
 mod painter;
@@ -125,6 +126,29 @@ pub struct Layer<'a> {
     pub src: &'a [Point],
 }
 
+/// A destination mesh by parts: vertex positions, triangles, and (`lattice`) the node columns
+/// and rows when it is a lattice (see [`Plan::lattice`]).
+#[derive(Clone, Copy)]
+pub struct DestMesh<'a> {
+    /// Vertex positions in the destination.
+    pub dst: &'a [Point],
+    /// Triangles.
+    pub triangles: &'a [[u32; 3]],
+    /// Node columns and rows of a lattice.
+    pub lattice: Option<(usize, usize)>,
+}
+
+impl<'a> DestMesh<'a> {
+    /// The destination mesh of `plan`.
+    pub fn of(plan: &'a Plan) -> DestMesh<'a> {
+        DestMesh {
+            dst: &plan.dst,
+            triangles: &plan.triangles,
+            lattice: plan.lattice,
+        }
+    }
+}
+
 /// Per-triangle maps from destination triangles (`dst`) onto source triangles (`src`).
 /// Degenerate destination triangles cover no pixel and get the identity.
 pub(crate) fn triangle_maps(triangles: &[[u32; 3]], dst: &[Point], src: &[Point]) -> Vec<Affine> {
@@ -145,43 +169,53 @@ pub fn draw(source: &Source, plan: &Plan, sampling: Sampling, out: &mut RgbaImag
         source,
         src: &plan.src,
     };
-    draw_layer(layer, &plan.dst, &plan.triangles, sampling, out)
+    draw_layer(layer, DestMesh::of(plan), sampling, out)
 }
 
 /// [`draw`] of one layer over a destination mesh given by parts.
-pub fn draw_layer(
-    layer: Layer,
-    dst: &[Point],
-    triangles: &[[u32; 3]],
-    sampling: Sampling,
+pub fn draw_layer(layer: Layer, mesh: DestMesh, sampling: Sampling, out: &mut RgbaImage) {
+    let maps = triangle_maps(mesh.triangles, mesh.dst, layer.src);
+    let painter = painter::Painter::new(layer.source, None, sampling);
+    drive(mesh, &painter, &maps, &maps, out);
+}
+
+/// Runs the lattice driver when the mesh is a lattice it can draw, else the mesh driver.
+fn drive(
+    mesh: DestMesh,
+    painter: &painter::Painter,
+    maps_a: &[Affine],
+    maps_b: &[Affine],
     out: &mut RgbaImage,
 ) {
     let (w, h) = (out.width() as usize, out.height() as usize);
-    let raster = rasterize::MeshRaster::new(dst, triangles, w, h);
-    let maps = triangle_maps(triangles, dst, layer.src);
-    let painter = painter::Painter::new(layer.source, None, sampling);
-    mesh_driver::mesh_bands(&raster, &painter, &maps, &maps, out);
+    let axes = mesh
+        .lattice
+        .and_then(|shape| lattice::lattice_axes(mesh.dst, shape, (w, h)));
+    match axes {
+        Some((xs, ys)) if mesh.triangles.len() == 2 * (xs.len() - 1) * (ys.len() - 1) => {
+            lattice::lattice_bands(&xs, &ys, painter, maps_a, maps_b, out)
+        }
+        _ => {
+            let raster = rasterize::MeshRaster::new(mesh.dst, mesh.triangles, w, h);
+            mesh_driver::mesh_bands(&raster, painter, maps_a, maps_b, out);
+        }
+    }
 }
 
 /// The two-layer form (a morph frame): `(1 - d)·a + d·b`, mixed in `space`, both layers read
-/// through one destination mesh (`dst`, `triangles`) with their own source positions.
-#[allow(clippy::too_many_arguments)]
+/// through one destination mesh with their own source positions.
 pub fn draw_blend(
     a: Layer,
     b: Layer,
-    dst: &[Point],
-    triangles: &[[u32; 3]],
-    d: f32,
-    space: BlendSpace,
+    mesh: DestMesh,
+    (d, space): (f32, BlendSpace),
     sampling: Sampling,
     out: &mut RgbaImage,
 ) {
-    let (w, h) = (out.width() as usize, out.height() as usize);
-    let raster = rasterize::MeshRaster::new(dst, triangles, w, h);
-    let maps_a = triangle_maps(triangles, dst, a.src);
-    let maps_b = triangle_maps(triangles, dst, b.src);
+    let maps_a = triangle_maps(mesh.triangles, mesh.dst, a.src);
+    let maps_b = triangle_maps(mesh.triangles, mesh.dst, b.src);
     let painter = painter::Painter::new(a.source, Some((b.source, d, space)), sampling);
-    mesh_driver::mesh_bands(&raster, &painter, &maps_a, &maps_b, out);
+    drive(mesh, &painter, &maps_a, &maps_b, out);
 }
 
 /// Draws `source` through `map` into `out` (the map's plan for this source and target size).

@@ -141,6 +141,7 @@ impl Map for PiecewiseAffine {
             dst: self.mesh.points_b.clone(),
             src: self.mesh.points_a.clone(),
             triangles: self.mesh.triangles.clone(),
+            lattice: None,
         })
     }
 }

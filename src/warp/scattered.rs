@@ -124,6 +124,7 @@ pub fn field_plan(inverse: &ScatteredMap, target: (u32, u32), step: usize) -> Pl
         dst: mesh.points,
         src,
         triangles: mesh.triangles,
+        lattice: Some((mesh.cols, mesh.rows)),
     }
 }
 

@@ -5,7 +5,7 @@
 //! surfaces (so the one piecewise-affine engine draws it, seam-free).
 
 use crate::geom::{lattice_triangles, Grid, Point};
-use crate::map::{interpolation_error, Map, MapError, Plan, PlanRequest, Timed};
+use crate::map::{lattice_interpolation_error, Map, MapError, Plan, PlanRequest, Timed};
 use crate::mesh::Mesh;
 
 /// How far, in pixels, the triangle mesh that draws a spline grid warp may stray from the exact
@@ -275,7 +275,8 @@ pub fn sampled_mesh(src: &Grid, dst: &Grid, sub: usize) -> Mesh {
 }
 
 /// How far the fine mesh of `sub` samples per cell strays from both spline surfaces: the
-/// [`interpolation_error`] of its triangles against each surface, in parameter space.
+/// [`crate::map::interpolation_error`] of its triangles against each surface, in parameter
+/// space.
 pub fn mesh_error(src: &Grid, dst: &Grid, sub: usize) -> f64 {
     let surfaces = [
         SplineSurface::new(src.clone()),
@@ -309,12 +310,9 @@ fn cell_error(s: &SplineSurface, (i, j): (usize, usize), sub: usize) -> f64 {
         .map(|(iu, jv)| Point::new((i * sub + iu) as f64 / f, (j * sub + jv) as f64 / f))
         .collect();
     let values: Vec<Point> = domain.iter().map(|p| s.eval(p.x, p.y)).collect();
-    interpolation_error(
-        &domain,
-        &values,
-        &lattice_triangles(sub + 1, sub + 1),
-        |p| Some(s.eval(p.x, p.y)),
-    )
+    lattice_interpolation_error((sub + 1, sub + 1), &domain, &values, |p| {
+        Some(s.eval(p.x, p.y))
+    })
 }
 
 /// Cells whose coarse error is at least this fraction of the largest are checked at the
@@ -447,6 +445,7 @@ impl Map for SplineWarp {
             dst: m.points_b,
             src: m.points_a,
             triangles: m.triangles,
+            lattice: None,
         })
     }
 }

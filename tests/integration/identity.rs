@@ -56,7 +56,12 @@ fn an_image_blended_with_itself_through_identity_maps_is_itself() {
                     };
                     let mut out = RgbaImage::new(w, h);
                     let sampling = Sampling { filter, edge };
-                    draw_blend(layer, layer, &pts, &tris, 0.5, space, sampling, &mut out);
+                    let mesh = warpmorph::DestMesh {
+                        dst: &pts,
+                        triangles: &tris,
+                        lattice: None,
+                    };
+                    draw_blend(layer, layer, mesh, (0.5, space), sampling, &mut out);
                     let want = normalised(&img);
                     assert!(
                         out == want,
