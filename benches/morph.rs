@@ -10,7 +10,7 @@ use std::time::Duration;
 use warpmorph::io::image::{encode_png, load};
 use warpmorph::io::points::PointFile;
 use warpmorph::mesh::{border_points, Mesh};
-use warpmorph::{warp_image, Morph, MorphMap, MorphSettings, Timed, WarpSettings};
+use warpmorph::{warp_image_into, Morph, MorphMap, MorphSettings, Source, Timed, WarpSettings};
 
 fn scaled(name: &str, size: u32) -> (image::RgbaImage, Vec<warpmorph::geom::Point>) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples");
@@ -76,12 +76,20 @@ fn dense_warps(c: &mut Criterion) {
                 Point::new(p.x + 20.0 * (j as f64).sin(), p.y + 15.0 * (i as f64).cos());
         }
     }
+    // The image is decoded from a file without alpha, as `warpmorph warp` knows: the engine
+    // need not scan it.
     let settings = WarpSettings::default();
+    let source = Source::known_opaque(&img);
+    let warp_into = |map: &dyn warpmorph::Map, settings: &WarpSettings| {
+        let mut out = image::RgbaImage::new(size, size);
+        warp_image_into(&source, map, settings, &mut out).unwrap();
+        out
+    };
     g.bench_function("mesh_9x9", |b| {
         b.iter(|| {
             pool.install(|| {
                 let warp = SplineWarp::new(moved.clone(), rest.clone()).unwrap();
-                warp_image(&img, &warp, &settings).unwrap()
+                warp_into(&warp, &settings)
             })
         })
     });
@@ -129,7 +137,7 @@ fn dense_warps(c: &mut Criterion) {
             b.iter(|| {
                 pool.install(|| {
                     let warp = ScatteredWarp::new(src.clone(), dst.clone(), method).unwrap();
-                    warp_image(&img, &warp, &settings).unwrap()
+                    warp_into(&warp, &settings)
                 })
             })
         });
@@ -159,7 +167,7 @@ fn dense_warps(c: &mut Criterion) {
         warpmorph::Map::plan(&ffd, &warpmorph::map::PlanRequest::same_size(size, size)).unwrap();
     eprintln!("ffd bench: mesh of {} nodes", plan.dst.len());
     g.bench_function("ffd_5x5_end_to_end", |b| {
-        b.iter(|| pool.install(|| warp_image(&img, &ffd, &settings).unwrap()))
+        b.iter(|| pool.install(|| warp_into(&ffd, &settings)))
     });
     g.finish();
 }

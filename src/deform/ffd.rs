@@ -74,6 +74,8 @@ pub struct Ffd {
     frame: Frame,
     /// Degree along S (l) and along T (m).
     degree: (usize, usize),
+    /// The binomial coefficients of both degrees.
+    binomials: (Vec<f64>, Vec<f64>),
     /// Moved control points, (l + 1) x (m + 1), row by row (j outer, i inner).
     control: Vec<Point>,
     /// Children in this FFD's local coordinates, applied before its own sum.
@@ -110,8 +112,9 @@ pub enum FfdError {
 
 /// The Bernstein weights of degree `n` at `x` into `out[..=n]`, by de Casteljau's recurrence
 /// B(i, k) = (1 - x)·B(i, k - 1) + x·B(i - 1, k - 1): only sums of positive terms, so no
-/// cancellation at any degree (the power form loses everything past degree ~30).
-fn bernstein(n: usize, x: f64, out: &mut [f64]) {
+/// cancellation at any degree. O(n²): the reference [`weights`] is checked against.
+#[cfg(test)]
+fn de_casteljau(n: usize, x: f64, out: &mut [f64]) {
     out[0] = 1.0;
     let u = 1.0 - x;
     for k in 1..=n {
@@ -120,6 +123,36 @@ fn bernstein(n: usize, x: f64, out: &mut [f64]) {
             out[i] = u * out[i] + x * out[i - 1];
         }
         out[0] *= u;
+    }
+}
+
+/// The binomial coefficients C(n, i), i = 0..=n (exact in f64 up to n = 256 within a relative
+/// 1e-15).
+fn binomials(n: usize) -> Vec<f64> {
+    let mut c = vec![1.0; n + 1];
+    for i in 1..=n {
+        c[i] = c[i - 1] * (n + 1 - i) as f64 / i as f64;
+    }
+    c
+}
+
+/// The Bernstein weights C(n, i)·x^i·(1 - x)^(n - i) at `x` into `out[..=n]`, from the
+/// binomials `c` of degree n, as products of powers built up by multiplication: positive terms
+/// only (no cancellation at any degree; equal to de Casteljau's recurrence within a relative
+/// 1e-12 up to degree 256, tested), in O(n).
+fn weights(c: &[f64], x: f64, out: &mut [f64]) {
+    let n = c.len() - 1;
+    let u = 1.0 - x;
+    // out[i] = C(n, i)·x^i first, then times u^(n - i) from the top down.
+    let mut p = 1.0;
+    for i in 0..=n {
+        out[i] = c[i] * p;
+        p *= x;
+    }
+    let mut q = 1.0;
+    for i in (0..=n).rev() {
+        out[i] *= q;
+        q *= u;
     }
 }
 
@@ -151,6 +184,7 @@ impl Ffd {
         Ok(Ffd {
             frame,
             degree: (l, m),
+            binomials: (binomials(l), binomials(m)),
             control,
             children: Vec::new(),
         })
@@ -177,14 +211,23 @@ impl Ffd {
             (s, t) = (q.x, q.y);
         }
         let (l, m) = self.degree;
-        let (mut bs, mut bt) = ([0.0; MAX_DEGREE + 1], [0.0; MAX_DEGREE + 1]);
-        bernstein(l, s, &mut bs);
-        bernstein(m, t, &mut bt);
+        // Weights on the stack for the usual degrees, on the heap for the rest.
+        const SMALL: usize = 16;
+        let (mut sb, mut tb) = ([0.0; SMALL + 1], [0.0; SMALL + 1]);
+        let mut heap = Vec::new();
+        let (bs, bt): (&mut [f64], &mut [f64]) = if l <= SMALL && m <= SMALL {
+            (&mut sb[..=l], &mut tb[..=m])
+        } else {
+            heap.resize(l + m + 2, 0.0);
+            heap.split_at_mut(l + 1)
+        };
+        weights(&self.binomials.0, s, bs);
+        weights(&self.binomials.1, t, bt);
+        let nl = l + 1;
         let (mut x, mut y) = (0.0, 0.0);
-        for (j, wj) in bt.iter().enumerate().take(m + 1) {
-            let row = &self.control[j * (l + 1)..(j + 1) * (l + 1)];
+        for (row, wj) in self.control.chunks_exact(nl).zip(bt.iter()) {
             let (mut rx, mut ry) = (0.0, 0.0);
-            for (c, wi) in row.iter().zip(&bs) {
+            for (c, wi) in row.iter().zip(bs.iter()) {
                 rx += wi * c.x;
                 ry += wi * c.y;
             }
@@ -218,6 +261,7 @@ impl Timed for Ffd {
         Ffd {
             frame: self.frame,
             degree: self.degree,
+            binomials: self.binomials.clone(),
             control: rest
                 .iter()
                 .zip(&self.control)
@@ -361,9 +405,9 @@ mod tests {
     }
 
     #[test]
-    fn bernstein_weights_sum_to_one_and_match_the_power_form() {
+    fn bernstein_weights_sum_to_one_and_match_the_power_form_and_de_casteljau() {
         let mut w = [0.0; MAX_DEGREE + 1];
-        bernstein(5, 0.3, &mut w);
+        weights(&binomials(5), 0.3, &mut w);
         let power = |i: u32| {
             let c = [1.0, 5.0, 10.0, 10.0, 5.0, 1.0][i as usize];
             c * 0.7f64.powi(5 - i as i32) * 0.3f64.powi(i as i32)
@@ -371,7 +415,22 @@ mod tests {
         for (i, wi) in w.iter().enumerate().take(6) {
             assert!((wi - power(i as u32)).abs() < 1e-15);
         }
-        bernstein(256, 0.77, &mut w);
+        weights(&binomials(256), 0.77, &mut w);
         assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        let mut d = [0.0; MAX_DEGREE + 1];
+        for n in [1usize, 3, 17, 31, 32, 100, 256] {
+            for x in [0.0, 1e-3, 0.37, 0.5, 0.9, 1.0] {
+                weights(&binomials(n), x, &mut w);
+                de_casteljau(n, x, &mut d);
+                for i in 0..=n {
+                    assert!(
+                        (w[i] - d[i]).abs() <= 1e-12 * d[i] + 1e-30,
+                        "n {n} x {x} i {i}: {} vs {}",
+                        w[i],
+                        d[i]
+                    );
+                }
+            }
+        }
     }
 }

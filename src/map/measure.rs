@@ -24,7 +24,8 @@ pub fn interpolation_error(
             )
         };
         if let Some(e) = exact(mix(domain)) {
-            worst = worst.max(e.distance(mix(values)));
+            let d = e - mix(values);
+            worst = worst.max(d.dot(d));
         }
     };
     const THIRD: f64 = 1.0 / 3.0;
@@ -34,7 +35,7 @@ pub fn interpolation_error(
         probe([0.5, 0.0, 0.5], t);
         probe([THIRD, THIRD, THIRD], t);
     }
-    worst
+    worst.sqrt()
 }
 
 /// [`interpolation_error`] of a lattice of `cols` x `rows` nodes (row by row) triangulated as
@@ -56,7 +57,8 @@ pub fn lattice_interpolation_error(
             Point::new(x, y)
         };
         if let Some(e) = exact(mix(domain)) {
-            worst = worst.max(e.distance(mix(values)));
+            let d = e - mix(values);
+            worst = worst.max(d.dot(d));
         }
     };
     const THIRD: f64 = 1.0 / 3.0;
@@ -77,7 +79,7 @@ pub fn lattice_interpolation_error(
             probe(&[k, rd, d], THIRD);
         }
     }
-    worst
+    worst.sqrt()
 }
 
 #[cfg(test)]

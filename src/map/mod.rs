@@ -72,7 +72,7 @@ pub trait Map: Send + Sync {
     /// Moves every point in place (the batch form: one dynamic call for all of them).
     fn apply_all(&self, pts: &mut [Point]) -> Result<(), MapError> {
         for p in pts.iter_mut() {
-            *p = self.apply(*p).ok_or(MapError::Outside {
+            *p = self.apply(*p).ok_or_else(|| MapError::Outside {
                 domain: self.domain(),
                 x: p.x,
                 y: p.y,

@@ -11,7 +11,7 @@ use crate::io::points::PointFile;
 use crate::io::sequence::Frame as SeqFrame;
 use crate::map::{Map, PlanRequest, Timed};
 use crate::mesh::border_points_in;
-use crate::raster::{draw, Filter, Sampling, Source};
+use crate::raster::{draw, Filter, Sampling};
 use crate::shape::deform::deform_drawing;
 use crate::shape::render::render;
 use crate::shape::{svg, Rgba};
@@ -233,7 +233,7 @@ pub fn deform(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
         filter: job.filter,
         ..Sampling::default()
     };
-    let source = Source::new(&img.image);
+    let source = super::inputs::source(&img);
     let name = crate::io::display_name(&job.input);
     let plan_of = |m: &dyn Map| {
         m.plan(&request)

@@ -83,6 +83,16 @@ pub fn resize_premultiplied(img: &RgbaImage, w: u32, h: u32) -> RgbaImage {
     })
 }
 
+/// The engine's source for a decoded image: not scanned for alpha when its file had no alpha
+/// channel.
+pub(crate) fn source(img: &Loaded) -> crate::raster::Source<'_> {
+    if img.has_alpha {
+        crate::raster::Source::new(&img.image)
+    } else {
+        crate::raster::Source::known_opaque(&img.image)
+    }
+}
+
 /// Loads an image, refusing more than `max_pixels`.
 pub(crate) fn load_image(path: &Path, max_pixels: u64) -> Result<Loaded, Error> {
     Ok(crate::io::image::load_limited(path, max_pixels)?)

@@ -8,7 +8,7 @@ use crate::error::{Error, Warning};
 use crate::io::grid::GridFile;
 use crate::io::points::PointFile;
 use crate::mesh::Correspondence;
-use crate::raster::{warp_image, EdgeMode, Sampling, WarpSettings};
+use crate::raster::{warp_image_into, EdgeMode, Sampling, WarpSettings};
 use crate::warp::{PiecewiseAffine, ScatteredWarp, SplineWarp};
 use std::path::PathBuf;
 
@@ -144,11 +144,14 @@ pub fn warp(job: &WarpJob, report: &dyn Report) -> Result<Done, Error> {
     let built = job.build(size, report)?;
     let alpha = img.has_alpha || !built.covers || job.sampling.edge == EdgeMode::Transparent;
     let encoding = job.output.encoding(alpha)?;
+    let source = super::inputs::source(&img);
     super::emit(&job.output, encoding, report, |t| {
-        let out = if t >= 1.0 {
-            warp_image(&img.image, &built.map, &built.settings)?
+        let mut out = image::RgbaImage::new(size.0, size.1);
+        if t >= 1.0 {
+            warp_image_into(&source, &built.map, &built.settings, &mut out)?
         } else {
-            warp_image(&img.image, &built.map.at_boxed(t.max(0.0)), &built.settings)?
+            let at = built.map.at_boxed(t.max(0.0));
+            warp_image_into(&source, &at, &built.settings, &mut out)?
         };
         Ok(out.into())
     })

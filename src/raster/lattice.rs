@@ -1,14 +1,15 @@
 //! The lattice driver: a plan whose destination mesh is a regular lattice of integer nodes split
 //! as [`crate::geom::lattice_triangles`] splits it (a sampled field: TPS, MLS) needs no general
-//! rasteriser. Which triangle owns a pixel follows from the node coordinates alone, by the same
-//! fill rule the mesh rasteriser applies, so both drivers give the same bytes (tested), and each
-//! row is one run of listed positions for the kernel.
+//! rasteriser and no per-triangle maps. Which triangle owns a pixel follows from the node
+//! coordinates alone, by the same fill rule the mesh rasteriser applies (tested pixel by pixel);
+//! a span's source positions come straight from its triangle's three nodes (legs along the axes,
+//! so no inversion); and each row is one run of listed positions for the kernel.
 
 use super::fill::fill;
 use super::listed::Rows;
 use super::painter::{Painter, SpanMap};
 use super::rasterize::BAND_ROWS;
-use crate::geom::Affine;
+use crate::geom::Point;
 use image::RgbaImage;
 use rayon::prelude::*;
 
@@ -81,13 +82,88 @@ fn row_spans(xs: &[i64], ys: &[i64], j: usize, y: i64, out: &mut Vec<(usize, usi
     }
 }
 
-/// Draws a lattice plan (see [`lattice_axes`]) into `out`, the same bytes as the mesh driver.
+/// A triangle's affine map: its origin node's source position and the slopes along x and y.
+type TriangleMap = (Point, (f64, f64), (f64, f64));
+
+/// The affine maps of one cell row's triangles, from the source positions of the lattice's
+/// nodes: for each triangle (index 2c + {0, 1} of cell c in the row, as `lattice_triangles`
+/// numbers them), its first node's source position and its slopes along x and y. Legs run
+/// along the axes, so no triangle is inverted.
+#[derive(Default)]
+struct RowMaps {
+    /// Per triangle of the row.
+    maps: Vec<TriangleMap>,
+    /// The cell row they are of.
+    row: Option<usize>,
+}
+
+impl RowMaps {
+    fn fill(&mut self, src: &[Point], xs: &[i64], ys: &[i64], j: usize) {
+        if self.row == Some(j) {
+            return;
+        }
+        let cols = xs.len();
+        let h = (ys[j + 1] - ys[j]) as f64;
+        self.maps.clear();
+        let slope = |a: usize, b: usize, len: f64| {
+            ((src[b].x - src[a].x) / len, (src[b].y - src[a].y) / len)
+        };
+        for i in 0..cols - 1 {
+            let w = (xs[i + 1] - xs[i]) as f64;
+            let k = j * cols + i;
+            let (r, d, rd) = (k + 1, k + cols, k + cols + 1);
+            // Upper triangle k, r, rd: x runs k -> r, y runs r -> rd; lower k, rd, d: x runs
+            // d -> rd, y runs k -> d.
+            self.maps.push((src[k], slope(k, r, w), slope(r, rd, h)));
+            self.maps.push((src[k], slope(d, rd, w), slope(k, d, h)));
+        }
+        self.row = Some(j);
+    }
+
+    /// The source positions of the span of triangle `tri` (of this row) from column `x0` of row
+    /// `y`.
+    #[inline]
+    fn span(&self, xs: &[i64], ys: &[i64], j: usize, tri: usize, x0: usize, y: i64) -> SpanMap {
+        let cols = xs.len();
+        let local = tri - 2 * j * (cols - 1);
+        let (o, ex, ey) = self.maps[local];
+        let i = local / 2;
+        let (u, v) = ((x0 as i64 - xs[i]) as f64, (y - ys[j]) as f64);
+        SpanMap {
+            start: (o.x + u * ex.0 + v * ey.0, o.y + u * ex.1 + v * ey.1),
+            step: ex,
+        }
+    }
+}
+
+/// Whether triangle `tri`'s three nodes read where they lie.
+fn identity_triangle(src: &[Point], dst_x: &[i64], dst_y: &[i64], tri: usize) -> bool {
+    let cols = dst_x.len();
+    let c = tri / 2;
+    let (i, j) = (c % (cols - 1), c / (cols - 1));
+    let k = j * cols + i;
+    let nodes = if tri % 2 == 0 {
+        [(k, i, j), (k + 1, i + 1, j), (k + cols + 1, i + 1, j + 1)]
+    } else {
+        [
+            (k, i, j),
+            (k + cols + 1, i + 1, j + 1),
+            (k + cols, i, j + 1),
+        ]
+    };
+    nodes
+        .iter()
+        .all(|&(n, a, b)| src[n] == Point::new(dst_x[a] as f64, dst_y[b] as f64))
+}
+
+/// Draws a lattice plan (see [`lattice_axes`]) into `out`: `src_a` are the nodes' source
+/// positions in the painter's first source, `src_b` in its second.
 pub(crate) fn lattice_bands(
     xs: &[i64],
     ys: &[i64],
     painter: &Painter,
-    maps_a: &[Affine],
-    maps_b: &[Affine],
+    src_a: &[Point],
+    src_b: &[Point],
     out: &mut RgbaImage,
 ) {
     let w = out.width() as usize;
@@ -95,10 +171,13 @@ pub(crate) fn lattice_bands(
     let src = painter.first().image();
     let same_size = src.dimensions() == out.dimensions();
     let src_raw = src.as_raw();
+    let triangles = 2 * (xs.len() - 1) * (ys.len() - 1);
     let identity: Vec<bool> = if painter.blends() || !same_size {
         Vec::new()
     } else {
-        maps_a.iter().map(|m| *m == Affine::IDENTITY).collect()
+        (0..triangles)
+            .map(|t| identity_triangle(src_a, xs, ys, t))
+            .collect()
     };
     let copies = |tri: usize| !identity.is_empty() && identity[tri];
     let listed = painter.lists();
@@ -106,8 +185,15 @@ pub(crate) fn lattice_bands(
     buf.par_chunks_mut(stride * BAND_ROWS)
         .enumerate()
         .for_each_init(
-            || (Rows::default(), Vec::new()),
-            |(rows, spans), (band, chunk)| {
+            || {
+                (
+                    Rows::default(),
+                    Vec::new(),
+                    RowMaps::default(),
+                    RowMaps::default(),
+                )
+            },
+            |(rows, spans, maps_a, maps_b), (band, chunk)| {
                 let y_base = band * BAND_ROWS;
                 if listed {
                     rows.clear(chunk.len() / 4);
@@ -117,6 +203,10 @@ pub(crate) fn lattice_bands(
                     let y = (y_base + r) as i64;
                     while j + 2 < ys.len() && ys[j + 1] <= y {
                         j += 1;
+                    }
+                    maps_a.fill(src_a, xs, ys, j);
+                    if painter.blends() {
+                        maps_b.fill(src_b, xs, ys, j);
                     }
                     row_spans(xs, ys, j, y, spans);
                     for &(tri, x0, x1) in spans.iter() {
@@ -130,16 +220,20 @@ pub(crate) fn lattice_bands(
                         if listed {
                             let first = r * w;
                             let (i, k) = (first + x0, first + x1);
-                            let line = SpanMap::of_affine(&maps_a[tri], x0, yu).line();
+                            let line = maps_a.span(xs, ys, j, tri, x0, y).line();
                             fill(&mut rows.xa[i..k], &mut rows.ya[i..k], line);
                             if painter.blends() {
-                                let line = SpanMap::of_affine(&maps_b[tri], x0, yu).line();
+                                let line = maps_b.span(xs, ys, j, tri, x0, y).line();
                                 fill(&mut rows.xb[i..k], &mut rows.yb[i..k], line);
                             }
                             rows.covered.mark(i, k);
                         } else {
-                            let ma = SpanMap::of_affine(&maps_a[tri], x0, yu);
-                            let mb = SpanMap::of_affine(&maps_b[tri], x0, yu);
+                            let ma = maps_a.span(xs, ys, j, tri, x0, y);
+                            let mb = if painter.blends() {
+                                maps_b.span(xs, ys, j, tri, x0, y)
+                            } else {
+                                ma
+                            };
                             painter.paint(ma, mb, &mut row[x0 * 4..x1 * 4]);
                         }
                     }
@@ -154,7 +248,7 @@ pub(crate) fn lattice_bands(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geom::{axis_nodes, lattice_triangles, Point};
+    use crate::geom::{axis_nodes, lattice_triangles, Affine};
     use crate::raster::mesh_driver::mesh_bands;
     use crate::raster::rasterize::MeshRaster;
     use crate::raster::{triangle_maps, BlendSpace, EdgeMode, Filter, Sampling, Source};
@@ -207,6 +301,34 @@ mod tests {
     }
 
     #[test]
+    fn span_positions_are_the_triangles_affine_maps() {
+        let (xs, ys) = (vec![0i64, 5, 9], vec![0i64, 3, 7]);
+        let dst: Vec<Point> = ys
+            .iter()
+            .flat_map(|&y| xs.iter().map(move |&x| Point::new(x as f64, y as f64)))
+            .collect();
+        let src: Vec<Point> = dst
+            .iter()
+            .map(|p| Point::new(p.x * 1.3 + p.y * p.y * 0.1, p.y - 0.2 * p.x * p.x))
+            .collect();
+        let tris = lattice_triangles(3, 3);
+        let maps = triangle_maps(&tris, &dst, &src);
+        let mut rm = RowMaps::default();
+        for (t, m) in maps.iter().enumerate() {
+            let j = t / 4;
+            rm.fill(&src, &xs, &ys, j);
+            for (x0, y) in [(0usize, 0i64), (5, 3), (7, 4), (2, 6)] {
+                let s = rm.span(&xs, &ys, j, t, x0, y);
+                let e = SpanMap::of_affine(m, x0, y as usize);
+                assert!(
+                    (s.start.0 - e.start.0).abs() < 1e-9 && (s.start.1 - e.start.1).abs() < 1e-9
+                );
+                assert!((s.step.0 - e.step.0).abs() < 1e-12 && (s.step.1 - e.step.1).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
     fn lattice_and_mesh_drivers_give_the_same_bytes() {
         let mut rng = crate::testutil::Lcg::new(31);
         for case in 0..40 {
@@ -246,50 +368,41 @@ mod tests {
             let axes = lattice_axes(&dst, (xs.len(), ys.len()), (w, h)).expect("a lattice");
             let raster = MeshRaster::new(&dst, &tris, w, h);
             let identity = vec![Affine::IDENTITY; tris.len()];
-            for (k, (first, blend, sampling, a, b)) in [
-                (&sa, None, Sampling::default(), &ma, &ma),
-                (
-                    &sa,
-                    Some((&sa, 0.3, BlendSpace::Srgb)),
-                    Sampling::default(),
-                    &ma,
-                    &mb,
-                ),
-                (
-                    &sb,
-                    None,
-                    Sampling {
-                        filter: Filter::Bicubic,
-                        edge: EdgeMode::Reflect,
-                    },
-                    &ma,
-                    &ma,
-                ),
-                (&sa, None, Sampling::default(), &identity, &identity),
-                (
-                    &sa,
-                    None,
-                    Sampling {
-                        filter: Filter::Nearest,
-                        edge: EdgeMode::Clamp,
-                    },
-                    &mb,
-                    &mb,
-                ),
-            ]
-            .into_iter()
-            .enumerate()
-            {
+            let nearest = Sampling {
+                filter: Filter::Nearest,
+                edge: EdgeMode::Clamp,
+            };
+            let bicubic = Sampling {
+                filter: Filter::Bicubic,
+                edge: EdgeMode::Reflect,
+            };
+            let blend = Some((&sa, 0.3, BlendSpace::Srgb));
+            let plain = Sampling::default();
+            let cases = [
+                (&sa, None, plain, (&src_a, &src_a), (&ma, &ma)),
+                (&sa, blend, plain, (&src_a, &src_b), (&ma, &mb)),
+                (&sb, None, bicubic, (&src_a, &src_a), (&ma, &ma)),
+                (&sa, None, plain, (&dst, &dst), (&identity, &identity)),
+                (&sa, None, nearest, (&src_b, &src_b), (&mb, &mb)),
+            ];
+            for (k, (first, blend, sampling, nodes, maps)) in cases.into_iter().enumerate() {
                 let p = Painter::new(first, blend, sampling);
                 let blank =
                     image::RgbaImage::from_pixel(w as u32, h as u32, image::Rgba([1, 2, 3, 4]));
                 let (mut by_mesh, mut by_lattice) = (blank.clone(), blank);
-                mesh_bands(&raster, &p, a, b, &mut by_mesh);
-                lattice_bands(&axes.0, &axes.1, &p, a, b, &mut by_lattice);
-                assert!(
-                    by_mesh == by_lattice,
-                    "case {case} ({w}x{h}, step {step}), painter {k}"
+                mesh_bands(&raster, &p, maps.0, maps.1, &mut by_mesh);
+                lattice_bands(&axes.0, &axes.1, &p, nodes.0, nodes.1, &mut by_lattice);
+                // Positions from the nodes and from the inverted triangle maps agree to ~1e-12
+                // px: one level at most where a value rounds the other way, and no pixel left
+                // out or drawn twice.
+                let r = crate::diff::compare(&by_mesh, &by_lattice, 1).unwrap();
+                assert_eq!(
+                    r.differing, 0,
+                    "case {case} ({w}x{h}, step {step}), painter {k}: {r:?}"
                 );
+                if k == 3 {
+                    assert!(by_mesh == by_lattice, "identity copies");
+                }
             }
         }
     }

@@ -87,8 +87,22 @@ impl<'a> Source<'a> {
         Source::of(Cow::Owned(image))
     }
 
+    /// A source borrowing `image`, which the caller knows to be opaque (decoded from a file
+    /// without an alpha channel, say), so it is not scanned; debug builds check it.
+    pub fn known_opaque(image: &'a RgbaImage) -> Source<'a> {
+        debug_assert!(
+            all_opaque(image.as_raw()),
+            "the image has a pixel that is not opaque"
+        );
+        Source {
+            image: Cow::Borrowed(image),
+            opaque: true,
+            premul: OnceLock::new(),
+        }
+    }
+
     fn of(image: Cow<'a, RgbaImage>) -> Source<'a> {
-        let opaque = image.pixels().all(|p| p[3] == 255);
+        let opaque = all_opaque(image.as_raw());
         Source {
             image,
             opaque,
@@ -117,6 +131,23 @@ impl<'a> Source<'a> {
     }
 }
 
+/// Whether every pixel of RGBA8 bytes has alpha 255: the alpha bytes of 1024 pixels ANDed
+/// together as 64-bit words (two pixels a word) between checks.
+fn all_opaque(raw: &[u8]) -> bool {
+    const ALPHA: u64 = 0xff00_0000_ff00_0000;
+    let mut blocks = raw.chunks_exact(8 * 512);
+    for b in &mut blocks {
+        let mut acc = ALPHA;
+        for w in b.chunks_exact(8) {
+            acc &= u64::from_le_bytes(w.try_into().expect("8 bytes"));
+        }
+        if acc & ALPHA != ALPHA {
+            return false;
+        }
+    }
+    blocks.remainder().chunks_exact(4).all(|p| p[3] == 255)
+}
+
 /// One layer of a blended draw: a source and where each plan vertex reads in it.
 #[derive(Clone, Copy)]
 pub struct Layer<'a> {
@@ -128,7 +159,7 @@ pub struct Layer<'a> {
 
 /// A destination mesh by parts: vertex positions, triangles, and (`lattice`) the node columns
 /// and rows when it is a lattice (see [`Plan::lattice`]).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub struct DestMesh<'a> {
     /// Vertex positions in the destination.
     pub dst: &'a [Point],
@@ -174,17 +205,17 @@ pub fn draw(source: &Source, plan: &Plan, sampling: Sampling, out: &mut RgbaImag
 
 /// [`draw`] of one layer over a destination mesh given by parts.
 pub fn draw_layer(layer: Layer, mesh: DestMesh, sampling: Sampling, out: &mut RgbaImage) {
-    let maps = triangle_maps(mesh.triangles, mesh.dst, layer.src);
     let painter = painter::Painter::new(layer.source, None, sampling);
-    drive(mesh, &painter, &maps, &maps, out);
+    drive(mesh, &painter, layer.src, layer.src, out);
 }
 
-/// Runs the lattice driver when the mesh is a lattice it can draw, else the mesh driver.
+/// Runs the lattice driver when the mesh is a lattice it can draw, else the mesh driver, with
+/// `src_a` and `src_b` the vertices' source positions in the painter's two sources.
 fn drive(
     mesh: DestMesh,
     painter: &painter::Painter,
-    maps_a: &[Affine],
-    maps_b: &[Affine],
+    src_a: &[Point],
+    src_b: &[Point],
     out: &mut RgbaImage,
 ) {
     let (w, h) = (out.width() as usize, out.height() as usize);
@@ -193,11 +224,16 @@ fn drive(
         .and_then(|shape| lattice::lattice_axes(mesh.dst, shape, (w, h)));
     match axes {
         Some((xs, ys)) if mesh.triangles.len() == 2 * (xs.len() - 1) * (ys.len() - 1) => {
-            lattice::lattice_bands(&xs, &ys, painter, maps_a, maps_b, out)
+            lattice::lattice_bands(&xs, &ys, painter, src_a, src_b, out)
         }
         _ => {
+            let maps_a = triangle_maps(mesh.triangles, mesh.dst, src_a);
+            let maps_b = painter
+                .blends()
+                .then(|| triangle_maps(mesh.triangles, mesh.dst, src_b));
             let raster = rasterize::MeshRaster::new(mesh.dst, mesh.triangles, w, h);
-            mesh_driver::mesh_bands(&raster, painter, maps_a, maps_b, out);
+            let b = maps_b.as_deref().unwrap_or(&maps_a);
+            mesh_driver::mesh_bands(&raster, painter, &maps_a, b, out);
         }
     }
 }
@@ -212,10 +248,8 @@ pub fn draw_blend(
     sampling: Sampling,
     out: &mut RgbaImage,
 ) {
-    let maps_a = triangle_maps(mesh.triangles, mesh.dst, a.src);
-    let maps_b = triangle_maps(mesh.triangles, mesh.dst, b.src);
     let painter = painter::Painter::new(a.source, Some((b.source, d, space)), sampling);
-    drive(mesh, &painter, &maps_a, &maps_b, out);
+    drive(mesh, &painter, a.src, b.src, out);
 }
 
 /// Draws `source` through `map` into `out` (the map's plan for this source and target size).
@@ -256,4 +290,24 @@ pub fn warp_image(
     let mut out = RgbaImage::new(image.width(), image.height());
     warp_image_into(&Source::new(image), map, settings, &mut out)?;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn opacity_is_found_in_every_position() {
+        for n in [0usize, 1, 7, 511, 512, 513, 3000] {
+            let mut raw = vec![255u8; n * 4];
+            assert!(all_opaque(&raw), "{n}");
+            for k in 0..n {
+                raw[k * 4 + 3] = 254;
+                assert!(!all_opaque(&raw), "{n} {k}");
+                raw[k * 4 + 3] = 255;
+                raw[k * 4] = 0;
+                assert!(all_opaque(&raw));
+            }
+        }
+    }
 }

@@ -71,8 +71,22 @@ pub struct ScatteredWarp {
     from: Vec<Point>,
     to: Vec<Point>,
     method: Scattered,
-    forward: ScatteredMap,
+    /// Fitted on first use: drawing an image needs only the inverse.
+    forward: std::sync::OnceLock<Option<ScatteredMap>>,
     inverse: ScatteredMap,
+}
+
+/// Whether a point set spans an area: not all on one line (nor all at one place).
+fn spans_area(p: &[Point]) -> bool {
+    let Some(&a) = p.first() else { return false };
+    let far = p
+        .iter()
+        .max_by(|x, y| x.distance(a).total_cmp(&y.distance(a)));
+    let Some(&b) = far else { return false };
+    let (ab, len) = (b - a, b.distance(a));
+    len > 0.0
+        && p.iter()
+            .any(|&q| (q - a).cross(ab).abs() > 1e-9 * len * len.max(1.0))
 }
 
 /// A scattered warp that cannot be fitted: the method and why.
@@ -93,13 +107,25 @@ impl ScatteredWarp {
         method: Scattered,
     ) -> Result<ScatteredWarp, ScatteredError> {
         let err = |source| ScatteredError { method, source };
-        let forward = ScatteredMap::fit(method, &from, &to).map_err(err)?;
         let inverse = ScatteredMap::fit(method, &to, &from).map_err(err)?;
+        // The forward fit has the same conditions on the source points: checked now, fitted
+        // when first needed.
+        if matches!(
+            method,
+            Scattered::Tps { .. }
+                | Scattered::Mls {
+                    kind: MlsKind::Affine,
+                    ..
+                }
+        ) && !spans_area(&from)
+        {
+            return Err(err(FitError::Singular));
+        }
         Ok(ScatteredWarp {
             from,
             to,
             method,
-            forward,
+            forward: std::sync::OnceLock::new(),
             inverse,
         })
     }
@@ -133,7 +159,10 @@ impl Map for ScatteredWarp {
         if self.is_identity() {
             return Some(p);
         }
-        let q = self.forward.eval(p);
+        let forward = self
+            .forward
+            .get_or_init(|| ScatteredMap::fit(self.method, &self.from, &self.to).ok());
+        let q = forward.as_ref()?.eval(p);
         q.is_finite().then_some(q)
     }
     fn kind(&self) -> &'static str {

@@ -5,7 +5,7 @@
 //! surfaces (so the one piecewise-affine engine draws it, seam-free).
 
 use crate::geom::{lattice_triangles, Grid, Point};
-use crate::map::{lattice_interpolation_error, Map, MapError, Plan, PlanRequest, Timed};
+use crate::map::{Map, MapError, Plan, PlanRequest, Timed};
 use crate::mesh::Mesh;
 
 /// How far, in pixels, the triangle mesh that draws a spline grid warp may stray from the exact
@@ -287,14 +287,38 @@ pub fn mesh_error(src: &Grid, dst: &Grid, sub: usize) -> f64 {
         .fold(0.0, |m, c| m.max(c.2))
 }
 
-/// [`mesh_error`] of each grid cell and surface: ((column, row), surface, error).
+/// Whether a grid's points are an affine function of their (column, row): then its surface is
+/// that affine map (Catmull-Rom reproduces linear functions, and so do its linear end
+/// conditions), which every mesh follows exactly.
+fn is_affine(g: &Grid) -> bool {
+    let (o, u, v) = (g.at(0, 0), g.at(1, 0) - g.at(0, 0), g.at(0, 1) - g.at(0, 0));
+    let scale = g
+        .points
+        .iter()
+        .fold(1.0f64, |m, p| m.max(p.x.abs()).max(p.y.abs()));
+    (0..g.rows).all(|j| {
+        (0..g.cols).all(|i| {
+            let want = o + u * i as f64 + v * j as f64;
+            g.at(i, j).distance(want) <= 1e-12 * scale
+        })
+    })
+}
+
+/// [`mesh_error`] of each grid cell and surface: ((column, row), surface, error). An affine
+/// surface's cells are exactly 0 (and not measured).
 fn cell_errors(surfaces: &[SplineSurface; 2], sub: usize) -> Vec<((usize, usize), usize, f64)> {
     let g = surfaces[0].grid();
+    let flat = surfaces.each_ref().map(|s| is_affine(s.grid()));
     let mut out = Vec::with_capacity((g.cols - 1) * (g.rows - 1) * 2);
     for j in 0..g.rows - 1 {
         for i in 0..g.cols - 1 {
             for (k, s) in surfaces.iter().enumerate() {
-                out.push(((i, j), k, cell_error(s, (i, j), sub)));
+                let e = if flat[k] {
+                    0.0
+                } else {
+                    cell_error(s, (i, j), sub)
+                };
+                out.push(((i, j), k, e));
             }
         }
     }
@@ -302,17 +326,51 @@ fn cell_errors(surfaces: &[SplineSurface; 2], sub: usize) -> Vec<((usize, usize)
 }
 
 /// [`mesh_error`] of grid cell `(i, j)` of one surface: its `sub` x `sub` sub-cells split as
-/// [`sampled_mesh`] splits them.
+/// [`sampled_mesh`] splits them, measured at the probes of
+/// [`crate::map::lattice_interpolation_error`] (the same numbers: tested). The vertices and the
+/// edge and diagonal midpoints together are the lattice of half the spacing, evaluated
+/// row-separably ([`SplineSurface::eval_grid`]); the centroids one by one.
 fn cell_error(s: &SplineSurface, (i, j): (usize, usize), sub: usize) -> f64 {
-    let f = sub as f64;
-    let domain: Vec<Point> = (0..=sub)
-        .flat_map(|jv| (0..=sub).map(move |iu| (iu, jv)))
-        .map(|(iu, jv)| Point::new((i * sub + iu) as f64 / f, (j * sub + jv) as f64 / f))
-        .collect();
-    let values: Vec<Point> = domain.iter().map(|p| s.eval(p.x, p.y)).collect();
-    lattice_interpolation_error((sub + 1, sub + 1), &domain, &values, |p| {
-        Some(s.eval(p.x, p.y))
-    })
+    let n = 2 * sub + 1;
+    let f = (2 * sub) as f64;
+    let us: Vec<f64> = (0..n).map(|a| i as f64 + a as f64 / f).collect();
+    let vs: Vec<f64> = (0..n).map(|b| j as f64 + b as f64 / f).collect();
+    let g = s.eval_grid(&us, &vs);
+    let at = |a: usize, b: usize| g[b * n + a];
+    let mut worst = 0.0f64;
+    let mut probe = |exact: Point, ks: &[(usize, usize)]| {
+        let w = 1.0 / ks.len() as f64;
+        let (mut x, mut y) = (0.0, 0.0);
+        for &(a, b) in ks {
+            let p = at(a, b);
+            x += w * p.x;
+            y += w * p.y;
+        }
+        let d = exact - Point::new(x, y);
+        worst = worst.max(d.dot(d));
+    };
+    let third = 1.0 / 3.0;
+    let c = |a: usize, b: usize, da: f64, db: f64| {
+        s.eval(us[2 * a] + da / sub as f64, vs[2 * b] + db / sub as f64)
+    };
+    for jv in 0..sub {
+        for iu in 0..sub {
+            let (a, b) = (2 * iu, 2 * jv);
+            let (k, r, d, rd) = ((a, b), (a + 2, b), (a, b + 2), (a + 2, b + 2));
+            if jv == 0 {
+                probe(at(a + 1, b), &[k, r]);
+            }
+            if iu == 0 {
+                probe(at(a, b + 1), &[k, d]);
+            }
+            probe(at(a + 2, b + 1), &[r, rd]);
+            probe(at(a + 1, b + 2), &[d, rd]);
+            probe(at(a + 1, b + 1), &[k, rd]);
+            probe(c(iu, jv, 2.0 * third, third), &[k, r, rd]);
+            probe(c(iu, jv, third, 2.0 * third), &[k, rd, d]);
+        }
+    }
+    worst.sqrt()
 }
 
 /// Cells whose coarse error is at least this fraction of the largest are checked at the
@@ -323,7 +381,7 @@ const WORST_CELLS: f64 = 0.75;
 /// Samples per grid cell so that the mesh stays within `tolerance` pixels of both spline
 /// surfaces. The error is measured once per cell at one sample every 32 px of the longest cell
 /// edge and the count predicted by the h² law of linear interpolation; the prediction is then
-/// checked (and raised until it holds) on the cells that could be the worst.
+/// measured (and raised until it holds) on the cells that could be the worst.
 pub fn subdivisions(src: &Grid, dst: &Grid, tolerance: f64) -> usize {
     let mut longest: f64 = 1.0;
     for g in [src, dst] {
@@ -348,15 +406,22 @@ pub fn subdivisions(src: &Grid, dst: &Grid, tolerance: f64) -> usize {
     if e <= tolerance {
         return coarse;
     }
-    let worst: Vec<_> = cells.iter().filter(|c| c.2 >= WORST_CELLS * e).collect();
-    let error_at = |sub: usize| {
+    // The cells that could be the worst, most likely first: a check stops at the first cell
+    // over the tolerance. At `sub` samples a cell's error is predicted at (coarse / sub)² of
+    // its coarse error; cells predicted under 80 % of the tolerance would need the h² law to
+    // miss by more than its 15 %, so only the others (and always the worst) are measured.
+    let mut worst: Vec<_> = cells.iter().filter(|c| c.2 >= WORST_CELLS * e).collect();
+    worst.sort_by(|a, b| b.2.total_cmp(&a.2));
+    let exceeds = |sub: usize| {
+        let shrink = (coarse as f64 / sub as f64).powi(2);
         worst
             .iter()
-            .map(|&&(cell, k, _)| cell_error(&surfaces[k], cell, sub))
-            .fold(0.0f64, f64::max)
+            .enumerate()
+            .take_while(|(n, c)| *n == 0 || c.2 * shrink >= 0.8 * tolerance)
+            .any(|(_, &&(cell, k, _))| cell_error(&surfaces[k], cell, sub) > tolerance)
     };
     let mut sub = ((coarse as f64 * (e / tolerance).sqrt()).ceil().min(256.0) as usize).max(coarse);
-    while sub < 256 && error_at(sub) > tolerance {
+    while sub < 256 && exceeds(sub) {
         sub += 1;
     }
     sub
@@ -527,6 +592,53 @@ mod tests {
         g.points[6] += Vec2::new(9.0, -6.0);
         g.points[13] += Vec2::new(-7.0, 5.0);
         g
+    }
+
+    #[test]
+    fn an_affine_grid_is_found_and_its_mesh_is_exact() {
+        let g = Grid::regular(300, 200, 5, 4);
+        assert!(is_affine(&g));
+        let sheared = Grid {
+            points: g
+                .points
+                .iter()
+                .map(|p| Point::new(p.x + 0.3 * p.y, p.y * 0.7 + 5.0))
+                .collect(),
+            ..g.clone()
+        };
+        assert!(is_affine(&sheared));
+        let s = SplineSurface::new(sheared);
+        assert!(cell_error(&s, (1, 1), 3) < 1e-9);
+        assert!(!is_affine(&bumped()));
+    }
+
+    #[test]
+    fn the_fast_cell_measure_is_the_lattice_measure() {
+        use crate::map::lattice_interpolation_error;
+        let mut g = Grid::regular(300, 200, 5, 4);
+        let mut rng = crate::testutil::Lcg::new(13);
+        for p in &mut g.points {
+            *p = Point::new(
+                p.x + rng.unit() * 40.0 - 20.0,
+                p.y + rng.unit() * 40.0 - 20.0,
+            );
+        }
+        let s = SplineSurface::new(g);
+        for (cell, sub) in [((0, 0), 3), ((2, 1), 5), ((3, 2), 1)] {
+            let f = sub as f64;
+            let domain: Vec<Point> = (0..=sub)
+                .flat_map(|jv| (0..=sub).map(move |iu| (iu, jv)))
+                .map(|(iu, jv)| {
+                    Point::new(cell.0 as f64 + iu as f64 / f, cell.1 as f64 + jv as f64 / f)
+                })
+                .collect();
+            let values: Vec<Point> = domain.iter().map(|p| s.eval(p.x, p.y)).collect();
+            let want = lattice_interpolation_error((sub + 1, sub + 1), &domain, &values, |p| {
+                Some(s.eval(p.x, p.y))
+            });
+            let got = cell_error(&s, cell, sub);
+            assert!((got - want).abs() < 1e-9 * want.max(1.0), "{got} vs {want}");
+        }
     }
 
     #[test]

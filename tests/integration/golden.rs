@@ -43,13 +43,24 @@ fn write_reference(path: &std::path::Path, img: &RgbaImage) {
 
 /// Compares `actual` with the reference `name` allowing `tolerance` levels per channel.
 pub(crate) fn check_golden(name: &str, actual: &RgbaImage, tolerance: u8) {
+    check_golden_with(name, actual, tolerance, 0)
+}
+
+/// [`check_golden`] allowing `max_differing` pixels beyond the tolerance (for nearest sampling,
+/// where a position a hair either side of a pixel edge picks the neighbour).
+pub(crate) fn check_golden_with(
+    name: &str,
+    actual: &RgbaImage,
+    tolerance: u8,
+    max_differing: usize,
+) {
     let path = root().join("tests/golden").join(format!("{name}.png"));
     let bless = std::env::var("WARPMORPH_BLESS").is_ok_and(|v| v == "1");
     let expected = load(&path).ok().map(|l| l.image);
     let report = expected
         .as_ref()
         .and_then(|e| compare(e, actual, tolerance));
-    if report.as_ref().is_some_and(|r| r.passes(0)) {
+    if report.as_ref().is_some_and(|r| r.passes(max_differing)) {
         return;
     }
     if bless {
@@ -89,7 +100,7 @@ pub(crate) fn check_golden(name: &str, actual: &RgbaImage, tolerance: u8) {
         .map(|((x, y, e), a)| format!("({x},{y}) {:?} vs {:?}", e.0, a.0))
         .collect();
     panic!(
-        "{name}: {} of {} pixels differ by more than {tolerance} (max {}, psnr {:.2} dB), first {}; see tests/output/",
+        "{name}: {} of {} pixels differ by more than {tolerance} (at most {max_differing} may; max {}, psnr {:.2} dB), first {}; see tests/output/",
         report.differing,
         report.pixels,
         report.max,
