@@ -3,7 +3,7 @@
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::diff::{compare, heatmap};
+use warpmorph::ops::{diff, Compared, DiffJob};
 
 /// Compare two images channel by channel (both read as RGBA8).
 ///
@@ -32,24 +32,28 @@ pub struct DiffArgs {
 
 /// Runs `warpmorph diff`.
 pub fn run(args: DiffArgs) -> anyhow::Result<ExitCode> {
-    let e = warpmorph::io::image::load(&args.expected)?.image;
-    let a = warpmorph::io::image::load(&args.actual)?.image;
-    let Some(r) = compare(&e, &a, args.tolerance) else {
-        println!(
-            "sizes differ: {} is {}x{}, {} is {}x{}",
-            args.expected.display(),
-            e.width(),
-            e.height(),
-            args.actual.display(),
-            a.width(),
-            a.height()
-        );
-        return Ok(ExitCode::from(1));
+    let job = DiffJob {
+        expected: args.expected.clone(),
+        actual: args.actual.clone(),
+        tolerance: args.tolerance,
+        heatmap: args.heatmap.clone(),
+        max_pixels: warpmorph::io::image::DEFAULT_MAX_PIXELS,
     };
-    if let Some(path) = &args.heatmap {
-        let map = heatmap(&e, &a, args.tolerance).expect("same size");
-        warpmorph::io::image::save_png(path, &map, false)?;
-    }
+    let r = match diff(&job).map_err(super::explain)? {
+        Compared::Sizes(e, a) => {
+            println!(
+                "sizes differ: {} is {}x{}, {} is {}x{}",
+                args.expected.display(),
+                e.0,
+                e.1,
+                args.actual.display(),
+                a.0,
+                a.1
+            );
+            return Ok(ExitCode::from(1));
+        }
+        Compared::Report(r) => r,
+    };
     let share = 100.0 * r.differing as f64 / r.pixels.max(1) as f64;
     println!(
         "max {}  mean {:.4}  psnr {}  differing {} of {} pixels ({share:.3}%) beyond tolerance {}",

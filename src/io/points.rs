@@ -38,7 +38,7 @@ pub enum PointsError {
         text: String,
     },
     /// The same point twice in one file.
-    #[error("{file}:{line}: point ({x}, {y}) repeats the point of line {first}")]
+    #[error("{file}:{line}: point ({}, {}) repeats the point of line {first}", crate::fmt::Num(*x), crate::fmt::Num(*y))]
     Duplicate {
         /// The file.
         file: String,

@@ -4,6 +4,7 @@
 //! a [`Report`] (the library prints nothing), and fail with one-line [`Error`]s.
 
 mod deform;
+mod diff;
 mod grid;
 mod inputs;
 mod morph;
@@ -12,6 +13,7 @@ mod tween;
 mod warp;
 
 pub use deform::{deform, DeformJob, DeformerSpec, FfdSpec};
+pub use diff::{diff, Compared, DiffJob};
 pub use grid::write_grid;
 pub use inputs::{load_pair, Correspond, Loaded, Pair, Resize};
 pub use morph::{morph, MorphJob};

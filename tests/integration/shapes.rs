@@ -85,3 +85,68 @@ fn bad_svgs_are_refused_in_one_line() {
         assert_bad(&r, &[needle], &out);
     }
 }
+
+#[test]
+fn shapes_are_moved_by_tps_mls_and_spline_warps_too() {
+    let d = tmp();
+    let drawing = d.path().join("tri.svg");
+    std::fs::write(
+        &drawing,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="100" height="80"><path d="M20 20 L50 50 L30 60 Z" fill="#204080"/></svg>"##,
+    )
+    .unwrap();
+    let (from, to) = (d.path().join("from.txt"), d.path().join("to.txt"));
+    std::fs::write(&from, "20 20\n50 50\n30 60\n80 10\n").unwrap();
+    std::fs::write(&to, "22 18\n60 55\n30 62\n80 10\n").unwrap();
+    let out = d.path().join("moved.svg");
+    for method in ["tps", "mls-rigid", "mls-affine", "triangles"] {
+        let r = run(&[
+            "deform",
+            s(&drawing),
+            "--method",
+            method,
+            "--from",
+            s(&from),
+            "--to",
+            s(&to),
+            "-o",
+            s(&out),
+        ]);
+        assert!(
+            r.status.success(),
+            "{method}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let moved = svg::read_svg(&out).unwrap();
+        let sp = &moved.shapes[0].subpaths[0];
+        let pts: Vec<_> = std::iter::once(sp.start)
+            .chain(sp.segs.iter().map(|g| g.end()))
+            .collect();
+        // Every method sends a control point exactly to its target.
+        let target = warpmorph::geom::Point::new(60.0, 55.0);
+        let nearest = pts
+            .iter()
+            .map(|p| p.distance(target))
+            .fold(f64::MAX, f64::min);
+        assert!(
+            nearest < 1e-6,
+            "{method}: nearest vertex {nearest} from (60, 55)"
+        );
+    }
+    // A spline grid warp of the canvas.
+    let (ga, gb) = (d.path().join("ga.txt"), d.path().join("gb.txt"));
+    std::fs::write(&ga, "grid 2 2\n0 0\n100 0\n0 80\n100 80\n").unwrap();
+    std::fs::write(&gb, "grid 2 2\n0 0\n110 0\n0 80\n100 90\n").unwrap();
+    let r = run(&[
+        "deform",
+        s(&drawing),
+        "--from-grid",
+        s(&ga),
+        "--to-grid",
+        s(&gb),
+        "-o",
+        s(&out),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(svg::read_svg(&out).unwrap() != svg::read_svg(&drawing).unwrap());
+}
