@@ -199,6 +199,11 @@ fn shapes(c: &mut Criterion) {
     g.bench_function("match_2000_vertices", |bench| {
         bench.iter(|| match_outlines(&a, &b, 1.3, true))
     });
+    // Two 100 000-vertex outlines: the FFT cross-correlation (issue: under 1 s).
+    let (big_a, big_b) = (outline(100_000, 40.0, 0.0), outline(100_000, 90.0, 1.0));
+    g.bench_function("match_100000_vertices", |bench| {
+        bench.iter(|| match_outlines(&big_a, &big_b, 0.025, true))
+    });
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/keys");
     let keys: Vec<_> = ["circle.svg", "star.svg"]
         .iter()

@@ -34,6 +34,7 @@ pub mod ease;
 pub mod error;
 pub(crate) mod fmt;
 pub mod geom;
+pub(crate) mod guard;
 pub mod io;
 pub mod map;
 pub mod mesh;

@@ -30,6 +30,11 @@ fn main() -> ExitCode {
     match cli::run(parsed, &matches) {
         Ok(code) => code,
         Err(err) => {
+            // A write refused because a signal is being handled: the handler exits with its
+            // own code; say nothing.
+            while warpmorph::io::atomic::interrupted() {
+                std::thread::park();
+            }
             if err
                 .chain()
                 .any(|c| matches!(c.downcast_ref::<std::io::Error>(), Some(e) if e.kind() == std::io::ErrorKind::BrokenPipe))

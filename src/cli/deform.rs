@@ -30,6 +30,7 @@ use warpmorph::ops::{deform, Correspond, DeformJob, DeformerSpec, FfdSpec};
 /// full deformation (t = 1) with --ease.
 #[derive(Args, Debug)]
 #[command(
+    allow_negative_numbers = true,
     after_help = "Examples:\n  warpmorph deform face.png --lattice g.txt g-moved.txt -o out.png\n  warpmorph deform face.png --ffd c.txt --frame 100,80,300,0,0,200 --pull 250,180 --by 0,-30 --range 6 --power 2 -o out.png\n  warpmorph deform snake.svg --polyline spine.txt spine-bent.txt --frames 24 --out frames/\n  warpmorph deform drawing.svg --method tps --from a.txt --to b.txt -o moved.svg"
 )]
 pub struct DeformArgs {
@@ -47,16 +48,16 @@ pub struct DeformArgs {
     #[arg(long, value_name = "LATTICE", action = clap::ArgAction::Append)]
     pub ffd_inner: Vec<PathBuf>,
     /// The frame of each --ffd and --ffd-inner, in order: x0,y0,sx,sy,tx,ty (origin, S, T).
-    #[arg(long, value_name = "X0,Y0,SX,SY,TX,TY", action = clap::ArgAction::Append, allow_negative_numbers = true)]
+    #[arg(long, value_name = "X0,Y0,SX,SY,TX,TY", action = clap::ArgAction::Append, allow_hyphen_values = true)]
     pub frame: Vec<String>,
     /// Polyline deformation: rest polyline, moved polyline (point files, same count).
     #[arg(long, num_args = 2, value_names = ["REST", "MOVED"], action = clap::ArgAction::Append)]
     pub polyline: Vec<PathBuf>,
     /// Pick the mesh vertex nearest x,y and pull it (with --by).
-    #[arg(long, value_name = "X,Y", action = clap::ArgAction::Append, allow_negative_numbers = true)]
+    #[arg(long, value_name = "X,Y", action = clap::ArgAction::Append, allow_hyphen_values = true)]
     pub pull: Vec<String>,
     /// The displacement of each --pull, in order.
-    #[arg(long, value_name = "DX,DY", action = clap::ArgAction::Append, allow_negative_numbers = true)]
+    #[arg(long, value_name = "DX,DY", action = clap::ArgAction::Append, allow_hyphen_values = true)]
     pub by: Vec<String>,
     /// Range n of each --pull (rings; pixels with --euclidean; default 10); the last one given
     /// applies to later pulls too.
@@ -107,9 +108,9 @@ pub struct DeformArgs {
     /// shape (edges are split where they bend more).
     #[arg(long, default_value_t = 0.25, value_name = "PX")]
     pub tolerance: f64,
-    /// SVG input: background colour of rendered images, #rrggbb (default transparent; JPEG
-    /// output: white).
-    #[arg(long, value_name = "#RRGGBB", value_parser = parse_colour)]
+    /// SVG input: background colour of rendered images, #rrggbb, #rgb or a CSS name (default
+    /// transparent; JPEG output: white).
+    #[arg(long, value_name = "COLOUR", value_parser = parse_colour)]
     pub background: Option<[f32; 4]>,
     /// Reconstruction filter: nearest, bilinear or bicubic.
     #[arg(long, default_value = "bilinear", value_name = "NAME")]

@@ -12,6 +12,7 @@ use warpmorph::ops::{diff, Compared, DiffJob};
 /// do, 1 when more do or the sizes differ, 2 on bad input.
 #[derive(Args, Debug)]
 #[command(
+    allow_negative_numbers = true,
     after_help = "Example:\n  warpmorph diff expected.png actual.png --tolerance 1 --heatmap where.png"
 )]
 pub struct DiffArgs {

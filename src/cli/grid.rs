@@ -11,7 +11,10 @@ use std::process::ExitCode;
 /// row (`x y` per line, `#` comments). Move points in a copy and pass both files to
 /// `warpmorph warp --from-grid G1 --to-grid G2` or `warpmorph morph --grid-a G1 --grid-b G2`.
 #[derive(Args, Debug)]
-#[command(after_help = "Example:\n  warpmorph grid face.png --cols 9 --rows 9 -o face-grid.txt")]
+#[command(
+    allow_negative_numbers = true,
+    after_help = "Example:\n  warpmorph grid face.png --cols 9 --rows 9 -o face-grid.txt"
+)]
 pub struct GridArgs {
     /// The image (only its size is read).
     pub image: PathBuf,

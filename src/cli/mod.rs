@@ -60,8 +60,8 @@ pub struct Common {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
-    /// Largest input image in pixels (default 268435456 = 2^28, 1 GiB as RGBA); larger images
-    /// are refused before they are decoded.
+    /// Largest input image, or SVG canvas, in pixels (default 268435456 = 2^28, 1 GiB as
+    /// RGBA); larger ones are refused before they are decoded or drawn.
     #[arg(long, value_name = "N", default_value_t = warpmorph::io::image::DEFAULT_MAX_PIXELS)]
     pub max_pixels: u64,
 }
@@ -300,13 +300,18 @@ pub fn correspond(
 
 /// A `#rrggbb` colour option as straight RGBA in [0, 1].
 pub fn parse_colour(text: &str) -> Result<[f32; 4], String> {
-    let h = text.trim_start_matches('#');
-    let v = (h.len() == 6)
-        .then(|| u32::from_str_radix(h, 16).ok())
-        .flatten()
-        .ok_or_else(|| format!("'{text}': expected a colour #rrggbb"))?;
-    let c = |s: u32| ((v >> s) & 255) as f32 / 255.0;
-    Ok([c(16), c(8), c(0), 1.0])
+    // rrggbb without its '#' too, as earlier versions took it.
+    let bare = text.len() == 6 && text.bytes().all(|b| b.is_ascii_hexdigit());
+    let spec = if bare {
+        format!("#{text}")
+    } else {
+        text.to_string()
+    };
+    let c: svgtypes::Color = spec.trim().parse().map_err(|_| {
+        format!("'{text}': expected a colour: #rrggbb, #rgb, a CSS name (white) or rgb(r, g, b)")
+    })?;
+    let f = |v: u8| v as f32 / 255.0;
+    Ok([f(c.red), f(c.green), f(c.blue), f(c.alpha)])
 }
 
 /// The same colour as RGB8 bytes.

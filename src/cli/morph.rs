@@ -17,6 +17,7 @@ use warpmorph::{BlendSpace, Ease, MorphSettings};
 /// Eases: linear, smooth (3v²(1-v)+v³), ease-in, ease-out, ease-in-out, cubic-bezier(x1,y1,x2,y2).
 #[derive(Args, Debug)]
 #[command(
+    allow_negative_numbers = true,
     after_help = "Examples:\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt --frames 30 --out frames/\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt --at 0.5 -o mid.png\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt --frames 300 --slice 100..199 --out part/"
 )]
 pub struct MorphArgs {

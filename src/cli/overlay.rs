@@ -14,6 +14,7 @@ use warpmorph::ops::{overlay, OverlayJob};
 /// Border points are drawn blue, unnumbered.
 #[derive(Args, Debug)]
 #[command(
+    allow_negative_numbers = true,
     after_help = "Example:\n  warpmorph overlay a.png --points a.txt --points-b b.txt -o mesh.png"
 )]
 pub struct OverlayArgs {

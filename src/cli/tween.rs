@@ -20,6 +20,7 @@ use warpmorph::Ease;
 /// key i of K lands on frame round(i·(N-1)/(K-1)). The canvas is the first SVG's size.
 #[derive(Args, Debug)]
 #[command(
+    allow_negative_numbers = true,
     after_help = "Examples:\n  warpmorph tween a.svg b.svg --frames 30 --out frames/\n  warpmorph tween a.svg b.svg c.svg --frames 61 --keys 0,20,60 --ease smooth,linear --out frames/ --svg\n  warpmorph tween a.svg b.svg --path 'M40 200 C120 20 280 20 360 200' --frames 40 --out frames/"
 )]
 pub struct TweenArgs {
@@ -54,8 +55,8 @@ pub struct TweenArgs {
     /// Also write each frame as SVG.
     #[arg(long)]
     pub svg: bool,
-    /// Background colour, #rrggbb (default transparent).
-    #[arg(long, value_name = "#RRGGBB", value_parser = parse_colour)]
+    /// Background colour: #rrggbb, #rgb, a CSS name (white) or rgb(r, g, b); default transparent.
+    #[arg(long, value_name = "COLOUR", value_parser = parse_colour)]
     pub background: Option<[f32; 4]>,
     #[command(flatten)]
     pub sequence: SequenceArgs,
@@ -111,6 +112,7 @@ pub fn run(args: TweenArgs) -> anyhow::Result<ExitCode> {
         path: args.path.clone().map(|d| (d, !args.no_orient)),
         background: args.background,
         sequence: args.sequence.sequence(2, args.out.clone(), args.svg),
+        max_pixels: args.common.max_pixels,
     };
     run_job(&args.common, "tweening", |r| tween(&job, r))?;
     Ok(ExitCode::SUCCESS)
@@ -122,6 +124,7 @@ pub fn run(args: TweenArgs) -> anyhow::Result<ExitCode> {
 /// start) and DIR/pair.png: both outlines (A red, B blue), lines joining every few corresponding
 /// vertices, and a dot on each start vertex.
 #[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct AlignArgs {
     /// First drawing.
     pub a: PathBuf,
@@ -136,6 +139,9 @@ pub struct AlignArgs {
     /// Never match an outline traversed the other way round.
     #[arg(long)]
     pub no_reverse: bool,
+    /// Largest SVG canvas in pixels (width x height in user units); larger ones are refused.
+    #[arg(long, value_name = "N", default_value_t = warpmorph::io::image::DEFAULT_MAX_PIXELS)]
+    pub max_pixels: u64,
 }
 
 /// Runs `warpmorph align`.
@@ -154,6 +160,7 @@ pub fn run_align(args: AlignArgs) -> anyhow::Result<ExitCode> {
             allow_reverse: !args.no_reverse,
         },
         output: args.output,
+        max_pixels: args.max_pixels,
     })
     .map_err(super::explain)?;
     Ok(ExitCode::SUCCESS)

@@ -39,6 +39,9 @@ pub enum PullError {
     /// A number that is not finite.
     #[error("the pull's numbers must be finite")]
     NotFinite,
+    /// A range below zero.
+    #[error("the range must be 0 or more (0 moves the picked vertex alone), got {}", crate::fmt::Num(*.0))]
+    NegativeRange(f64),
 }
 
 /// A pick-and-pull: seed, displacement, range and power.
@@ -71,10 +74,13 @@ impl Pull {
         if power.is_nan() || power < 0.0 {
             return Err(PullError::NegativePower(power));
         }
+        if range < 0.0 {
+            return Err(PullError::NegativeRange(range));
+        }
         Ok(Pull {
             at,
             by,
-            range: range.max(0.0),
+            range,
             power,
             euclidean,
         })

@@ -12,34 +12,43 @@
 //! Temporary files still in flight are registered, so an interrupted run can remove them
 //! ([`remove_temporaries`], called by the command's signal handler).
 
-use std::collections::HashSet;
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-static TEMPORARIES: Mutex<Option<HashSet<PathBuf>>> = Mutex::new(None);
+/// The temporary files in flight (a few: one per writing thread), and whether
+/// [`remove_temporaries`] has run (then no new ones are made).
+struct Registry {
+    files: Vec<PathBuf>,
+    closed: bool,
+}
 
-fn register(p: &Path) {
-    let mut g = TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner());
-    g.get_or_insert_with(HashSet::new).insert(p.to_path_buf());
+static TEMPORARIES: Mutex<Registry> = Mutex::new(Registry {
+    files: Vec::new(),
+    closed: false,
+});
+
+fn registry() -> std::sync::MutexGuard<'static, Registry> {
+    TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 fn unregister(p: &Path) {
-    let mut g = TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some(s) = g.as_mut() {
-        s.remove(p);
-    }
+    registry().files.retain(|f| f != p);
 }
 
-/// Removes every temporary file still being written (for a signal handler: after this the
-/// process should exit without writing more).
+/// Whether [`remove_temporaries`] has run (the process is being interrupted).
+pub fn interrupted() -> bool {
+    registry().closed
+}
+
+/// Removes every temporary file still being written, and refuses new ones from then on (for a
+/// signal handler: after this the process should exit).
 pub fn remove_temporaries() {
-    let mut g = TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some(s) = g.as_mut() {
-        for p in s.drain() {
-            let _ = std::fs::remove_file(p);
-        }
+    let mut g = registry();
+    g.closed = true;
+    for p in g.files.drain(..) {
+        let _ = std::fs::remove_file(p);
     }
 }
 
@@ -48,8 +57,10 @@ pub fn remove_temporaries() {
 enum Target {
     /// Standard output.
     Stdout,
-    /// A device or FIFO: written in place.
-    Stream(PathBuf),
+    /// A device, FIFO or socket (the path as given, so `/dev/stdout` reaches whatever the
+    /// standard output is): written in place. `true` for a FIFO, which must not be opened
+    /// before the bytes are ready (opening and closing it would end its reader's input).
+    Stream(PathBuf, bool),
     /// A regular file (existing or not), replaced by renaming a temporary file over it.
     File(PathBuf),
 }
@@ -58,8 +69,27 @@ fn resolve(path: &Path) -> std::io::Result<Target> {
     if path.as_os_str() == "-" {
         return Ok(Target::Stdout);
     }
+    // What the path finally names (links followed by the kernel, which also knows the
+    // /proc/self/fd links that /dev/stdout goes through).
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "it is a directory",
+            ))
+        }
+        Ok(m) if !m.is_file() => {
+            #[cfg(unix)]
+            let fifo = std::os::unix::fs::FileTypeExt::is_fifo(&m.file_type());
+            #[cfg(not(unix))]
+            let fifo = false;
+            return Ok(Target::Stream(path.to_path_buf(), fifo));
+        }
+        _ => {}
+    }
+    // A regular file, or none yet: follow the links (a chain of them too, each relative to its
+    // own folder) to the place where the file is renamed into.
     let mut p = path.to_path_buf();
-    // Follow links (a chain of them too), each relative to its own folder.
     for _ in 0..40 {
         match std::fs::symlink_metadata(&p) {
             Ok(m) if m.file_type().is_symlink() => {
@@ -70,13 +100,6 @@ fn resolve(path: &Path) -> std::io::Result<Target> {
                     p.parent().unwrap_or(Path::new(".")).join(to)
                 };
             }
-            Ok(m) if m.is_dir() => {
-                return Err(std::io::Error::new(
-                    std::io::ErrorKind::IsADirectory,
-                    "it is a directory",
-                ))
-            }
-            Ok(m) if !m.is_file() => return Ok(Target::Stream(p)),
             _ => return Ok(Target::File(p)),
         }
     }
@@ -107,7 +130,7 @@ impl Output {
                 temp: None,
                 target: None,
             }),
-            Target::Stream(p) => Ok(Output {
+            Target::Stream(p, _) => Ok(Output {
                 file: Some(Box::new(OpenOptions::new().write(true).open(p)?)),
                 temp: None,
                 target: None,
@@ -189,9 +212,21 @@ fn temporary(target: &Path) -> std::io::Result<(File, PathBuf)> {
             use std::os::unix::fs::OpenOptionsExt;
             o.mode(0o666);
         }
-        match o.open(&p) {
+        // Created and registered under the lock, so an interrupt cannot slip between the two.
+        let mut reg = registry();
+        if reg.closed {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::Interrupted,
+                "interrupted",
+            ));
+        }
+        let opened = o.open(&p);
+        if opened.is_ok() {
+            reg.files.push(p.clone());
+        }
+        drop(reg);
+        match opened {
             Ok(f) => {
-                register(&p);
                 #[cfg(unix)]
                 if let Some(mode) = existing_mode {
                     use std::os::unix::fs::PermissionsExt;
@@ -201,6 +236,12 @@ fn temporary(target: &Path) -> std::io::Result<(File, PathBuf)> {
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < 100 => {
                 attempt += 1
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound && !dir.is_dir() => {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    format!("its folder {} does not exist", dir.display()),
+                ))
             }
             Err(e) => return Err(e),
         }
@@ -229,7 +270,17 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 pub fn check_writable(path: &Path) -> std::io::Result<()> {
     match resolve(path)? {
         Target::Stdout => Ok(()),
-        Target::Stream(p) => OpenOptions::new().write(true).open(p).map(drop),
+        // A FIFO is checked by its permission bits only: opening it would wait for a reader,
+        // and closing it again would end that reader's input.
+        Target::Stream(p, true) => {
+            let m = std::fs::metadata(p)?;
+            if m.permissions().readonly() {
+                Err(std::io::Error::from(std::io::ErrorKind::PermissionDenied))
+            } else {
+                Ok(())
+            }
+        }
+        Target::Stream(p, false) => OpenOptions::new().write(true).open(p).map(drop),
         Target::File(p) => {
             let (f, t) = temporary(&p)?;
             drop(f);

@@ -25,7 +25,7 @@ pub enum ImageIoError {
     },
     /// The image is larger than allowed.
     #[error(
-        "{file}: the image is {width}x{height} = {pixels} pixels, over the limit of {limit} pixels"
+        "{file}: the image is {width}x{height} = {pixels} pixels, over the limit of {limit} pixels (raise it with --max-pixels)"
     )]
     TooLarge {
         /// The file.
@@ -63,7 +63,11 @@ fn reason(e: &image::ImageError) -> String {
     use image::ImageError as E;
     let text = match e {
         E::IoError(io) => return super::io_reason(io),
-        E::Decoding(d) => format!("damaged or not a valid image ({d})"),
+        E::Decoding(d) => {
+            let d = d.to_string();
+            let d = d.strip_prefix("Format error decoding ").unwrap_or(&d);
+            format!("damaged or not a valid image ({})", d.trim_end_matches('.'))
+        }
         E::Unsupported(u) => format!("unsupported: {u}"),
         E::Limits(l) => format!("over a decoding limit ({l})"),
         other => other.to_string(),
@@ -84,7 +88,7 @@ fn strip_debug(text: &str) -> String {
             _ => {}
         }
     }
-    super::points::shorten(&out.split_whitespace().collect::<Vec<_>>().join(" "))
+    super::points::shorten_to(&out.split_whitespace().collect::<Vec<_>>().join(" "), 160)
 }
 
 /// The file's name for messages and its bytes (`-`: standard input).
@@ -136,9 +140,16 @@ pub fn load_limited(path: &Path, max_pixels: u64) -> Result<Loaded, ImageIoError
     if pixels == 0 {
         return Err(read_err("the image has no pixels".into()));
     }
-    let mut limits = Limits::default();
     // The decoded buffer (at most 16 bytes a pixel) and the RGBA8 copy.
-    limits.max_alloc = Some(pixels.saturating_mul(16).saturating_add(1 << 20));
+    let need = pixels.saturating_mul(16).saturating_add(1 << 20);
+    if !super::can_allocate(need) {
+        return Err(read_err(format!(
+            "decoding its {width}x{height} pixels needs {} of memory, which cannot be had",
+            super::gigabytes(need)
+        )));
+    }
+    let mut limits = Limits::default();
+    limits.max_alloc = Some(need);
     decoder
         .set_limits(limits)
         .map_err(|e| read_err(reason(&e)))?;

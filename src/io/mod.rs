@@ -46,6 +46,10 @@ pub(crate) fn read_bytes(path: &Path) -> std::io::Result<Vec<u8>> {
 /// An I/O error as a short phrase, without the OS error number.
 pub(crate) fn io_reason(e: &std::io::Error) -> String {
     use std::io::ErrorKind as K;
+    // A message of our own (not an OS error) says more than its kind.
+    if e.raw_os_error().is_none() && e.get_ref().is_some() {
+        return e.to_string();
+    }
     match e.kind() {
         K::NotFound => "no such file".to_string(),
         K::PermissionDenied => "permission denied".to_string(),
@@ -62,4 +66,17 @@ pub(crate) fn io_reason(e: &std::io::Error) -> String {
             }
         }
     }
+}
+
+/// Whether `bytes` of memory can be had now: checked before a large buffer is made, because an
+/// allocation that fails later aborts the process instead of returning an error.
+pub(crate) fn can_allocate(bytes: u64) -> bool {
+    usize::try_from(bytes)
+        .ok()
+        .is_some_and(|n| Vec::<u8>::new().try_reserve_exact(n).is_ok())
+}
+
+/// `bytes` written short for a message: "3.2 GB".
+pub(crate) fn gigabytes(bytes: u64) -> String {
+    format!("{:.1} GB", bytes as f64 / 1e9)
 }

@@ -75,8 +75,13 @@ const ECHO: usize = 60;
 
 /// `text` trimmed and cut to a readable length for a one-line message.
 pub(crate) fn shorten(text: &str) -> String {
+    shorten_to(text, ECHO)
+}
+
+/// `text` trimmed and cut after `limit` characters (with an ellipsis).
+pub(crate) fn shorten_to(text: &str, limit: usize) -> String {
     let t = text.trim();
-    match t.char_indices().nth(ECHO) {
+    match t.char_indices().nth(limit) {
         Some((i, _)) => format!("{}…", &t[..i]),
         None => t.to_string(),
     }

@@ -81,11 +81,20 @@ impl Sequence {
             .unwrap_or(0..=self.count.saturating_sub(1))
     }
 
+    /// How many frames are written (the slice's, or all).
+    pub fn written(&self) -> usize {
+        let r = self.frames();
+        (*r.end() + 1).saturating_sub(*r.start())
+    }
+
     /// The time t in [0, 1] of frame `k`: k / (N - 1).
     pub fn time(&self, k: usize) -> f64 {
         k as f64 / (self.count.max(2) - 1) as f64
     }
 }
+
+/// Most frames one run writes (the sequence itself may be longer, written in slices).
+pub const MAX_FRAMES_PER_RUN: usize = 1_000_000;
 
 /// A sequence that cannot be written as asked.
 #[derive(Debug, thiserror::Error)]
@@ -107,6 +116,12 @@ pub enum SequenceError {
     /// Cleaning and slicing together would remove the other slices' frames.
     #[error("cleaning the folder and writing a slice do not go together (the other slices' frames would go)")]
     CleanSlice,
+    /// More frames than one run writes.
+    #[error("{count} frames to write in one run, more than {MAX_FRAMES_PER_RUN}: render the sequence in slices of at most that many")]
+    TooMany {
+        /// Frames asked for.
+        count: usize,
+    },
     /// The frame rate is not a positive number.
     #[error("the frame rate must be a positive number, got {0}")]
     Fps(f64),
@@ -153,6 +168,10 @@ pub fn prepare<E: From<ImageIoError> + From<SequenceError>>(seq: &Sequence) -> R
         if seq.clean {
             return Err(SequenceError::CleanSlice.into());
         }
+    }
+    let count = seq.written();
+    if count > MAX_FRAMES_PER_RUN {
+        return Err(SequenceError::TooMany { count }.into());
     }
     if !(seq.fps.is_finite() && seq.fps > 0.0) {
         return Err(SequenceError::Fps(seq.fps).into());

@@ -47,6 +47,12 @@ pub enum MapError {
     /// A pull with no vertex to pull.
     #[error("there is no vertex to pull")]
     NothingToPull,
+    /// Deformed outlines would need too many vertices.
+    #[error("the deformed outlines would need more than {limit} vertices (outlines reaching far beyond the canvas, or a tolerance too fine)")]
+    TooManyOutlineVertices {
+        /// The budget.
+        limit: usize,
+    },
     /// The mesh that would draw the map is too large.
     #[error("drawing this map needs a mesh of more than {limit} vertices (a finer tolerance or a far-reaching map); give a coarser mesh step")]
     TooManyVertices {

@@ -102,7 +102,14 @@ fn is_svg(p: &Path) -> bool {
 }
 
 /// Builds the chain of `specs` for an input of `size` whose border runs from `lo` to `hi`.
-fn build_chain(specs: &[DeformerSpec], lo: Point, hi: Point) -> Result<Chain, Error> {
+/// The chain of deformers of `specs` over the input's extent `(lo, hi)` (`what`: "image" or
+/// "canvas", for warnings).
+fn build_chain(
+    specs: &[DeformerSpec],
+    (lo, hi): (Point, Point),
+    what: &str,
+    report: &dyn Report,
+) -> Result<Chain, Error> {
     let mut chain = Chain::new();
     let mut last_ffd: Option<(usize, Ffd)> = None;
     let flush = |chain: &mut Chain, f: &mut Option<(usize, Ffd)>| {
@@ -166,6 +173,20 @@ fn build_chain(specs: &[DeformerSpec], lo: Point, hi: Point) -> Result<Chain, Er
                         crate::fmt::Num(at.y)
                     ))
                 })?;
+                // The seed is the nearest vertex, so a pick outside pulls the edge instead.
+                let m = 0.5;
+                if !(at.x >= lo.x - m && at.x <= hi.x + m && at.y >= lo.y - m && at.y <= hi.y + m) {
+                    report.warn(&Warning::Note(format!(
+                        "--pull ({}, {}) lies outside the {} ({}..{} x {}..{}): the vertex nearest to it is pulled",
+                        crate::fmt::Num(at.x),
+                        crate::fmt::Num(at.y),
+                        what,
+                        crate::fmt::Num(lo.x),
+                        crate::fmt::Num(hi.x),
+                        crate::fmt::Num(lo.y),
+                        crate::fmt::Num(hi.y),
+                    )));
+                }
                 chain.push(Box::new(p));
             }
             DeformerSpec::Warp {
@@ -220,8 +241,12 @@ pub fn deform(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
     let (w, h) = img.image.dimensions();
     let chain = build_chain(
         &job.deformers,
-        Point::new(0.0, 0.0),
-        Point::new(w as f64 - 1.0, h as f64 - 1.0),
+        (
+            Point::new(0.0, 0.0),
+            Point::new(w as f64 - 1.0, h as f64 - 1.0),
+        ),
+        "image",
+        report,
     )?;
     let request = PlanRequest {
         source: (w, h),
@@ -270,9 +295,14 @@ fn deform_svg(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
             Invalid::number("the tolerance", job.tolerance, "must be a positive number").into(),
         );
     }
-    let drawing = svg::read_svg(&job.input)?;
+    let drawing = svg::read_svg_limited(&job.input, job.max_pixels)?;
     let (w, h) = (drawing.width as f64, drawing.height as f64);
-    let chain = build_chain(&job.deformers, Point::new(0.0, 0.0), Point::new(w, h))?;
+    let chain = build_chain(
+        &job.deformers,
+        (Point::new(0.0, 0.0), Point::new(w, h)),
+        "canvas",
+        report,
+    )?;
     let name = crate::io::display_name(&job.input);
     let deformed = |m: &dyn Map| {
         deform_drawing(&drawing, m, job.tolerance).map_err(|e| Error::from(e).within(name.clone()))

@@ -282,7 +282,7 @@ pub(crate) fn write_frames(
     report: &dyn Report,
     render: impl Fn(usize) -> Result<crate::io::sequence::Frame, Error> + Sync,
 ) -> Result<Done, Error> {
-    let total = seq.frames().count();
+    let total = seq.written();
     let written: Written =
         crate::io::sequence::write(seq, render, &|done| report.progress(done, total))?;
     if written.stale > 0 {

@@ -31,6 +31,8 @@ pub struct TweenJob {
     pub background: Option<Rgba>,
     /// Where the frames go; its count is set from `frames` and `key_frames`.
     pub sequence: Sequence,
+    /// Largest canvas (width x height in user units) of a key drawing.
+    pub max_pixels: u64,
 }
 
 /// A motion path from SVG path data (its first subpath).
@@ -41,7 +43,23 @@ fn motion_path(d: &str) -> Result<MotionPath, Invalid> {
             crate::io::points::shorten(d)
         ))
     })?;
-    let pts = subpaths.first().map(correspond::dense).unwrap_or_default();
+    // Frames are at most 1e9 pixels a side; a path far beyond that is a typing slip (and
+    // overflows the single precision drawings are held in).
+    const REACH: f64 = 1e9;
+    let first = subpaths.first();
+    if let Some(far) = first
+        .into_iter()
+        .flat_map(|sp| sp.points())
+        .find(|p| !(p.x.abs() <= REACH && p.y.abs() <= REACH))
+    {
+        return Err(Invalid::Combination(format!(
+            "the motion path '{}' goes to ({:e}, {:e}), beyond ±1e9",
+            crate::io::points::shorten(d),
+            far.x as f32,
+            far.y as f32
+        )));
+    }
+    let pts = first.map(correspond::dense).unwrap_or_default();
     MotionPath::new(pts).ok_or_else(|| {
         Invalid::Combination(format!(
             "the motion path '{}' has no length",
@@ -114,7 +132,7 @@ pub fn tween(job: &TweenJob, report: &dyn Report) -> Result<Done, Error> {
     let keys: Vec<Drawing> = job
         .keys
         .iter()
-        .map(|k| svg::read_svg(k))
+        .map(|k| svg::read_svg_limited(k, job.max_pixels))
         .collect::<Result<_, _>>()?;
     let mut tween = Tween::new(keys, times, job.eases.clone(), job.matching)?;
     if let Some((d, orient)) = &job.path {
@@ -143,12 +161,17 @@ pub struct AlignJob {
     pub matching: MatchOptions,
     /// The folder for `a.svg`, `b.svg` and `pair.png`.
     pub output: PathBuf,
+    /// Largest canvas (width x height in user units) of either drawing.
+    pub max_pixels: u64,
 }
 
 /// Runs an align job: writes the matched outlines as `a.svg` and `b.svg` and the picture as
 /// `pair.png`.
 pub fn align(job: &AlignJob) -> Result<Done, Error> {
-    let (a, b) = (svg::read_svg(&job.a)?, svg::read_svg(&job.b)?);
+    let (a, b) = (
+        svg::read_svg_limited(&job.a, job.max_pixels)?,
+        svg::read_svg_limited(&job.b, job.max_pixels)?,
+    );
     let al = align_drawings(&a, &b, job.matching);
     let write_err =
         |p: &std::path::Path, e: &std::io::Error| crate::io::image::ImageIoError::Write {

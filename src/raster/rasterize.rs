@@ -9,6 +9,7 @@
 //! pixel centre of the closed mesh is visited exactly once when no triangle is folded over.
 
 use crate::geom::Point;
+use std::ops::{Add, Mul, Neg, Sub};
 
 /// Sub-pixel resolution of vertex positions: 1/256 px.
 const FIX: i64 = 1 << FIX_BITS;
@@ -17,40 +18,138 @@ const FIX_BITS: u32 = 8;
 /// Rows per band. Fixed, so that the work split (and so the bytes) never depend on thread count.
 pub(crate) const BAND_ROWS: usize = 32;
 
-#[derive(Clone, Copy, Debug)]
-struct Edge {
-    ax: i64,
-    ay: i64,
-    dx: i64,
-    dy: i64,
-    /// 0 when centres on the edge are inside (the step enters the triangle), 1 otherwise.
-    bias: i64,
+/// A triangle whose fixed-point coordinates all lie within ±2^24 (±65536 px) is drawn in
+/// 64-bit arithmetic (its edge products stay below 2^52, exact in the f64 quotients of
+/// [`floor_div`]); others in 128-bit arithmetic, row by row.
+const NEAR: i128 = 1 << 24;
+
+/// Vertices farther than 2^40 px from the grid's centre are moved along their ray from it onto
+/// that circle (their edges then turn by less than the grid's size / 2^40 rad, so pixel
+/// centres inside the grid are decided as before to within 1e-3 px), which keeps 128-bit edge
+/// products exact.
+const FAR: f64 = (1u64 << 40) as f64;
+
+/// The integer types of exact edge arithmetic.
+trait Int:
+    Copy
+    + Ord
+    + std::fmt::Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Neg<Output = Self>
+    + From<i32>
+{
+    /// `floor(a / b)` for `b > 0`.
+    fn floor_div(a: Self, b: Self) -> Self;
+    /// `a mod b` (the sign of a) for `b != 0`.
+    fn rem(a: Self, b: Self) -> Self;
+    /// `a / b`, truncated.
+    fn div(a: Self, b: Self) -> Self;
+    /// The value clamped into i64.
+    fn clamp_i64(self) -> i64;
+    /// From a fixed-point coordinate.
+    fn from_fixed(v: i128) -> Self;
 }
 
-impl Edge {
-    fn new(a: (i64, i64), b: (i64, i64)) -> Edge {
+impl Int for i64 {
+    #[inline]
+    fn floor_div(a: i64, b: i64) -> i64 {
+        floor_div(a, b)
+    }
+    #[inline]
+    fn rem(a: i64, b: i64) -> i64 {
+        a % b
+    }
+    #[inline]
+    fn div(a: i64, b: i64) -> i64 {
+        a / b
+    }
+    #[inline]
+    fn clamp_i64(self) -> i64 {
+        self
+    }
+    #[inline]
+    fn from_fixed(v: i128) -> i64 {
+        v as i64
+    }
+}
+
+impl Int for i128 {
+    fn floor_div(a: i128, b: i128) -> i128 {
+        a.div_euclid(b)
+    }
+    fn rem(a: i128, b: i128) -> i128 {
+        a % b
+    }
+    fn div(a: i128, b: i128) -> i128 {
+        a / b
+    }
+    fn clamp_i64(self) -> i64 {
+        self.clamp(i64::MIN as i128, i64::MAX as i128) as i64
+    }
+    fn from_fixed(v: i128) -> i128 {
+        v
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Edge<T> {
+    ax: T,
+    ay: T,
+    dx: T,
+    dy: T,
+    /// 0 when centres on the edge are inside (the step enters the triangle), 1 otherwise.
+    bias: T,
+}
+
+impl<T: Int> Edge<T> {
+    fn new(a: (T, T), b: (T, T)) -> Edge<T> {
+        let zero = T::from(0);
         let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let enters = dy < 0 || (dy == 0 && dx > 0);
+        let enters = dy < zero || (dy == zero && dx > zero);
         Edge {
             ax: a.0,
             ay: a.1,
             dx,
             dy,
-            bias: if enters { 0 } else { 1 },
+            bias: T::from(if enters { 0 } else { 1 }),
         }
     }
 
     /// The edge function at fixed-point p: positive on the triangle's side.
-    fn eval(&self, px: i64, py: i64) -> i64 {
+    fn eval(&self, px: T, py: T) -> T {
         self.dx * (py - self.ay) - self.dy * (px - self.ax)
     }
 }
 
+/// A triangle's edges (positively wound) and its rows, clipped to the grid.
 #[derive(Clone, Debug)]
-struct Tri {
-    edges: [Edge; 3],
+struct Tri<T> {
+    edges: [Edge<T>; 3],
     y0: i64,
     y1: i64,
+}
+
+/// A triangle as the rasteriser keeps it.
+#[derive(Clone, Debug)]
+enum Slot {
+    /// Degenerate or not finite: covers nothing.
+    None,
+    /// Near the grid: 64-bit, rows stepped incrementally.
+    Near(Tri<i64>),
+    /// Far out: 128-bit, each row computed directly.
+    Far(Box<Tri<i128>>),
+}
+
+impl Slot {
+    fn rows(&self) -> Option<(i64, i64)> {
+        match self {
+            Slot::None => None,
+            Slot::Near(t) => Some((t.y0, t.y1)),
+            Slot::Far(t) => Some((t.y0, t.y1)),
+        }
+    }
 }
 
 /// A destination mesh prepared for rasterisation into a `width` x `height` pixel grid.
@@ -58,22 +157,47 @@ struct Tri {
 pub(crate) struct MeshRaster {
     width: usize,
     height: usize,
-    tris: Vec<Option<Tri>>,
+    tris: Vec<Slot>,
     /// Triangle indices crossing each band, in index order.
     bands: Vec<Vec<u32>>,
     /// Boundary pixels (y, x, triangle) not reached by the fill rule, sorted.
     extra: Vec<(u32, u32, u32)>,
 }
 
-/// `p` in fixed point, rounded half away from zero (what `f64::round` does, without the libm call
-/// that baseline x86-64 needs for it).
+/// Rounds half away from zero (what `f64::round` does, without the libm call that baseline
+/// x86-64 needs for it); exact for |v| < 2^52.
+fn round_half_away(v: f64) -> i64 {
+    let t = v as i64;
+    let f = v - t as f64;
+    t + (f >= 0.5) as i64 - (f <= -0.5) as i64
+}
+
+/// `p` in fixed point, rounded half away from zero.
+#[cfg(test)]
 fn fix(p: Point) -> (i64, i64) {
-    let round = |v: f64| {
-        let t = v as i64;
-        let f = v - t as f64;
-        t + (f >= 0.5) as i64 - (f <= -0.5) as i64
+    (
+        round_half_away(p.x * FIX as f64),
+        round_half_away(p.y * FIX as f64),
+    )
+}
+
+/// `p` in fixed point for a grid centred on `centre`: `None` when not finite; far vertices are
+/// moved in first (see [`FAR`]).
+fn fix_wide(p: Point, centre: Point) -> Option<(i128, i128)> {
+    if !p.is_finite() {
+        return None;
+    }
+    let d = p - centre;
+    let len = d.length();
+    let p = if len > FAR {
+        centre + d * (FAR / len)
+    } else {
+        p
     };
-    (round(p.x * FIX as f64), round(p.y * FIX as f64))
+    Some((
+        round_half_away(p.x * FIX as f64) as i128,
+        round_half_away(p.y * FIX as f64) as i128,
+    ))
 }
 
 /// `floor(a / b)` for `b > 0` and `|a|, b < 2^52`. The f64 quotient is within one of the
@@ -93,57 +217,123 @@ fn floor_div(a: i64, b: i64) -> i64 {
     }
 }
 
-fn ceil_div(a: i64, b: i64) -> i64 {
-    -floor_div(-a, b)
+fn ceil_div<T: Int>(a: T, b: T) -> T {
+    -T::floor_div(-a, b)
+}
+
+/// The pixel run of row `y` inside a triangle with `edges`, clipped to a grid `width` wide,
+/// computed directly from the edge functions.
+fn row_span<T: Int>(edges: &[Edge<T>; 3], y: i64, width: usize) -> Option<(usize, usize)> {
+    let fix = T::from(FIX as i32);
+    let zero = T::from(0);
+    let py = T::from_fixed(y as i128) * fix;
+    let (mut lo, mut hi) = (0i64, width as i64 - 1);
+    for e in edges {
+        // eval(x) = c - dy·FIX·x must be >= bias.
+        let c = e.dx * (py - e.ay) + e.dy * e.ax;
+        if e.dy == zero {
+            if c < e.bias {
+                return None;
+            }
+        } else if e.dy < zero {
+            lo = lo.max(ceil_div(e.bias - c, -e.dy * fix).clamp_i64());
+        } else {
+            hi = hi.min(T::floor_div(c - e.bias, e.dy * fix).clamp_i64());
+        }
+    }
+    debug_assert!(edges.iter().all(|e| lo > hi || {
+        let (l, h) = (
+            T::from_fixed(lo as i128) * fix,
+            T::from_fixed(hi as i128) * fix,
+        );
+        e.eval(l, py) >= e.bias && e.eval(h, py) >= e.bias
+    }));
+    (lo <= hi).then(|| (lo as usize, hi as usize + 1))
 }
 
 impl MeshRaster {
     /// Prepares `triangles` (indices into `points`, destination positions) for a pixel grid.
-    /// Triangles may come in either orientation; degenerate ones cover nothing.
+    /// Triangles may come in either orientation; degenerate ones, and ones with a vertex that
+    /// is not finite, cover nothing.
     pub(crate) fn new(
         points: &[Point],
         triangles: &[[u32; 3]],
         width: usize,
         height: usize,
     ) -> Self {
-        let fixed: Vec<(i64, i64)> = points.iter().map(|&p| fix(p)).collect();
+        let centre = Point::new(width as f64 / 2.0, height as f64 / 2.0);
+        let fixed: Vec<Option<(i128, i128)>> =
+            points.iter().map(|&p| fix_wide(p, centre)).collect();
         let mut tris = Vec::with_capacity(triangles.len());
         let mut oriented = Vec::with_capacity(triangles.len());
+        let rows = |ys: [i128; 3]| {
+            let f = FIX as i128;
+            let lo = ys.iter().min().expect("three").div_euclid(f) + 1;
+            let lo = if ys.iter().min().expect("three").rem_euclid(f) == 0 {
+                lo - 1
+            } else {
+                lo
+            };
+            let hi = ys.iter().max().expect("three").div_euclid(f);
+            (
+                lo.clamp(0, height as i128) as i64,
+                hi.clamp(-1, height as i128 - 1) as i64,
+            )
+        };
         for &[i, j, k] in triangles {
-            let (a, b, c) = (fixed[i as usize], fixed[j as usize], fixed[k as usize]);
+            let (Some(a), Some(b), Some(c)) =
+                (fixed[i as usize], fixed[j as usize], fixed[k as usize])
+            else {
+                tris.push(Slot::None);
+                oriented.push(None);
+                continue;
+            };
             let area = (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0);
             let idx = match area.signum() {
                 1 => [i, j, k],
                 -1 => [i, k, j],
                 _ => {
-                    tris.push(None);
+                    tris.push(Slot::None);
                     oriented.push(None);
                     continue;
                 }
             };
-            let p = idx.map(|v| fixed[v as usize]);
-            let ys = [p[0].1, p[1].1, p[2].1];
-            tris.push(Some(Tri {
-                edges: [
-                    Edge::new(p[0], p[1]),
-                    Edge::new(p[1], p[2]),
-                    Edge::new(p[2], p[0]),
-                ],
-                // FIX is a power of two: an arithmetic shift is the floor division.
-                y0: (-(-*ys.iter().min().unwrap() >> FIX_BITS)).max(0),
-                y1: (*ys.iter().max().unwrap() >> FIX_BITS).min(height as i64 - 1),
-            }));
+            let p = idx.map(|v| fixed[v as usize].expect("checked"));
+            let (y0, y1) = rows([p[0].1, p[1].1, p[2].1]);
+            let near = p.iter().all(|q| q.0.abs() < NEAR && q.1.abs() < NEAR);
+            tris.push(if near {
+                let q = p.map(|q| (q.0 as i64, q.1 as i64));
+                Slot::Near(Tri {
+                    edges: [
+                        Edge::new(q[0], q[1]),
+                        Edge::new(q[1], q[2]),
+                        Edge::new(q[2], q[0]),
+                    ],
+                    y0,
+                    y1,
+                })
+            } else {
+                Slot::Far(Box::new(Tri {
+                    edges: [
+                        Edge::new(p[0], p[1]),
+                        Edge::new(p[1], p[2]),
+                        Edge::new(p[2], p[0]),
+                    ],
+                    y0,
+                    y1,
+                }))
+            });
             oriented.push(Some(idx));
         }
 
         let n_bands = height.div_ceil(BAND_ROWS);
         let mut bands = vec![Vec::new(); n_bands];
         for (t, tri) in tris.iter().enumerate() {
-            if let Some(tri) = tri {
-                if tri.y0 > tri.y1 {
+            if let Some((y0, y1)) = tri.rows() {
+                if y0 > y1 {
                     continue;
                 }
-                let (b0, b1) = (tri.y0 as usize / BAND_ROWS, tri.y1 as usize / BAND_ROWS);
+                let (b0, b1) = (y0 as usize / BAND_ROWS, y1 as usize / BAND_ROWS);
                 for band in &mut bands[b0..=b1] {
                     band.push(t as u32);
                 }
@@ -166,66 +356,34 @@ impl MeshRaster {
     /// (u, v, triangle) used by one triangle only, directed with that triangle's positive winding.
     fn boundary_pixels(
         &self,
-        fixed: &[(i64, i64)],
+        fixed: &[Option<(i128, i128)>],
         boundary: &[(u32, u32, u32)],
     ) -> Vec<(u32, u32, u32)> {
         let mut by_end: std::collections::HashMap<u32, (u32, u32)> =
             boundary.iter().map(|&(u, v, _)| (v, (u, v))).collect();
         by_end.shrink_to_fit();
-        let (w, h) = (self.width as i64, self.height as i64);
         let mut out = Vec::new();
+        let at = |v: u32| fixed[v as usize].expect("boundary edges are of drawable triangles");
         for &(u, v, t) in boundary {
-            let (a, b) = (fixed[u as usize], fixed[v as usize]);
-            let edge = Edge::new(a, b);
-            let leaves_mid = edge.bias == 1;
-            // Does the step from the start vertex leave the mesh?
-            let leaves_start = match by_end.get(&u) {
-                Some(&(pu, _)) => {
-                    let prev = Edge::new(fixed[pu as usize], a);
-                    let turn = prev.dx * edge.dy - prev.dy * edge.dx;
-                    let (lp, le) = (prev.bias == 1, edge.bias == 1);
-                    if turn >= 0 {
-                        lp || le
-                    } else {
-                        lp && le
-                    }
-                }
-                None => leaves_mid,
-            };
-            let mut visit = |px: i64, py: i64| {
-                if px < 0 || py < 0 || px >= w || py >= h {
-                    return;
-                }
-                let (fx, fy) = (px * FIX, py * FIX);
-                if (fx, fy) == b {
-                    return;
-                }
-                let leaves = if (fx, fy) == a {
-                    leaves_start
-                } else {
-                    leaves_mid
-                };
-                if leaves {
-                    out.push((py as u32, px as u32, t));
-                }
-            };
-            if edge.dy == 0 {
-                if a.1 % FIX == 0 {
-                    let (lo, hi) = (a.0.min(b.0), a.0.max(b.0));
-                    for px in ceil_div(lo, FIX)..=floor_div(hi, FIX) {
-                        visit(px, a.1 / FIX);
-                    }
-                }
+            let (a, b) = (at(u), at(v));
+            let prev = by_end.get(&u).map(|&(pu, _)| at(pu));
+            let near = [Some(a), Some(b), prev]
+                .iter()
+                .flatten()
+                .all(|q| q.0.abs() < NEAR && q.1.abs() < NEAR);
+            if near {
+                let n = |q: (i128, i128)| (q.0 as i64, q.1 as i64);
+                edge_pixels(
+                    n(a),
+                    n(b),
+                    prev.map(n),
+                    self.width,
+                    self.height,
+                    t,
+                    &mut out,
+                );
             } else {
-                let (lo, hi) = (a.1.min(b.1), a.1.max(b.1));
-                for py in ceil_div(lo, FIX)..=floor_div(hi, FIX) {
-                    // Solve eval(x, py) == 0 for an integer pixel x.
-                    let num = edge.dx * (py * FIX - edge.ay) + edge.dy * edge.ax;
-                    let den = edge.dy * FIX;
-                    if num % den == 0 {
-                        visit(num / den, py);
-                    }
-                }
+                edge_pixels(a, b, prev, self.width, self.height, t, &mut out);
             }
         }
         out.sort_unstable();
@@ -241,7 +399,12 @@ impl MeshRaster {
     /// Mean number of pixels of the grid per drawable triangle: a measure of how long the spans
     /// are (about the square root of it).
     pub(crate) fn pixels_per_triangle(&self) -> usize {
-        let n = self.tris.iter().filter(|t| t.is_some()).count().max(1);
+        let n = self
+            .tris
+            .iter()
+            .filter(|t| !matches!(t, Slot::None))
+            .count()
+            .max(1);
         self.width * self.height / n
     }
 
@@ -263,19 +426,30 @@ impl MeshRaster {
         let r0 = band * BAND_ROWS;
         let r1 = (r0 + BAND_ROWS).min(self.height);
         for &t in &self.bands[band] {
-            let tri = self.tris[t as usize].as_ref().unwrap();
-            let ya = tri.y0.max(r0 as i64);
-            let yb = tri.y1.min(r1 as i64 - 1);
-            if ya > yb {
-                continue;
-            }
-            let mut walk = RowWalk::new(tri, ya, self.width);
-            for y in ya..=yb {
-                if let Some((x0, x1)) = walk.span() {
-                    debug_assert_eq!(Some((x0, x1)), self.row_span(tri, y));
-                    span(t as usize, y as usize, x0, x1);
+            match &self.tris[t as usize] {
+                Slot::Near(tri) => {
+                    let ya = tri.y0.max(r0 as i64);
+                    let yb = tri.y1.min(r1 as i64 - 1);
+                    if ya > yb {
+                        continue;
+                    }
+                    let mut walk = RowWalk::new(tri, ya, self.width);
+                    for y in ya..=yb {
+                        if let Some((x0, x1)) = walk.span() {
+                            debug_assert_eq!(Some((x0, x1)), row_span(&tri.edges, y, self.width));
+                            span(t as usize, y as usize, x0, x1);
+                        }
+                        walk.step();
+                    }
                 }
-                walk.step();
+                Slot::Far(tri) => {
+                    for y in tri.y0.max(r0 as i64)..=tri.y1.min(r1 as i64 - 1) {
+                        if let Some((x0, x1)) = row_span(&tri.edges, y, self.width) {
+                            span(t as usize, y as usize, x0, x1);
+                        }
+                    }
+                }
+                Slot::None => {}
             }
         }
         let start = self.extra.partition_point(|e| (e.0 as usize) < r0);
@@ -286,32 +460,81 @@ impl MeshRaster {
             span(t as usize, y as usize, x as usize, x as usize + 1);
         }
     }
+}
 
-    /// The pixel run of row `y` inside `tri`, clipped to the grid, computed directly (the
-    /// definition [`RowWalk`] steps incrementally).
-    fn row_span(&self, tri: &Tri, y: i64) -> Option<(usize, usize)> {
-        let py = y * FIX;
-        let (mut lo, mut hi) = (0i64, self.width as i64 - 1);
-        for e in &tri.edges {
-            // eval(x) = c - dy·FIX·x must be >= bias.
-            let c = e.dx * (py - e.ay) + e.dy * e.ax;
-            if e.dy == 0 {
-                if c < e.bias {
-                    return None;
-                }
-            } else if e.dy < 0 {
-                lo = lo.max(ceil_div(e.bias - c, -e.dy * FIX));
+/// The pixels of the boundary edge `a` -> `b` (of triangle `t`, `prev` the start of the
+/// boundary edge that ends at `a`) that the fill rule leaves out and the edge owns, pushed as
+/// (y, x, t); only rows and columns inside the `w` x `h` grid are visited.
+fn edge_pixels<T: Int>(
+    a: (T, T),
+    b: (T, T),
+    prev: Option<(T, T)>,
+    w: usize,
+    h: usize,
+    t: u32,
+    out: &mut Vec<(u32, u32, u32)>,
+) {
+    let (zero, one) = (T::from(0), T::from(1));
+    let fix = T::from(FIX as i32);
+    let edge = Edge::new(a, b);
+    let leaves_mid = edge.bias == one;
+    // Does the step from the start vertex leave the mesh?
+    let leaves_start = match prev {
+        Some(pu) => {
+            let prev = Edge::new(pu, a);
+            let turn = prev.dx * edge.dy - prev.dy * edge.dx;
+            let (lp, le) = (prev.bias == one, edge.bias == one);
+            if turn >= zero {
+                lp || le
             } else {
-                hi = hi.min(floor_div(c - e.bias, e.dy * FIX));
+                lp && le
             }
         }
-        debug_assert!(
-            tri.edges
-                .iter()
-                .all(|e| lo > hi
-                    || (e.eval(lo * FIX, py) >= e.bias && e.eval(hi * FIX, py) >= e.bias))
+        None => leaves_mid,
+    };
+    let (wi, hi) = (w as i64, h as i64);
+    let mut visit = |px: i64, py: i64| {
+        if px < 0 || py < 0 || px >= wi || py >= hi {
+            return;
+        }
+        let (fx, fy) = (
+            T::from_fixed(px as i128) * fix,
+            T::from_fixed(py as i128) * fix,
         );
-        (lo <= hi).then(|| (lo as usize, hi as usize + 1))
+        if (fx, fy) == b {
+            return;
+        }
+        let leaves = if (fx, fy) == a {
+            leaves_start
+        } else {
+            leaves_mid
+        };
+        if leaves {
+            out.push((py as u32, px as u32, t));
+        }
+    };
+    if edge.dy == zero {
+        if T::rem(a.1, fix) == zero {
+            let (lo, up) = (a.0.min(b.0), a.0.max(b.0));
+            let x0 = ceil_div(lo, fix).clamp_i64().max(0);
+            let x1 = T::floor_div(up, fix).clamp_i64().min(wi - 1);
+            let y = T::div(a.1, fix).clamp_i64();
+            for px in x0..=x1 {
+                visit(px, y);
+            }
+        }
+    } else {
+        let (lo, up) = (a.1.min(b.1), a.1.max(b.1));
+        let y0 = ceil_div(lo, fix).clamp_i64().max(0);
+        let y1 = T::floor_div(up, fix).clamp_i64().min(hi - 1);
+        for py in y0..=y1 {
+            // Solve eval(x, py) == 0 for an integer pixel x.
+            let num = edge.dx * (T::from_fixed(py as i128) * fix - edge.ay) + edge.dy * edge.ax;
+            let den = edge.dy * fix;
+            if T::rem(num, den) == zero {
+                visit(T::div(num, den).clamp_i64(), py);
+            }
+        }
     }
 }
 
@@ -370,7 +593,7 @@ struct RowWalk {
 
 impl RowWalk {
     #[inline]
-    fn new(tri: &Tri, y: i64, width: usize) -> RowWalk {
+    fn new(tri: &Tri<i64>, y: i64, width: usize) -> RowWalk {
         let py = y * FIX;
         let blank = EdgeWalk::new(0, 1, 0);
         let mut w = RowWalk {
@@ -637,5 +860,49 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn meshes_reaching_far_out_still_cover_every_pixel_once() {
+        let mut rng = Lcg::new(17);
+        for (case, far) in [1e6, 1e10, 1e13, 1e30, 1e300].into_iter().enumerate() {
+            let (w, h) = (61u32, 43u32);
+            let mut pts = random_points(&mut rng, 25, w, h, 1.5);
+            pts.extend([
+                Point::new(-far, -far * 0.7),
+                Point::new(far * 1.1, -far),
+                Point::new(far, far * 0.9),
+                Point::new(-far * 0.8, far),
+            ]);
+            // Spade cannot take 1e300: triangulate the shape at 1e6 and then move the far
+            // vertices out (the same topology).
+            let tri_pts: Vec<Point> = pts
+                .iter()
+                .map(|p| {
+                    if p.x.abs() > 1e5 {
+                        Point::new(p.x.signum() * 1e6, p.y.signum() * 1e6)
+                    } else {
+                        *p
+                    }
+                })
+                .collect();
+            let tris = delaunay(&tri_pts).unwrap();
+            let c = coverage(&pts, &tris, w as usize, h as usize);
+            let bad = c.iter().filter(|&&n| n != 1).count();
+            assert_eq!(
+                bad, 0,
+                "case {case} (far {far}): {bad} pixels not covered once"
+            );
+        }
+        // A vertex that is not finite takes its triangles out, and nothing else.
+        let pts = vec![
+            Point::new(0.0, 0.0),
+            Point::new(20.0, 0.0),
+            Point::new(0.0, 20.0),
+            Point::new(f64::NAN, 5.0),
+        ];
+        let c = coverage(&pts, &[[0, 1, 2], [1, 3, 2]], 21, 21);
+        assert_eq!(c.iter().filter(|&&n| n > 1).count(), 0);
+        assert_eq!(c[5 * 21 + 5], 1);
     }
 }

@@ -8,6 +8,9 @@
 use super::{Seg, Subpath};
 use crate::geom::Point;
 
+/// Outlines of more segments than this are not aligned segment by segment (resampled instead).
+pub const SAME_STRUCTURE_MAX: usize = 2000;
+
 /// Whether two outlines can be interpolated segment by segment as they stand.
 pub fn same_structure(a: &Subpath, b: &Subpath) -> bool {
     a.closed == b.closed
@@ -84,6 +87,11 @@ pub fn align_same_structure(
     b: &Subpath,
     allow_reverse: bool,
 ) -> Option<(Subpath, Subpath)> {
+    // Every rotation is tried against every control point: quadratic, so outlines of many
+    // segments are matched by resampling instead.
+    if a.segs.len().max(b.segs.len()) > SAME_STRUCTURE_MAX {
+        return None;
+    }
     let (a, b) = (&explicit_close(a), &explicit_close(b));
     let mut candidates = vec![b.clone()];
     if allow_reverse {
@@ -172,15 +180,47 @@ pub fn cost(a: &[Point], b: &[Point], offset: usize, reversed: bool) -> f64 {
         .sum()
 }
 
+/// Below this many vertices the cyclic cross-correlation is summed directly; from it on, by FFT.
+const FFT_FROM: usize = 128;
+
+/// `corr[k] = Σ_i a_i · seq_{(i + k) mod n}` for every cyclic shift k (dot products of points).
+fn cyclic_correlation(a: &[Point], seq: &[Point]) -> Vec<f64> {
+    let n = a.len();
+    if n < FFT_FROM {
+        let (ax, ay): (Vec<f64>, Vec<f64>) = a.iter().map(|p| (p.x, p.y)).unzip();
+        let (bx, by): (Vec<f64>, Vec<f64>) =
+            seq.iter().chain(seq.iter()).map(|p| (p.x, p.y)).unzip();
+        return (0..n)
+            .map(|k| {
+                let (sx, sy) = (&bx[k..k + n], &by[k..k + n]);
+                ax.iter().zip(sx).map(|(p, q)| p * q).sum::<f64>()
+                    + ay.iter().zip(sy).map(|(p, q)| p * q).sum::<f64>()
+            })
+            .collect();
+    }
+    // As complex numbers A = ax + i·ay, B = bx + i·by: Re(conj(A_i)·B_(i+k)) is the dot
+    // product, and Σ_i conj(A_i)·B_(i+k) = IFFT(conj(FFT A)·FFT B)_k / n.
+    use rustfft::{num_complex::Complex, FftPlanner};
+    let mut planner = FftPlanner::<f64>::new();
+    let (fwd, inv) = (planner.plan_fft_forward(n), planner.plan_fft_inverse(n));
+    let mut fa: Vec<Complex<f64>> = a.iter().map(|p| Complex::new(p.x, p.y)).collect();
+    let mut fb: Vec<Complex<f64>> = seq.iter().map(|p| Complex::new(p.x, p.y)).collect();
+    fwd.process(&mut fa);
+    fwd.process(&mut fb);
+    let mut prod: Vec<Complex<f64>> = fa.iter().zip(&fb).map(|(x, y)| x.conj() * y).collect();
+    inv.process(&mut prod);
+    prod.iter().map(|c| c.re / n as f64).collect()
+}
+
 /// `b` reordered to best match `a` vertex for vertex: every cyclic start, and both directions
 /// when `allow_reverse`. Returns the reordered copy, its start and whether it was reversed.
 ///
-/// Σ|a_i - b_j|² = Σ|a|² + Σ|b|² - 2 Σ a_i·b_j, so only the cross term depends on the start;
-/// over a doubled copy of `b` it is a contiguous dot product per start, which vectorises.
+/// Σ|a_i - b_j|² = Σ|a|² + Σ|b|² - 2 Σ a_i·b_j, so only the cross term depends on the start: a
+/// cyclic cross-correlation, summed directly for short outlines and by FFT (O(n log n)) for
+/// long ones.
 pub fn best_rotation(a: &[Point], b: &[Point], allow_reverse: bool) -> (Vec<Point>, usize, bool) {
     let n = b.len();
     assert_eq!(a.len(), n);
-    let (ax, ay): (Vec<f64>, Vec<f64>) = a.iter().map(|p| (p.x, p.y)).unzip();
     let mut best = (f64::NEG_INFINITY, 0usize, false);
     for reversed in [false, true] {
         if reversed && !allow_reverse {
@@ -190,12 +230,7 @@ pub fn best_rotation(a: &[Point], b: &[Point], allow_reverse: bool) -> (Vec<Poin
         let seq: Vec<Point> = (0..n)
             .map(|i| if reversed { b[(n - i) % n] } else { b[i] })
             .collect();
-        let (bx, by): (Vec<f64>, Vec<f64>) =
-            seq.iter().chain(seq.iter()).map(|p| (p.x, p.y)).unzip();
-        for k in 0..n {
-            let (sx, sy) = (&bx[k..k + n], &by[k..k + n]);
-            let dot: f64 = ax.iter().zip(sx).map(|(p, q)| p * q).sum::<f64>()
-                + ay.iter().zip(sy).map(|(p, q)| p * q).sum::<f64>();
+        for (k, dot) in cyclic_correlation(a, &seq).into_iter().enumerate() {
             // Start offset in b's own indexing: forward k, reversed (n - k) % n.
             let offset = if reversed { (n - k) % n } else { k };
             if dot > best.0 {
@@ -267,6 +302,26 @@ mod tests {
     }
 
     #[test]
+    fn a_hundred_thousand_vertex_match_finds_the_turn() {
+        let ring = |n: usize, r: f64, phase: f64| -> Vec<Point> {
+            (0..n)
+                .map(|k| {
+                    let t = k as f64 * std::f64::consts::TAU / n as f64 + phase;
+                    Point::new(r * t.cos() * (1.0 + 0.1 * (5.0 * t).sin()), r * t.sin())
+                })
+                .collect()
+        };
+        let (a, b) = (ring(100_000, 500.0, 0.0), ring(100_000, 520.0, 1.0));
+        let (_, offset, reversed) = best_rotation(&a, &b, true);
+        // b is a turned by one radian: the best start undoes the turn.
+        let want = (100_000.0 - 100_000.0 / std::f64::consts::TAU) as usize;
+        assert!(
+            !reversed && offset.abs_diff(want) <= 2,
+            "{offset} vs {want}"
+        );
+    }
+
+    #[test]
     fn resampling_spaces_points_evenly_by_arc_length() {
         let sq = dense(&poly(&[(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)]));
         assert_eq!(length(&sq), 40.0);
@@ -281,8 +336,13 @@ mod tests {
     fn the_chosen_rotation_is_the_minimum_over_all_rotations() {
         let mut g = crate::testutil::Lcg::new(3);
         let mut rnd = || g.unit();
-        for _ in 0..50 {
-            let n = 5 + (rnd() * 40.0) as usize;
+        for case in 0..60 {
+            // Short ones summed directly, long ones by FFT.
+            let n = if case % 3 == 0 {
+                FFT_FROM + (rnd() * 300.0) as usize
+            } else {
+                5 + (rnd() * 40.0) as usize
+            };
             let a: Vec<Point> = (0..n)
                 .map(|_| Point::new(rnd() * 100.0, rnd() * 100.0))
                 .collect();
@@ -317,7 +377,7 @@ mod tests {
                 }
                 assert!(
                     (chosen - brute).abs() < 1e-9 * brute.max(1.0),
-                    "{chosen} vs {brute}"
+                    "n {n}: {chosen} vs {brute}"
                 );
             }
         }

@@ -11,6 +11,15 @@ use crate::map::{Map, MapError};
 /// Longest edge, in user units, when a pull forces uniform subdivision.
 pub const PULL_EDGE: f64 = 4.0;
 
+/// Most vertices the deformed outlines of one drawing may have (some 4 million).
+pub const MAX_OUTLINE_VERTICES: usize = 1 << 22;
+
+fn over_budget() -> MapError {
+    MapError::TooManyOutlineVertices {
+        limit: MAX_OUTLINE_VERTICES,
+    }
+}
+
 /// The rest outline of a subpath as a polyline (start first; closed outlines do not repeat it).
 fn polyline(sp: &Subpath, tol: f64) -> Vec<Point> {
     let mut pts = sp.flatten(tol);
@@ -44,6 +53,9 @@ fn adaptive(
         adaptive(map, (a, fa), (m, fm), tol, depth + 1, out)?;
         adaptive(map, (m, fm), (b, fb), tol, depth + 1, out)?;
     } else {
+        if out.len() >= MAX_OUTLINE_VERTICES {
+            return Err(over_budget());
+        }
         out.push(fb);
     }
     Ok(())
@@ -62,10 +74,12 @@ pub fn deform_drawing(
     let tol = tol.max(1e-3);
     let mut out = d.clone();
     if !map.follows_graph() {
+        let mut total = 0usize;
         for shape in &mut out.shapes {
             for sp in &mut shape.subpaths {
                 let rest = polyline(sp, tol / 4.0);
-                let mut pts = vec![moved(map, rest[0])?];
+                let mut pts = Vec::with_capacity(rest.len());
+                pts.push(moved(map, rest[0])?);
                 let n = rest.len();
                 let edges = if sp.closed { n } else { n - 1 };
                 for k in 0..edges {
@@ -76,18 +90,43 @@ pub fn deform_drawing(
                 if sp.closed {
                     pts.pop();
                 }
+                total += pts.len();
+                if total > MAX_OUTLINE_VERTICES {
+                    return Err(over_budget());
+                }
                 *sp = Subpath::polyline(&pts, sp.closed);
             }
         }
         return Ok(out);
     }
-    // Uniform subdivision, one vertex graph for the whole drawing (pull rings follow outlines).
+    // Uniform subdivision, one vertex graph for the whole drawing (pull rings follow outlines),
+    // counted before anything is allocated.
+    let rests: Vec<Vec<Point>> = d
+        .shapes
+        .iter()
+        .flat_map(|s| s.subpaths.iter().map(|sp| polyline(sp, tol / 4.0)))
+        .collect();
+    let mut count = 0f64;
+    for rest in &rests {
+        for w in rest.windows(2) {
+            count += (w[0].distance(w[1]) / PULL_EDGE).ceil().max(1.0);
+        }
+        count += 1.0
+            + rest
+                .first()
+                .zip(rest.last())
+                .map_or(0.0, |(a, b)| (a.distance(*b) / PULL_EDGE).ceil());
+    }
+    if count.is_nan() || count > MAX_OUTLINE_VERTICES as f64 {
+        return Err(over_budget());
+    }
+    let mut rests = rests.into_iter();
     let mut verts: Vec<Point> = Vec::new();
     let mut neighbours: Vec<Vec<u32>> = Vec::new();
     let mut ranges = Vec::new();
     for shape in &d.shapes {
         for sp in &shape.subpaths {
-            let rest = polyline(sp, tol / 4.0);
+            let rest = rests.next().expect("one per subpath");
             let first = verts.len();
             let n = rest.len();
             let edges = if sp.closed { n } else { n - 1 };

@@ -4,6 +4,7 @@
 //! at integers: the two differ by half a pixel, see [`crate::overlay::to_svg_units`]).
 
 pub mod align;
+pub mod clip;
 pub mod correspond;
 pub mod deform;
 pub mod render;
@@ -77,6 +78,9 @@ pub struct Drawing {
     pub shapes: Vec<Shape>,
 }
 
+/// Most points [`Subpath::flatten`] makes of one outline's curves (about a million).
+pub const MAX_FLATTENED: usize = 1 << 20;
+
 /// The points of a cubic Bézier from `p0` to `p3`, flattened so that no chord strays more than
 /// `tol` from the curve (split in halves until the control polygon's flatness bound holds),
 /// appended to `out` (`p0` not included, `p3` last).
@@ -104,7 +108,8 @@ fn flatten_cubic_at(
             ((q - p0).cross(chord) / len).abs()
         }
     };
-    if depth >= 24 || 0.75 * dist(c1).max(dist(c2)) <= tol || !len.is_finite() {
+    // At most 2^12 pieces a curve: one that would need more is far larger than the canvas.
+    if depth >= 12 || 0.75 * dist(c1).max(dist(c2)) <= tol || !len.is_finite() {
         out.push(p3);
         return;
     }
@@ -117,15 +122,30 @@ fn flatten_cubic_at(
 }
 
 impl Subpath {
+    /// Its points and control points, in order.
+    pub fn points(&self) -> impl Iterator<Item = Point> + '_ {
+        std::iter::once(self.start).chain(self.segs.iter().flat_map(|s| {
+            match *s {
+                Seg::Line(p) => [Some(p), None, None],
+                Seg::Cubic(a, b, p) => [Some(a), Some(b), Some(p)],
+            }
+            .into_iter()
+            .flatten()
+        }))
+    }
+
     /// The outline as a polyline within `tol` of its curves, from its start; a closed outline
-    /// ends back at its start.
+    /// ends back at its start. At most [`MAX_FLATTENED`] points: past them, curves keep only
+    /// their end points (an outline that needs more reaches far beyond any canvas).
     pub fn flatten(&self, tol: f64) -> Vec<Point> {
         let mut pts = vec![self.start];
         let mut last = self.start;
         for seg in &self.segs {
             match *seg {
-                Seg::Line(p) => pts.push(p),
-                Seg::Cubic(c1, c2, p) => flatten_cubic(last, c1, c2, p, tol, &mut pts),
+                Seg::Cubic(c1, c2, p) if pts.len() < MAX_FLATTENED => {
+                    flatten_cubic(last, c1, c2, p, tol, &mut pts)
+                }
+                _ => pts.push(seg.end()),
             }
             last = seg.end();
         }

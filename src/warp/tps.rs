@@ -21,6 +21,14 @@ pub enum FitError {
     /// The linear system is singular: the points are collinear or coincide.
     #[error("the points all lie on one line (or coincide), so the system is singular")]
     Singular,
+    /// More points than the method takes.
+    #[error("{got} points: a thin-plate spline takes at most {limit} (its system is dense); thin the points and smooth the fit (--smooth), or use an mls method")]
+    TooMany {
+        /// Points given.
+        got: usize,
+        /// The limit.
+        limit: usize,
+    },
     /// The two sets differ in length.
     #[error("the two point sets have {0} and {1} points")]
     CountMismatch(usize, usize),
@@ -46,48 +54,87 @@ fn kernel(r2: f64) -> f64 {
     }
 }
 
-/// Solves `a x = b` for two right-hand sides by Gaussian elimination with partial pivoting.
-/// `a` is n x n row-major. `None` when singular.
-pub(crate) fn solve(mut a: Vec<f64>, mut b: Vec<(f64, f64)>, n: usize) -> Option<Vec<(f64, f64)>> {
-    let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
-    for col in 0..n {
-        let piv =
-            (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))?;
-        if a[piv * n + col].abs() <= 1e-12 * scale {
+/// Most points a thin-plate spline is fitted through: its system is dense (n² numbers, 290 MB
+/// at this count) and its factorisation cubic in n (some 4 s here at 5000 points).
+pub const MAX_TPS_POINTS: usize = 6000;
+
+/// A Householder reflection `I - 2·v·vᵀ` (v of unit length, zero before its first row `k`).
+struct Reflection {
+    v: Vec<f64>,
+    k: usize,
+}
+
+impl Reflection {
+    /// `z ← H z`.
+    fn apply(&self, z: &mut [f64]) {
+        let d: f64 = self.v[self.k..]
+            .iter()
+            .zip(&z[self.k..])
+            .map(|(a, b)| a * b)
+            .sum();
+        for (zi, vi) in z[self.k..].iter_mut().zip(&self.v[self.k..]) {
+            *zi -= 2.0 * d * vi;
+        }
+    }
+
+    /// `M ← H M H` for a symmetric `M`: with u = M v and β = vᵀ u, the rank-2 update
+    /// M - 2 v uᵀ - 2 u vᵀ + 4 β v vᵀ.
+    fn conjugate(&self, m: &mut faer::Mat<f64>) {
+        let n = m.nrows();
+        let mut u = vec![0.0; n];
+        for j in self.k..n {
+            let vj = self.v[j];
+            for (ui, mij) in u.iter_mut().zip(m.col_as_slice(j)) {
+                *ui += mij * vj;
+            }
+        }
+        let beta: f64 = self.v.iter().zip(&u).map(|(a, b)| a * b).sum();
+        for j in 0..n {
+            let (uj, vj) = (u[j], self.v[j]);
+            let col = m.col_as_slice_mut(j);
+            for i in 0..n {
+                col[i] += -2.0 * self.v[i] * uj - 2.0 * u[i] * vj + 4.0 * beta * self.v[i] * vj;
+            }
+        }
+    }
+}
+
+/// The QR factorisation of the n x 3 matrix [1 x y] by Householder reflections: the
+/// reflections and the 3 x 3 upper triangle R. `None` when the points do not span an area.
+fn qr_of_affine(c: &[(f64, f64)]) -> Option<(Vec<Reflection>, [[f64; 3]; 3])> {
+    let n = c.len();
+    let mut cols: [Vec<f64>; 3] = [
+        vec![1.0; n],
+        c.iter().map(|p| p.0).collect(),
+        c.iter().map(|p| p.1).collect(),
+    ];
+    let mut refl = Vec::with_capacity(3);
+    let mut r = [[0.0; 3]; 3];
+    for k in 0..3 {
+        let norm = cols[k][k..].iter().map(|x| x * x).sum::<f64>().sqrt();
+        // Each column of [1 x y] has norm about √n in normalised units; a column left with
+        // next to nothing is a linear combination of the others.
+        if norm <= 1e-9 * (n as f64).sqrt() {
             return None;
         }
-        if piv != col {
-            for k in 0..n {
-                a.swap(piv * n + k, col * n + k);
-            }
-            b.swap(piv, col);
+        let alpha = if cols[k][k] > 0.0 { -norm } else { norm };
+        let mut v = vec![0.0; n];
+        v[k] = cols[k][k] - alpha;
+        v[k + 1..].copy_from_slice(&cols[k][k + 1..]);
+        let vn = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        v.iter_mut().for_each(|x| *x /= vn);
+        let h = Reflection { v, k };
+        for col in cols.iter_mut().skip(k) {
+            h.apply(col);
         }
-        let d = a[col * n + col];
-        for row in col + 1..n {
-            let f = a[row * n + col] / d;
-            if f == 0.0 {
-                continue;
+        for (j, col) in cols.iter().enumerate() {
+            for (i, row) in r.iter_mut().enumerate().take(j + 1) {
+                row[j] = col[i];
             }
-            for k in col..n {
-                a[row * n + k] -= f * a[col * n + k];
-            }
-            b[row].0 -= f * b[col].0;
-            b[row].1 -= f * b[col].1;
         }
+        refl.push(h);
     }
-    let mut x = vec![(0.0, 0.0); n];
-    for row in (0..n).rev() {
-        let (mut sx, mut sy) = b[row];
-        for k in row + 1..n {
-            sx -= a[row * n + k] * x[k].0;
-            sy -= a[row * n + k] * x[k].1;
-        }
-        let d = a[row * n + row];
-        x[row] = (sx / d, sy / d);
-    }
-    x.iter()
-        .all(|v| v.0.is_finite() && v.1.is_finite())
-        .then_some(x)
+    Some((refl, r))
 }
 
 impl ThinPlate {
@@ -100,6 +147,12 @@ impl ThinPlate {
         }
         if n < 3 {
             return Err(FitError::TooFew { got: n, need: 3 });
+        }
+        if n > MAX_TPS_POINTS {
+            return Err(FitError::TooMany {
+                got: n,
+                limit: MAX_TPS_POINTS,
+            });
         }
         let (cx, cy) = from.iter().fold((0.0, 0.0), |(x, y), p| {
             (x + p.x / n as f64, y + p.y / n as f64)
@@ -116,26 +169,97 @@ impl ThinPlate {
             .iter()
             .map(|p| ((p.x - cx) * scale, (p.y - cy) * scale))
             .collect();
-        let m = n + 3;
-        let mut a = vec![0.0; m * m];
-        for i in 0..n {
-            for j in 0..n {
-                let (dx, dy) = (c[i].0 - c[j].0, c[i].1 - c[j].1);
-                a[i * m + j] = kernel(dx * dx + dy * dy) + if i == j { smooth } else { 0.0 };
-            }
-            let p = [1.0, c[i].0, c[i].1];
-            for (k, v) in p.iter().enumerate() {
-                a[i * m + n + k] = *v;
-                a[(n + k) * m + i] = *v;
+        // The system [K + λI, P; Pᵀ, 0]·[w; a] = [f; 0] with P = [1 x y] = Q·R. Its weights
+        // lie in the null space of Pᵀ, spanned by the last n - 3 columns Q₂ of Q, where
+        // Q₂ᵀ(K + λI)Q₂ is positive definite (the spline's bending energy): w = Q₂γ with
+        // Q₂ᵀ(K + λI)Q₂·γ = Q₂ᵀf by Cholesky, then R·a = Q₁ᵀ(f - (K + λI)w).
+        let (refl, r) = qr_of_affine(&c).ok_or(FitError::Singular)?;
+        let mut m = faer::Mat::<f64>::from_fn(n, n, |i, j| {
+            let (dx, dy) = (c[i].0 - c[j].0, c[i].1 - c[j].1);
+            kernel(dx * dx + dy * dy) + if i == j { smooth } else { 0.0 }
+        });
+        // M = QᵀKQ = H₃H₂H₁·K·H₁H₂H₃.
+        for h in &refl {
+            h.conjugate(&mut m);
+        }
+        let mut g: [Vec<f64>; 2] = [
+            to.iter().map(|p| p.x).collect(),
+            to.iter().map(|p| p.y).collect(),
+        ];
+        for gi in g.iter_mut() {
+            for h in &refl {
+                h.apply(gi);
             }
         }
-        let mut b: Vec<(f64, f64)> = to.iter().map(|p| (p.x, p.y)).collect();
-        b.extend([(0.0, 0.0); 3]);
-        let x = solve(a, b, m).ok_or(FitError::Singular)?;
+        let k = n - 3;
+        let mut rhs = faer::Mat::<f64>::from_fn(k, 2, |i, j| g[j][3 + i]);
+        if k > 0 {
+            use faer::dyn_stack::{MemBuffer, MemStack};
+            use faer::linalg::cholesky::llt;
+            use faer::reborrow::{Reborrow, ReborrowMut};
+            let par = faer::Par::Seq;
+            let mut b = m.as_mut().submatrix_mut(3, 3, k, k);
+            let mut mem = MemBuffer::new(
+                llt::factor::cholesky_in_place_scratch::<f64>(k, par, Default::default())
+                    .or(llt::solve::solve_in_place_scratch::<f64>(k, 2, par)),
+            );
+            llt::factor::cholesky_in_place(
+                b.rb_mut(),
+                Default::default(),
+                par,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .map_err(|_| FitError::Singular)?;
+            llt::solve::solve_in_place(b.rb(), rhs.as_mut(), par, MemStack::new(&mut mem));
+        }
+        // a from R·a = (Qᵀf)[..3] - M[..3, 3..]·γ.
+        let mut affine = [(0.0, 0.0); 3];
+        for (side, gs) in g.iter().enumerate() {
+            let mut t = [0.0; 3];
+            for (row, tr) in t.iter_mut().enumerate() {
+                let mut v = gs[row];
+                for i in 0..k {
+                    v -= m[(row, 3 + i)] * rhs[(i, side)];
+                }
+                *tr = v;
+            }
+            let mut a = [0.0; 3];
+            for row in (0..3).rev() {
+                let mut v = t[row];
+                for col in row + 1..3 {
+                    v -= r[row][col] * a[col];
+                }
+                a[row] = v / r[row][row];
+            }
+            for (aff, av) in affine.iter_mut().zip(a) {
+                if side == 0 {
+                    aff.0 = av;
+                } else {
+                    aff.1 = av;
+                }
+            }
+        }
+        // w = Q·[0; γ].
+        let mut w: [Vec<f64>; 2] = [vec![0.0; n], vec![0.0; n]];
+        for (side, ws) in w.iter_mut().enumerate() {
+            for i in 0..k {
+                ws[3 + i] = rhs[(i, side)];
+            }
+            for h in refl.iter().rev() {
+                h.apply(ws);
+            }
+        }
+        let weights: Vec<(f64, f64)> = w[0].iter().zip(&w[1]).map(|(&x, &y)| (x, y)).collect();
+        let ok = weights.iter().all(|p| p.0.is_finite() && p.1.is_finite())
+            && affine.iter().all(|p| p.0.is_finite() && p.1.is_finite());
+        if !ok {
+            return Err(FitError::Singular);
+        }
         Ok(ThinPlate {
             centers: c,
-            weights: x[..n].to_vec(),
-            affine: [x[n], x[n + 1], x[n + 2]],
+            weights,
+            affine,
             shift: (cx, cy),
             scale,
         })
@@ -208,6 +332,63 @@ mod tests {
                 .sum::<f64>()
         };
         assert!(miss(&smooth) > 100.0 * miss(&exact).max(1e-9));
+    }
+
+    /// The fit solves the bordered system itself: (K + λI)·w + P·a = f and Pᵀ·w = 0, checked
+    /// row by row in the fit's normalised coordinates (independent of how it was solved).
+    #[test]
+    fn solves_the_bordered_system_for_any_smoothing() {
+        let (from, to) = pts();
+        for smooth in [0.0, 0.5, 1e3] {
+            let t = ThinPlate::fit(&from, &to, smooth).unwrap();
+            let c = &t.centers;
+            let [a0, ax, ay] = t.affine;
+            let mut worst: f64 = 0.0;
+            for (i, ci) in c.iter().enumerate() {
+                let (mut sx, mut sy) = (
+                    a0.0 + ax.0 * ci.0 + ay.0 * ci.1,
+                    a0.1 + ax.1 * ci.0 + ay.1 * ci.1,
+                );
+                for (j, cj) in c.iter().enumerate() {
+                    let (dx, dy) = (ci.0 - cj.0, ci.1 - cj.1);
+                    let k = kernel(dx * dx + dy * dy) + if i == j { smooth } else { 0.0 };
+                    sx += k * t.weights[j].0;
+                    sy += k * t.weights[j].1;
+                }
+                worst = worst.max((sx - to[i].x).abs()).max((sy - to[i].y).abs());
+            }
+            assert!(worst < 1e-7, "λ = {smooth}: residual {worst}");
+            for side in 0..2 {
+                let pick = |w: &(f64, f64)| if side == 0 { w.0 } else { w.1 };
+                let sums = t.weights.iter().zip(c).fold([0.0f64; 3], |s, (w, ci)| {
+                    [s[0] + pick(w), s[1] + pick(w) * ci.0, s[2] + pick(w) * ci.1]
+                });
+                let size = t.weights.iter().map(|w| pick(w).abs()).sum::<f64>();
+                assert!(
+                    sums.iter().all(|s| s.abs() <= 1e-9 * size.max(1.0)),
+                    "{sums:?}"
+                );
+            }
+        }
+        // Infinite smoothing leaves the least-squares affine fit; nothing overflows.
+        let t = ThinPlate::fit(&from, &to, 1e300).unwrap();
+        assert!(t
+            .weights
+            .iter()
+            .all(|w| w.0.abs() < 1e-200 && w.1.abs() < 1e-200));
+        let q = t.apply(Point::new(500.0, 500.0));
+        assert!(q.x.is_finite() && (q.x - 500.0).abs() < 20.0, "{q:?}");
+    }
+
+    #[test]
+    fn too_many_points_are_refused_before_any_allocation() {
+        let from: Vec<Point> = (0..MAX_TPS_POINTS + 1)
+            .map(|i| Point::new((i % 100) as f64, (i / 100) as f64))
+            .collect();
+        assert!(matches!(
+            ThinPlate::fit(&from, &from, 0.0),
+            Err(FitError::TooMany { got, limit }) if got == MAX_TPS_POINTS + 1 && limit == MAX_TPS_POINTS
+        ));
     }
 
     #[test]

@@ -197,9 +197,11 @@ fn shrunk(sampling: warpmorph::Sampling) -> RgbaImage {
     let to: Vec<Point> = from
         .iter()
         .map(|p| {
+            // A shrink with a ripple: an exactly affine 0.8 shrink would put a quarter of the
+            // nearest-neighbour samples on pixel boundaries, where the last bit decides.
             Point::new(
-                256.0 + (p.x - 256.0) * 0.8,
-                256.0 + (p.y - 256.0) * 0.8 + 10.0,
+                256.0 + (p.x - 256.0) * 0.8 + 3.0 * (p.y / 37.0).sin(),
+                256.0 + (p.y - 256.0) * 0.8 + 10.0 + 3.0 * (p.x / 41.0).cos(),
             )
         })
         .collect();
