@@ -296,6 +296,12 @@ fn deform_svg(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
         );
     }
     let drawing = svg::read_svg_limited(&job.input, job.max_pixels)?;
+    for note in &drawing.unsupported {
+        report.warn(&Warning::Note(format!(
+            "{}: {note}",
+            crate::io::display_name(&job.input)
+        )));
+    }
     let (w, h) = (drawing.width as f64, drawing.height as f64);
     let chain = build_chain(
         &job.deformers,
@@ -328,7 +334,7 @@ fn deform_svg(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
             } else {
                 render(&d, job.background)
             },
-            svg: sidecars.then(|| svg::write_svg(&d)),
+            svg: sidecars.then(|| svg::write_svg_on(&d, job.background)),
         })
     })
 }

@@ -2,7 +2,7 @@
 
 use super::{write_frames, Done, Report};
 use crate::ease::Ease;
-use crate::error::{Error, Invalid};
+use crate::error::{Error, Invalid, Warning};
 use crate::io::sequence::{Frame, Sequence};
 use crate::map::Timed;
 use crate::shape::align::align as align_drawings;
@@ -118,6 +118,43 @@ impl TweenJob {
     }
 }
 
+/// Says once per file what its drawing holds that is not drawn.
+fn warn_unsupported(files: &[PathBuf], keys: &[Drawing], report: &dyn Report) {
+    for (f, d) in files.iter().zip(keys) {
+        for note in &d.unsupported {
+            report.warn(&Warning::Note(format!(
+                "{}: {note}",
+                crate::io::display_name(f)
+            )));
+        }
+    }
+}
+
+/// Scales every key whose canvas differs from the first key's onto it: uniformly, centred (as
+/// a viewBox is fitted), with a warning.
+fn fit_to_first(files: &[PathBuf], keys: &mut [Drawing], report: &dyn Report) {
+    let (w, h) = (keys[0].width as f64, keys[0].height as f64);
+    for (f, d) in files.iter().zip(keys.iter_mut()).skip(1) {
+        let (kw, kh) = (d.width as f64, d.height as f64);
+        if (kw, kh) == (w, h) || !(kw > 0.0 && kh > 0.0) {
+            continue;
+        }
+        let s = (w / kw).min(h / kh);
+        let (dx, dy) = ((w - kw * s) / 2.0, (h - kh * s) / 2.0);
+        d.transform(&crate::geom::Affine::new([s, 0.0, dx, 0.0, s, dy]));
+        (d.width, d.height) = (w as f32, h as f32);
+        report.warn(&Warning::Note(format!(
+            "{}: its canvas is {} x {}, the first key's {} x {}: scaled by {} and centred onto it",
+            crate::io::display_name(f),
+            crate::fmt::Num(kw),
+            crate::fmt::Num(kh),
+            crate::fmt::Num(w),
+            crate::fmt::Num(h),
+            crate::fmt::Num(s)
+        )));
+    }
+}
+
 /// Runs a tween job.
 pub fn tween(job: &TweenJob, report: &dyn Report) -> Result<Done, Error> {
     if !(job.matching.max_segment.is_finite() && job.matching.max_segment > 0.0) {
@@ -129,11 +166,13 @@ pub fn tween(job: &TweenJob, report: &dyn Report) -> Result<Done, Error> {
         .into());
     }
     let (n, times) = job.timing()?;
-    let keys: Vec<Drawing> = job
+    let mut keys: Vec<Drawing> = job
         .keys
         .iter()
         .map(|k| svg::read_svg_limited(k, job.max_pixels))
         .collect::<Result<_, _>>()?;
+    warn_unsupported(&job.keys, &keys, report);
+    fit_to_first(&job.keys, &mut keys, report);
     let mut tween = Tween::new(keys, times, job.eases.clone(), job.matching)?;
     if let Some((d, orient)) = &job.path {
         tween = tween.with_path(motion_path(d)?, *orient);
@@ -145,7 +184,7 @@ pub fn tween(job: &TweenJob, report: &dyn Report) -> Result<Done, Error> {
         let d = tween.at(seq.time(k));
         Ok(Frame {
             image: render(&d, job.background),
-            svg: seq.svg.then(|| svg::write_svg(&d)),
+            svg: seq.svg.then(|| svg::write_svg_on(&d, job.background)),
         })
     })
 }

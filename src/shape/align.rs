@@ -23,11 +23,7 @@ const RED: Rgba = [0.85, 0.1, 0.1, 1.0];
 const BLUE: Rgba = [0.1, 0.2, 0.9, 1.0];
 
 fn line(c: Rgba, w: f32) -> Style {
-    Style {
-        fill: None,
-        even_odd: false,
-        stroke: Some((c, w)),
-    }
+    Style::stroked(c, w)
 }
 
 fn dot(p: Point, c: Rgba) -> Shape {
@@ -41,22 +37,16 @@ fn dot(p: Point, c: Rgba) -> Shape {
     Shape {
         id: String::new(),
         subpaths: vec![Subpath::polyline(&pts, true)],
-        style: Style {
-            fill: Some(c),
-            even_odd: false,
-            stroke: None,
-        },
+        style: Style::filled(c),
+        layer: None,
     }
 }
 
 /// The pairing of `a` and `b` under `opts` (see the module documentation).
 pub fn align(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Aligned {
     let pairs = pair_shapes(a, b, opts);
-    let canvas = |shapes| Drawing {
-        width: a.width,
-        height: a.height,
-        shapes,
-    };
+    let canvas = |shapes| Drawing::new(a.width, a.height, shapes);
+    let layers = super::tween::in_between_layers(a, b);
     let mut picture = Vec::new();
     let (mut sa, mut sb) = (Vec::new(), Vec::new());
     for p in &pairs {
@@ -67,11 +57,13 @@ pub fn align(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Aligned {
                 id: String::new(),
                 subpaths: vec![oa.clone()],
                 style: line(RED, 1.5),
+                layer: None,
             });
             picture.push(Shape {
                 id: String::new(),
                 subpaths: vec![ob.clone()],
                 style: line(BLUE, 1.5),
+                layer: None,
             });
             let (va, vb, _) = s.vertices();
             let every = (va.len() / 24).max(1);
@@ -83,6 +75,7 @@ pub fn align(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Aligned {
                 id: String::new(),
                 subpaths: links,
                 style: line([0.3, 0.3, 0.3, 0.8], 0.75),
+                layer: None,
             });
             picture.push(dot(va[0], RED));
             picture.push(dot(vb[0], BLUE));
@@ -91,19 +84,23 @@ pub fn align(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Aligned {
             id: p.id.clone(),
             subpaths: oa,
             style: p.a.clone(),
+            layer: p.layer,
         });
         sb.push(Shape {
             id: p.id.clone(),
             subpaths: ob,
             style: p.b.clone(),
+            layer: p.layer,
         });
     }
     Aligned {
-        a: canvas(sa),
+        a: Drawing {
+            layers: layers.clone(),
+            ..canvas(sa)
+        },
         b: Drawing {
-            width: b.width,
-            height: b.height,
-            shapes: sb,
+            layers,
+            ..Drawing::new(b.width, b.height, sb)
         },
         picture: canvas(picture),
     }

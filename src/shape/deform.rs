@@ -73,10 +73,11 @@ pub fn deform_drawing(
     }
     let tol = tol.max(1e-3);
     let mut out = d.clone();
+    let mut outlines = out.outlines_mut();
     if !map.follows_graph() {
         let mut total = 0usize;
-        for shape in &mut out.shapes {
-            for sp in &mut shape.subpaths {
+        for subs in outlines.iter_mut() {
+            for sp in subs.iter_mut() {
                 let rest = polyline(sp, tol / 4.0);
                 let mut pts = Vec::with_capacity(rest.len());
                 pts.push(moved(map, rest[0])?);
@@ -97,14 +98,14 @@ pub fn deform_drawing(
                 *sp = Subpath::polyline(&pts, sp.closed);
             }
         }
+        drop(outlines);
         return Ok(out);
     }
     // Uniform subdivision, one vertex graph for the whole drawing (pull rings follow outlines),
     // counted before anything is allocated.
-    let rests: Vec<Vec<Point>> = d
-        .shapes
+    let rests: Vec<Vec<Point>> = outlines
         .iter()
-        .flat_map(|s| s.subpaths.iter().map(|sp| polyline(sp, tol / 4.0)))
+        .flat_map(|subs| subs.iter().map(|sp| polyline(sp, tol / 4.0)))
         .collect();
     let mut count = 0f64;
     for rest in &rests {
@@ -124,8 +125,8 @@ pub fn deform_drawing(
     let mut verts: Vec<Point> = Vec::new();
     let mut neighbours: Vec<Vec<u32>> = Vec::new();
     let mut ranges = Vec::new();
-    for shape in &d.shapes {
-        for sp in &shape.subpaths {
+    for subs in outlines.iter() {
+        for sp in subs.iter() {
             let rest = rests.next().expect("one per subpath");
             let first = verts.len();
             let n = rest.len();
@@ -158,12 +159,13 @@ pub fn deform_drawing(
     }
     map.apply_vertices(&mut verts, &neighbours)?;
     let mut r = ranges.into_iter();
-    for shape in &mut out.shapes {
-        for sp in &mut shape.subpaths {
+    for subs in outlines.iter_mut() {
+        for sp in subs.iter_mut() {
             let (first, count) = r.next().expect("one range per subpath");
             *sp = Subpath::polyline(&verts[first..first + count], sp.closed);
         }
     }
+    drop(outlines);
     Ok(out)
 }
 
@@ -184,19 +186,15 @@ mod tests {
             ],
             closed: true,
         };
-        Drawing {
-            width: 100.0,
-            height: 40.0,
-            shapes: vec![Shape {
-                id: String::new(),
+        Drawing::new(
+            100.0,
+            40.0,
+            vec![Shape {
                 subpaths: vec![sp],
-                style: Style {
-                    fill: Some([0.0, 0.0, 0.0, 1.0]),
-                    even_odd: false,
-                    stroke: None,
-                },
+                style: Style::filled([0.0, 0.0, 0.0, 1.0]),
+                ..Shape::default()
             }],
-        }
+        )
     }
 
     #[test]

@@ -7,8 +7,11 @@ pub mod align;
 pub mod clip;
 pub mod correspond;
 pub mod deform;
+pub mod paint;
 pub mod render;
 pub mod svg;
+mod svg_tree;
+mod svg_write;
 pub mod tween;
 
 use crate::geom::Point;
@@ -45,19 +48,55 @@ pub struct Subpath {
 /// RGBA colour with components in [0, 1], straight alpha.
 pub type Rgba = [f32; 4];
 
+pub use paint::{Gradient, ImagePaint, LineCap, LineJoin, Paint, Spread, Stop, StrokeStyle};
+
 /// How a shape is painted.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Style {
-    /// Fill colour, if filled.
-    pub fill: Option<Rgba>,
+    /// Fill, if filled (its opacity folded into its colours).
+    pub fill: Option<Paint>,
     /// Even-odd instead of non-zero fill rule.
     pub even_odd: bool,
-    /// Stroke colour and width, if stroked.
-    pub stroke: Option<(Rgba, f32)>,
+    /// Stroke, if stroked.
+    pub stroke: Option<StrokeStyle>,
+    /// The stroke is painted before the fill (`paint-order: stroke`).
+    pub stroke_first: bool,
+    /// Edges anti-aliased (`shape-rendering` other than `crispEdges`).
+    pub anti_alias: bool,
 }
 
-/// A shape: outlines (several per shape, holes included) and paint.
-#[derive(Clone, Debug, PartialEq)]
+impl Default for Style {
+    fn default() -> Self {
+        Style {
+            fill: None,
+            even_odd: false,
+            stroke: None,
+            stroke_first: false,
+            anti_alias: true,
+        }
+    }
+}
+
+impl Style {
+    /// A solid fill of colour `c`.
+    pub fn filled(c: Rgba) -> Style {
+        Style {
+            fill: Some(Paint::Solid(c)),
+            ..Style::default()
+        }
+    }
+
+    /// A solid stroke of colour `c` and width `w` in canvas units.
+    pub fn stroked(c: Rgba, w: f32) -> Style {
+        Style {
+            stroke: Some(StrokeStyle::solid(c, w)),
+            ..Style::default()
+        }
+    }
+}
+
+/// A shape: outlines (several per shape, holes included) and paint, in canvas coordinates.
+#[derive(Clone, Debug, PartialEq, Default)]
 pub struct Shape {
     /// The element's id, if any.
     pub id: String,
@@ -65,17 +104,144 @@ pub struct Shape {
     pub subpaths: Vec<Subpath>,
     /// Its paint.
     pub style: Style,
+    /// The layer it is drawn into ([`Drawing::layers`]), or `None` for the canvas itself.
+    pub layer: Option<usize>,
 }
 
-/// A drawing: a canvas size and shapes in document order.
+/// An outline that clips, with its fill rule.
 #[derive(Clone, Debug, PartialEq)]
+pub struct ClipShape {
+    /// Its outlines, in canvas coordinates.
+    pub subpaths: Vec<Subpath>,
+    /// Even-odd instead of non-zero.
+    pub even_odd: bool,
+    /// Edges anti-aliased.
+    pub anti_alias: bool,
+}
+
+/// A clip path: the union of its shapes, itself clipped by another.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clip {
+    /// The shapes whose union is kept.
+    pub shapes: Vec<ClipShape>,
+    /// A clip path of the clip path.
+    pub clip: Option<Box<Clip>>,
+}
+
+/// A mask: a drawing whose luminance (or alpha) scales the layer, inside a region.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mask {
+    /// Luminance (the default) or alpha.
+    pub luminance: bool,
+    /// The region outside which the mask is zero, in canvas coordinates.
+    pub region: Vec<Subpath>,
+    /// What the mask draws (on a canvas of the drawing's size).
+    pub content: Box<Drawing>,
+    /// A mask of the mask.
+    pub mask: Option<Box<Mask>>,
+}
+
+/// A group drawn apart and then composited: for group opacity, a clip path or a mask.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layer {
+    /// The layer it is composited into, or `None` for the canvas.
+    pub parent: Option<usize>,
+    /// The group's id, if any.
+    pub id: String,
+    /// Its opacity (the whole group at once, not per element).
+    pub opacity: f32,
+    /// Its clip path.
+    pub clip: Option<Clip>,
+    /// Its mask.
+    pub mask: Option<Mask>,
+}
+
+/// A drawing: a canvas size, shapes in document order, and the layers they are drawn in.
+#[derive(Clone, Debug, PartialEq, Default)]
 pub struct Drawing {
     /// Canvas width in user units (= pixels when rendered).
     pub width: f32,
     /// Canvas height.
     pub height: f32,
-    /// The shapes, back to front.
+    /// The shapes, back to front. The shapes of a layer (and of its sub-layers) are contiguous.
     pub shapes: Vec<Shape>,
+    /// The layers shapes are drawn in (groups with opacity, clip paths or masks).
+    pub layers: Vec<Layer>,
+    /// What the reader met and does not draw (filters, patterns, blend modes), in words, once
+    /// each.
+    pub unsupported: Vec<String>,
+}
+
+impl Drawing {
+    /// A drawing of `shapes` on a `width` x `height` canvas, with no layers.
+    pub fn new(width: f32, height: f32, shapes: Vec<Shape>) -> Drawing {
+        Drawing {
+            width,
+            height,
+            shapes,
+            ..Drawing::default()
+        }
+    }
+
+    /// The drawing moved by the affine map `t`: outlines, gradients, images, stroke geometry,
+    /// clip paths and masks (the canvas size is kept).
+    pub fn transform(&mut self, t: &crate::geom::Affine) {
+        for subs in self.outlines_mut() {
+            for sp in subs {
+                sp.transform(t);
+            }
+        }
+        fn paints(d: &mut Drawing, t: &crate::geom::Affine) {
+            for shape in &mut d.shapes {
+                if let Some(p) = &mut shape.style.fill {
+                    p.transform(t);
+                }
+                if let Some(s) = &mut shape.style.stroke {
+                    s.paint.transform(t);
+                    s.transform = s.transform.then(t);
+                }
+            }
+            for layer in &mut d.layers {
+                let mut mask = layer.mask.as_mut();
+                while let Some(m) = mask {
+                    paints(&mut m.content, t);
+                    mask = m.mask.as_deref_mut();
+                }
+            }
+        }
+        paints(self, t);
+    }
+
+    /// Every outline the drawing's geometry is made of: its shapes', its clip paths' and its
+    /// masks' (what a deformer moves).
+    pub fn outlines_mut(&mut self) -> Vec<&mut Vec<Subpath>> {
+        let mut out: Vec<&mut Vec<Subpath>> =
+            self.shapes.iter_mut().map(|s| &mut s.subpaths).collect();
+        for layer in &mut self.layers {
+            if let Some(c) = &mut layer.clip {
+                clip_outlines(c, &mut out);
+            }
+            if let Some(m) = &mut layer.mask {
+                mask_outlines(m, &mut out);
+            }
+        }
+        out
+    }
+}
+
+fn clip_outlines<'a>(c: &'a mut Clip, out: &mut Vec<&'a mut Vec<Subpath>>) {
+    out.extend(c.shapes.iter_mut().map(|s| &mut s.subpaths));
+    if let Some(inner) = &mut c.clip {
+        clip_outlines(inner, out);
+    }
+}
+
+fn mask_outlines<'a>(m: &'a mut Mask, out: &mut Vec<&'a mut Vec<Subpath>>) {
+    out.push(&mut m.region);
+    out.extend(m.content.outlines_mut());
+    if let Some(inner) = &mut m.mask {
+        mask_outlines(inner, out);
+    }
 }
 
 /// Most points [`Subpath::flatten`] makes of one outline's curves (about a million).
@@ -153,6 +319,22 @@ impl Subpath {
             pts.push(self.start);
         }
         pts
+    }
+
+    /// Every point and control point moved by `f`.
+    pub fn map_points(&mut self, f: impl Fn(Point) -> Point) {
+        self.start = f(self.start);
+        for seg in &mut self.segs {
+            *seg = match *seg {
+                Seg::Line(p) => Seg::Line(f(p)),
+                Seg::Cubic(a, b, p) => Seg::Cubic(f(a), f(b), f(p)),
+            };
+        }
+    }
+
+    /// The outline moved by the affine map `t` (exact for lines and cubics).
+    pub fn transform(&mut self, t: &crate::geom::Affine) {
+        self.map_points(|p| t.apply(p));
     }
 
     /// The outline made of straight lines through `pts` (the first is its start).

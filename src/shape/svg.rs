@@ -1,9 +1,9 @@
 //! SVG in (usvg) and out.
 
-use super::{Drawing, Rgba, Seg, Shape, Style, Subpath};
-use crate::geom::Point;
-use std::fmt::Write;
+use super::{Drawing, Seg, Subpath};
+use crate::geom::{Affine, Point};
 use std::path::Path;
+use std::sync::{Arc, OnceLock};
 
 /// An SVG that cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -232,30 +232,6 @@ fn strip_position(msg: &str) -> String {
     }
 }
 
-fn colour(paint: &usvg::Paint, opacity: f32) -> Rgba {
-    let c = match paint {
-        usvg::Paint::Color(c) => *c,
-        // Gradients and patterns: their first stop stands in (shapes are flat-coloured here).
-        usvg::Paint::LinearGradient(g) => g
-            .stops()
-            .first()
-            .map(|s| s.color())
-            .unwrap_or(usvg::Color::black()),
-        usvg::Paint::RadialGradient(g) => g
-            .stops()
-            .first()
-            .map(|s| s.color())
-            .unwrap_or(usvg::Color::black()),
-        usvg::Paint::Pattern(_) => usvg::Color::black(),
-    };
-    [
-        c.red as f32 / 255.0,
-        c.green as f32 / 255.0,
-        c.blue as f32 / 255.0,
-        opacity,
-    ]
-}
-
 /// The outlines of tiny-skia path data: quadratics raised to cubics, empty subpaths dropped.
 pub fn subpaths_of(data: &tiny_skia::Path) -> Vec<Subpath> {
     let mut subpaths: Vec<Subpath> = Vec::new();
@@ -301,21 +277,57 @@ pub fn subpaths_of(data: &tiny_skia::Path) -> Vec<Subpath> {
     subpaths
 }
 
-/// usvg's options here: `<image>` references are not resolved (images are not drawn, and a
-/// reference to a local file such as /dev/zero must not be read).
-fn usvg_options() -> usvg::Options<'static> {
+/// The font text is drawn with when a file names none that is bundled: DejaVu Sans (its
+/// licence is in src/shape/fonts/DejaVuSans.LICENSE). Only this font is used, so text draws the
+/// same on every machine.
+pub const FONT_FAMILY: &str = "DejaVu Sans";
+
+static FONT: &[u8] = include_bytes!("fonts/DejaVuSans.ttf");
+
+fn fonts() -> Arc<usvg::fontdb::Database> {
+    static DB: OnceLock<Arc<usvg::fontdb::Database>> = OnceLock::new();
+    DB.get_or_init(|| {
+        let mut db = usvg::fontdb::Database::new();
+        db.load_font_data(FONT.to_vec());
+        db.set_serif_family(FONT_FAMILY);
+        db.set_sans_serif_family(FONT_FAMILY);
+        db.set_monospace_family(FONT_FAMILY);
+        db.set_cursive_family(FONT_FAMILY);
+        db.set_fantasy_family(FONT_FAMILY);
+        Arc::new(db)
+    })
+    .clone()
+}
+
+/// Largest file an `<image>` reference may name (bytes).
+const MAX_IMAGE_FILE: u64 = 1 << 28;
+
+/// usvg's options here: the bundled font; `<image>` data URLs, and references to regular files
+/// (relative to `dir`) of at most [`MAX_IMAGE_FILE`] bytes, so that a reference to a device
+/// such as /dev/zero is never read.
+fn usvg_options(dir: Option<&Path>) -> usvg::Options<'static> {
+    let default_string = usvg::ImageHrefResolver::default_string_resolver();
     usvg::Options {
+        resources_dir: dir.map(Path::to_path_buf),
+        font_family: FONT_FAMILY.into(),
+        fontdb: fonts(),
         image_href_resolver: usvg::ImageHrefResolver {
-            resolve_data: Box::new(|_, _, _| None),
-            resolve_string: Box::new(|_, _| None),
+            resolve_data: usvg::ImageHrefResolver::default_data_resolver(),
+            resolve_string: Box::new(move |href, opts| {
+                let path = opts.get_abs_path(Path::new(href));
+                let meta = std::fs::metadata(&path).ok()?;
+                (meta.is_file() && meta.len() <= MAX_IMAGE_FILE)
+                    .then(|| default_string(href, opts))
+                    .flatten()
+            }),
         },
         ..usvg::Options::default()
     }
 }
 
 /// usvg's tree of `data`, a panic inside usvg or tiny-skia included as an error.
-fn parse_tree(data: &[u8]) -> Result<usvg::Tree, String> {
-    match crate::guard::quietly(|| usvg::Tree::from_data(data, &usvg_options())) {
+fn parse_tree(data: &[u8], dir: Option<&Path>) -> Result<usvg::Tree, String> {
+    match crate::guard::quietly(|| usvg::Tree::from_data(data, &usvg_options(dir))) {
         Ok(Ok(tree)) => Ok(tree),
         Ok(Err(e)) => Err(e.to_string()),
         Err(panic) => Err(format!("the SVG library failed on it ({panic})")),
@@ -343,7 +355,7 @@ pub fn parse_path_data(d: &str) -> Result<Vec<Subpath>, String> {
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1\" height=\"1\"><path d=\"{}\" fill=\"none\" stroke=\"black\"/></svg>",
         d.replace(['"', '<', '&'], "")
     );
-    let tree = parse_tree(doc.as_bytes())?;
+    let tree = parse_tree(doc.as_bytes(), None)?;
     Ok(tree
         .root()
         .children()
@@ -354,44 +366,6 @@ pub fn parse_path_data(d: &str) -> Result<Vec<Subpath>, String> {
         })
         .flatten()
         .collect())
-}
-
-fn collect(group: &usvg::Group, opacity: f32, out: &mut Vec<Shape>) {
-    let opacity = opacity * group.opacity().get();
-    for node in group.children() {
-        match node {
-            usvg::Node::Group(g) => collect(g, opacity, out),
-            usvg::Node::Path(p) if p.is_visible() => {
-                let Some(data) = p.data().clone().transform(p.abs_transform()) else {
-                    continue;
-                };
-                let subpaths = subpaths_of(&data);
-                if subpaths.is_empty() {
-                    continue;
-                }
-                let style = Style {
-                    fill: p
-                        .fill()
-                        .map(|f| colour(f.paint(), f.opacity().get() * opacity)),
-                    even_odd: p
-                        .fill()
-                        .is_some_and(|f| f.rule() == usvg::FillRule::EvenOdd),
-                    stroke: p.stroke().map(|s| {
-                        (
-                            colour(s.paint(), s.opacity().get() * opacity),
-                            s.width().get(),
-                        )
-                    }),
-                };
-                out.push(Shape {
-                    id: p.id().to_string(),
-                    subpaths,
-                    style,
-                });
-            }
-            _ => {}
-        }
-    }
 }
 
 /// Reads an SVG file into a drawing (paths, basic shapes, transforms, fill, stroke, opacity),
@@ -408,12 +382,22 @@ pub fn read_svg_limited(path: &Path, max_pixels: u64) -> Result<Drawing, SvgErro
         file: file.clone(),
         reason: crate::io::io_reason(&e),
     })?;
-    parse_svg(&data, &file, max_pixels)
+    parse_svg_in(&data, &file, max_pixels, path.parent())
 }
 
 /// Parses the bytes of an SVG file (`file` names it in messages), with a canvas limit of
 /// `max_pixels`.
 pub fn parse_svg(data: &[u8], file: &str, max_pixels: u64) -> Result<Drawing, SvgError> {
+    parse_svg_in(data, file, max_pixels, None)
+}
+
+/// [`parse_svg`], `<image>` references resolved relative to `dir`.
+fn parse_svg_in(
+    data: &[u8],
+    file: &str,
+    max_pixels: u64,
+    dir: Option<&Path>,
+) -> Result<Drawing, SvgError> {
     let file = file.to_string();
     if let Ok(text) = std::str::from_utf8(data) {
         if let Some((offset, element, id, attribute, reason)) = first_data_error(text) {
@@ -431,7 +415,7 @@ pub fn parse_svg(data: &[u8], file: &str, max_pixels: u64) -> Result<Drawing, Sv
             });
         }
     }
-    let tree = parse_tree(data).map_err(|reason| SvgError::Read {
+    let tree = parse_tree(data, dir).map_err(|reason| SvgError::Read {
         file: file.clone(),
         reason,
     })?;
@@ -459,74 +443,13 @@ pub fn parse_svg(data: &[u8], file: &str, max_pixels: u64) -> Result<Drawing, Sv
             ),
         });
     }
-    let mut shapes = Vec::new();
-    collect(tree.root(), 1.0, &mut shapes);
-    if shapes.is_empty() {
+    let mut reader =
+        super::svg_tree::Reader::new(tree.size().width(), tree.size().height(), max_pixels);
+    reader.children(tree.root(), &Affine::IDENTITY, None);
+    if reader.drawing.shapes.is_empty() {
         return Err(SvgError::Empty { file });
     }
-    Ok(Drawing {
-        width: tree.size().width(),
-        height: tree.size().height(),
-        shapes,
-    })
+    Ok(reader.drawing)
 }
 
-fn hex(c: Rgba) -> String {
-    let b = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-    format!("#{:02x}{:02x}{:02x}", b(c[0]), b(c[1]), b(c[2]))
-}
-
-/// The drawing as SVG text.
-pub fn write_svg(d: &Drawing) -> String {
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n",
-        w = d.width,
-        h = d.height
-    );
-    for shape in &d.shapes {
-        let mut path = String::new();
-        for sp in &shape.subpaths {
-            let _ = write!(path, "M{} {}", sp.start.x, sp.start.y);
-            for seg in &sp.segs {
-                let _ = match seg {
-                    Seg::Line(p) => write!(path, " L{} {}", p.x, p.y),
-                    Seg::Cubic(a, b, p) => {
-                        write!(path, " C{} {} {} {} {} {}", a.x, a.y, b.x, b.y, p.x, p.y)
-                    }
-                };
-            }
-            if sp.closed {
-                path.push_str(" Z");
-            }
-            path.push(' ');
-        }
-        let st = &shape.style;
-        let fill = st.fill.map_or("fill=\"none\"".to_string(), |c| {
-            format!("fill=\"{}\" fill-opacity=\"{}\"", hex(c), c[3])
-        });
-        let rule = if st.even_odd {
-            " fill-rule=\"evenodd\""
-        } else {
-            ""
-        };
-        let stroke = st.stroke.map_or(String::new(), |(c, w)| {
-            format!(
-                " stroke=\"{}\" stroke-opacity=\"{}\" stroke-width=\"{w}\"",
-                hex(c),
-                c[3]
-            )
-        });
-        let id = if shape.id.is_empty() {
-            String::new()
-        } else {
-            format!(" id=\"{}\"", shape.id)
-        };
-        let _ = writeln!(
-            s,
-            "  <path{id} d=\"{}\" {fill}{rule}{stroke}/>",
-            path.trim_end()
-        );
-    }
-    s.push_str("</svg>\n");
-    s
-}
+pub use super::svg_write::{write_svg, write_svg_on};

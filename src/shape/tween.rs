@@ -5,7 +5,8 @@
 //! moving frame (the lecture's S(u,v) = C(v) + components along the frame axes n1(v), n2(v)).
 
 use super::correspond::{align_same_structure, centroid, dense, match_outlines, Matched};
-use super::{Drawing, Rgba, Seg, Shape, Style, Subpath};
+use super::paint::{lerp_optional, lerp_stroke};
+use super::{Drawing, Seg, Shape, Style, Subpath};
 use crate::ease::Ease;
 use crate::geom::Point;
 use crate::map::Timed;
@@ -74,6 +75,9 @@ pub struct ShapePair {
     pub b: Style,
     /// The id the in-between takes.
     pub id: String,
+    /// The layer it is drawn in: one of the first key's layers, or one of the second's
+    /// numbered after them ([`in_between_layers`]).
+    pub layer: Option<usize>,
     /// Their outlines, paired.
     pub subs: Vec<SubPair>,
 }
@@ -161,6 +165,7 @@ pub fn pair_shapes(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Vec<ShapePai
                     a: s.style.clone(),
                     b: t.style.clone(),
                     id: s.id.clone(),
+                    layer: s.layer,
                     subs: pair_subpaths(&s.subpaths, &t.subpaths, opts),
                 }
             }
@@ -168,6 +173,7 @@ pub fn pair_shapes(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Vec<ShapePai
                 a: s.style.clone(),
                 b: s.style.clone(),
                 id: s.id.clone(),
+                layer: s.layer,
                 subs: pair_subpaths(&s.subpaths, &[], opts),
             },
         })
@@ -178,31 +184,26 @@ pub fn pair_shapes(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Vec<ShapePai
             a: t.style.clone(),
             b: t.style.clone(),
             id: t.id.clone(),
+            layer: t.layer.map(|l| l + a.layers.len()),
             subs: pair_subpaths(&[], &t.subpaths, opts),
         });
     }
     out
 }
 
-fn lerp_rgba(a: Rgba, b: Rgba, t: f32) -> Rgba {
-    [0, 1, 2, 3].map(|i| a[i] + (b[i] - a[i]) * t)
-}
-
+/// The paint at `t` between two styles (the rules are [`super::paint`]'s); the fill rule,
+/// paint order and anti-aliasing switch half way.
 fn lerp_style(a: &Style, b: &Style, t: f64) -> Style {
-    let t32 = t as f32;
-    let opt = |x: Option<Rgba>, y: Option<Rgba>| match (x, y) {
-        (Some(x), Some(y)) => Some(lerp_rgba(x, y, t32)),
-        (x, y) => x.or(y),
-    };
     Style {
-        fill: opt(a.fill, b.fill),
+        fill: lerp_optional(a.fill.as_ref(), b.fill.as_ref(), t),
         even_odd: if t < 0.5 { a.even_odd } else { b.even_odd },
-        stroke: match (a.stroke, b.stroke) {
-            (Some((ca, wa)), Some((cb, wb))) => {
-                Some((lerp_rgba(ca, cb, t32), wa + (wb - wa) * t32))
-            }
-            (x, y) => x.or(y),
+        stroke: lerp_stroke(a.stroke.as_ref(), b.stroke.as_ref(), t),
+        stroke_first: if t < 0.5 {
+            a.stroke_first
+        } else {
+            b.stroke_first
         },
+        anti_alias: a.anti_alias || b.anti_alias,
     }
 }
 
@@ -233,6 +234,20 @@ fn lerp_sub(p: &SubPair, t: f64) -> Subpath {
             }
         }
     }
+}
+
+/// The layers of an in-between of `a` and `b`: `a`'s, then `b`'s (numbered after them), with
+/// their clip paths and masks as in their key.
+pub fn in_between_layers(a: &Drawing, b: &Drawing) -> Vec<super::Layer> {
+    let n = a.layers.len();
+    a.layers
+        .iter()
+        .cloned()
+        .chain(b.layers.iter().map(|l| super::Layer {
+            parent: l.parent.map(|p| p + n),
+            ..l.clone()
+        }))
+        .collect()
 }
 
 /// A curve that in-betweens travel along, parametrised by arc length.
@@ -384,6 +399,14 @@ impl Timed for Tween {
         } else {
             let b = self.eases[i].apply(local);
             let canvas = &self.keys[0];
+            let (ka, kb) = (&self.keys[i], &self.keys[i + 1]);
+            let mut unsupported = ka.unsupported.clone();
+            unsupported.extend(
+                kb.unsupported
+                    .iter()
+                    .filter(|n| !ka.unsupported.contains(n))
+                    .cloned(),
+            );
             Drawing {
                 width: canvas.width,
                 height: canvas.height,
@@ -393,8 +416,11 @@ impl Timed for Tween {
                         id: p.id.clone(),
                         subpaths: p.subs.iter().map(|s| lerp_sub(s, b)).collect(),
                         style: lerp_style(&p.a, &p.b, b),
+                        layer: p.layer,
                     })
                     .collect(),
+                layers: in_between_layers(ka, kb),
+                unsupported,
             }
         };
         let Some((path, orient)) = &self.path else {
@@ -417,15 +443,9 @@ impl Timed for Tween {
 /// Every point (and control point) of a drawing moved by `f`.
 pub fn map_drawing(d: &Drawing, f: impl Fn(Point) -> Point) -> Drawing {
     let mut out = d.clone();
-    for sh in &mut out.shapes {
-        for sp in &mut sh.subpaths {
-            sp.start = f(sp.start);
-            for seg in &mut sp.segs {
-                *seg = match *seg {
-                    Seg::Line(p) => Seg::Line(f(p)),
-                    Seg::Cubic(a, b, p) => Seg::Cubic(f(a), f(b), f(p)),
-                };
-            }
+    for subs in out.outlines_mut() {
+        for sp in subs {
+            sp.map_points(&f);
         }
     }
     out
@@ -442,12 +462,10 @@ mod tests {
             shapes: vec![Shape {
                 id: "s".into(),
                 subpaths,
-                style: Style {
-                    fill: Some([0.0, 0.0, 0.0, 1.0]),
-                    even_odd: false,
-                    stroke: None,
-                },
+                style: Style::filled([0.0, 0.0, 0.0, 1.0]),
+                ..Shape::default()
             }],
+            ..Drawing::default()
         }
     }
 

@@ -4,6 +4,7 @@ mod cli;
 mod common;
 mod deform;
 mod dense;
+mod fidelity;
 mod fuzz;
 mod golden;
 mod identity;

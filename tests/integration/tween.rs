@@ -191,3 +191,85 @@ fn align_shows_exactly_the_pairing_the_tween_interpolates() {
         }
     }
 }
+
+#[test]
+fn later_keys_of_another_size_are_fitted_to_the_first_canvas_with_a_warning() {
+    let d = tmp();
+    let out = d.path().join("f");
+    let repro = crate::common::root().join("tests/data/repro");
+    let r = run(&[
+        "tween",
+        s(&repro.join("key64.svg")),
+        s(&repro.join("key128x96.svg")),
+        "-n",
+        "5",
+        "--out",
+        s(&out),
+        "--svg",
+        "--background",
+        "#ff8000",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("key128x96.svg: its canvas is 128 x 96") && err.contains("scaled by 0.5"),
+        "{err}"
+    );
+    // Every frame, the last key's included, is the first key's size.
+    for k in 0..5 {
+        let img = image::open(out.join(format!("frame_{k:04}.png"))).unwrap();
+        assert_eq!((img.width(), img.height()), (64, 64), "frame {k}");
+    }
+    // The last frame is the second key scaled by 1/2 and centred (vertically: 64 - 48 = 16, so
+    // 8 px above and below), on the background.
+    let mut key = svg::read_svg(&repro.join("key128x96.svg")).unwrap();
+    key.transform(&warpmorph::geom::Affine::new([0.5, 0.0, 0.0, 0.0, 0.5, 8.0]));
+    (key.width, key.height) = (64.0, 64.0);
+    let want = render(&key, Some([1.0, 0.5, 0.0, 1.0]));
+    let got = image::open(out.join("frame_0004.png")).unwrap().to_rgba8();
+    assert!(got == want, "the last frame is the fitted key");
+    // --background is in the SVG frames too: rendering the SVG frame gives the PNG frame.
+    for k in [0, 2, 4] {
+        let frame = svg::read_svg(&out.join(format!("frame_{k:04}.svg"))).unwrap();
+        let png = image::open(out.join(format!("frame_{k:04}.png"))).unwrap().to_rgba8();
+        let drawn = render(&frame, None);
+        let off = drawn
+            .pixels()
+            .zip(png.pixels())
+            .filter(|(a, b)| (0..4).any(|c| a[c].abs_diff(b[c]) > 1))
+            .count();
+        assert!(off == 0, "frame {k}: {off} pixels differ between the SVG and PNG frames");
+    }
+}
+
+#[test]
+fn gradients_interpolate_and_svg_frames_keep_paint_strokes_and_layers() {
+    let d = tmp();
+    let out = d.path().join("f");
+    let fid = crate::common::root().join("tests/data/fidelity");
+    // Two keys with gradients, strokes in viewBox units and layers: the SVG frames, read back,
+    // render as the PNG frames (so gradients, strokes and groups survive the round trip).
+    let r = run(&[
+        "tween",
+        s(&fid.join("gradients.svg")),
+        s(&fid.join("gradients.svg")),
+        "-n",
+        "3",
+        "--out",
+        s(&out),
+        "--svg",
+        "--quiet",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for k in 0..3 {
+        let frame = svg::read_svg(&out.join(format!("frame_{k:04}.svg"))).unwrap();
+        let png = image::open(out.join(format!("frame_{k:04}.png"))).unwrap().to_rgba8();
+        let drawn = render(&frame, None);
+        let off = drawn
+            .pixels()
+            .zip(png.pixels())
+            .filter(|(a, b)| (0..4).any(|c| a[c].abs_diff(b[c]) > 2))
+            .count();
+        assert!(off * 200 <= (png.width() * png.height()) as usize, "frame {k}: {off} pixels differ");
+    }
+}
