@@ -21,7 +21,7 @@ use warpmorph::Ease;
 #[derive(Args, Debug)]
 #[command(
     allow_negative_numbers = true,
-    after_help = "Examples:\n  warpmorph tween a.svg b.svg --frames 30 --out frames/\n  warpmorph tween a.svg b.svg c.svg --frames 61 --keys 0,20,60 --ease smooth,linear --out frames/ --svg\n  warpmorph tween a.svg b.svg --path 'M40 200 C120 20 280 20 360 200' --frames 40 --out frames/"
+    after_help = "Examples:\n  warpmorph tween a.svg b.svg --frames 30 --out frames/\n  warpmorph tween a.svg b.svg c.svg --frames 61 --keys 0,20,60 --ease smooth,linear --out frames/ --svg\n  warpmorph tween a.svg b.svg --path 'M120 200 C120 60 280 60 280 200' --frames 40 --out frames/\n  warpmorph tween a.svg b.svg --path 'M120 200 L280 200' --path-ids car,wheel --out frames/"
 )]
 pub struct TweenArgs {
     /// Key drawings, in order (at least two).
@@ -43,9 +43,21 @@ pub struct TweenArgs {
     /// Never match an outline traversed the other way round.
     #[arg(long)]
     pub no_reverse: bool,
-    /// SVG path data of a curve C(v) the in-betweens travel along (their centroid on it).
+    /// SVG path data of a curve C(v) the moving shapes travel along: at frame k their centroid
+    /// (of area) is at the point reached after k/(N-1) of its length. The shapes that move are
+    /// those not the same in every key (a background stays), or those --path-ids names. A key's
+    /// frame is the key exactly where the path passes through its moving shapes' centroid.
     #[arg(long, value_name = "PATH-DATA", allow_hyphen_values = true)]
     pub path: Option<String>,
+    /// Ids of the elements (or groups) that travel along --path, comma-separated; the others
+    /// stay put.
+    #[arg(
+        long,
+        value_name = "ID[,ID...]",
+        requires = "path",
+        value_delimiter = ','
+    )]
+    pub path_ids: Vec<String>,
     /// Keep shapes upright on --path instead of turning them with the curve's tangent.
     #[arg(long, requires = "path")]
     pub no_orient: bool,
@@ -110,6 +122,7 @@ pub fn run(args: TweenArgs) -> anyhow::Result<ExitCode> {
             allow_reverse: !args.no_reverse,
         },
         path: args.path.clone().map(|d| (d, !args.no_orient)),
+        path_ids: args.path_ids.clone(),
         background: args.background,
         sequence: args.sequence.sequence(2, args.out.clone(), args.svg),
         max_pixels: args.common.max_pixels,

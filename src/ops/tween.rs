@@ -27,6 +27,9 @@ pub struct TweenJob {
     pub matching: MatchOptions,
     /// SVG path data of a curve the in-betweens travel along, and whether they turn with it.
     pub path: Option<(String, bool)>,
+    /// The ids of the elements (or groups) that ride the path; empty: those not the same in
+    /// every key.
+    pub path_ids: Vec<String>,
     /// Background of the frames (default transparent).
     pub background: Option<Rgba>,
     /// Where the frames go; its count is set from `frames` and `key_frames`.
@@ -176,6 +179,14 @@ pub fn tween(job: &TweenJob, report: &dyn Report) -> Result<Done, Error> {
     let mut tween = Tween::new(keys, times, job.eases.clone(), job.matching)?;
     if let Some((d, orient)) = &job.path {
         tween = tween.with_path(motion_path(d)?, *orient);
+        if !job.path_ids.is_empty() {
+            tween = tween.with_riders(&job.path_ids).ok_or_else(|| {
+                Invalid::Combination(format!(
+                    "--path-ids {}: no element or group of the keys has one of these ids",
+                    job.path_ids.join(",")
+                ))
+            })?;
+        }
     }
     let mut seq = job.sequence.clone();
     seq.count = n;

@@ -78,6 +78,17 @@ impl Default for Style {
 }
 
 impl Style {
+    /// The paint moved by the affine map `t` (gradients, images and stroke geometry).
+    pub fn transform(&mut self, t: &crate::geom::Affine) {
+        if let Some(p) = &mut self.fill {
+            p.transform(t);
+        }
+        if let Some(s) = &mut self.stroke {
+            s.paint.transform(t);
+            s.transform = s.transform.then(t);
+        }
+    }
+
     /// A solid fill of colour `c`.
     pub fn filled(c: Rgba) -> Style {
         Style {
@@ -106,6 +117,16 @@ pub struct Shape {
     pub style: Style,
     /// The layer it is drawn into ([`Drawing::layers`]), or `None` for the canvas itself.
     pub layer: Option<usize>,
+}
+
+impl Shape {
+    /// The shape moved by the affine map `t`: outlines and paint.
+    pub fn transform(&mut self, t: &crate::geom::Affine) {
+        for sp in &mut self.subpaths {
+            sp.transform(t);
+        }
+        self.style.transform(t);
+    }
 }
 
 /// An outline that clips, with its fill rule.
@@ -193,13 +214,7 @@ impl Drawing {
         }
         fn paints(d: &mut Drawing, t: &crate::geom::Affine) {
             for shape in &mut d.shapes {
-                if let Some(p) = &mut shape.style.fill {
-                    p.transform(t);
-                }
-                if let Some(s) = &mut shape.style.stroke {
-                    s.paint.transform(t);
-                    s.transform = s.transform.then(t);
-                }
+                shape.style.transform(t);
             }
             for layer in &mut d.layers {
                 let mut mask = layer.mask.as_mut();

@@ -78,6 +78,8 @@ pub struct ShapePair {
     /// The layer it is drawn in: one of the first key's layers, or one of the second's
     /// numbered after them ([`in_between_layers`]).
     pub layer: Option<usize>,
+    /// The shapes' indices in the first and the second drawing (`None` for a side without one).
+    pub sources: (Option<usize>, Option<usize>),
     /// Their outlines, paired.
     pub subs: Vec<SubPair>,
 }
@@ -158,7 +160,8 @@ pub fn pair_shapes(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Vec<ShapePai
         .shapes
         .iter()
         .zip(&partner)
-        .map(|(s, p)| match p {
+        .enumerate()
+        .map(|(i, (s, p))| match p {
             Some(j) => {
                 let t = &b.shapes[*j];
                 ShapePair {
@@ -166,6 +169,7 @@ pub fn pair_shapes(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Vec<ShapePai
                     b: t.style.clone(),
                     id: s.id.clone(),
                     layer: s.layer,
+                    sources: (Some(i), Some(*j)),
                     subs: pair_subpaths(&s.subpaths, &t.subpaths, opts),
                 }
             }
@@ -174,6 +178,7 @@ pub fn pair_shapes(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Vec<ShapePai
                 b: s.style.clone(),
                 id: s.id.clone(),
                 layer: s.layer,
+                sources: (Some(i), None),
                 subs: pair_subpaths(&s.subpaths, &[], opts),
             },
         })
@@ -185,6 +190,7 @@ pub fn pair_shapes(a: &Drawing, b: &Drawing, opts: MatchOptions) -> Vec<ShapePai
             b: t.style.clone(),
             id: t.id.clone(),
             layer: t.layer.map(|l| l + a.layers.len()),
+            sources: (None, Some(j)),
             subs: pair_subpaths(&[], &t.subpaths, opts),
         });
     }
@@ -293,16 +299,78 @@ pub struct Tween {
     eases: Vec<Ease>,
     pairs: Vec<Vec<ShapePair>>,
     path: Option<(MotionPath, bool)>,
-    centres: (Point, Point),
+    /// Per key, per shape: whether it rides the path.
+    riders: Vec<Vec<bool>>,
 }
 
-fn drawing_centroid(d: &Drawing) -> Point {
-    let pts: Vec<Point> = d
-        .shapes
-        .iter()
-        .flat_map(|s| s.subpaths.iter().flat_map(dense))
-        .collect();
-    centroid(&pts)
+/// The centroid of shapes: of the area their closed outlines enclose (signed, so holes of the
+/// opposite winding subtract), or, when that area is nil, of their outlines' length.
+pub fn shapes_centroid<'a>(shapes: impl Iterator<Item = &'a Shape> + Clone) -> Option<Point> {
+    let (mut area, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    for sp in shapes
+        .clone()
+        .flat_map(|s| &s.subpaths)
+        .filter(|sp| sp.closed)
+    {
+        let pts = sp.flatten(0.01);
+        for k in 0..pts.len() {
+            let (p, q) = (pts[k], pts[(k + 1) % pts.len()]);
+            let c = p.x * q.y - q.x * p.y;
+            area += c;
+            cx += (p.x + q.x) * c;
+            cy += (p.y + q.y) * c;
+        }
+    }
+    if area.abs() > 1e-9 {
+        return Some(Point::new(cx / (3.0 * area), cy / (3.0 * area)));
+    }
+    let (mut len, mut sx, mut sy) = (0.0, 0.0, 0.0);
+    for sp in shapes.flat_map(|s| &s.subpaths) {
+        let pts = sp.flatten(0.01);
+        for w in pts.windows(2) {
+            let l = w[0].distance(w[1]);
+            let m = w[0].midpoint(w[1]);
+            len += l;
+            sx += m.x * l;
+            sy += m.y * l;
+        }
+    }
+    (len > 0.0).then(|| Point::new(sx / len, sy / len))
+}
+
+/// Which shapes of each key ride a motion path: those named (by their id or a group's), or,
+/// with no names, every shape that is not the same (outlines and paint) in every key.
+fn riders(keys: &[Drawing], ids: Option<&[String]>) -> Vec<Vec<bool>> {
+    keys.iter()
+        .map(|k| {
+            k.shapes
+                .iter()
+                .map(|s| match ids {
+                    Some(ids) => {
+                        ids.contains(&s.id)
+                            || layer_ids(k, s.layer).any(|id| ids.iter().any(|i| i == id))
+                    }
+                    None => !keys.iter().all(|o| o.shapes.iter().any(|t| same(s, t))),
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn same(a: &Shape, b: &Shape) -> bool {
+    a.subpaths == b.subpaths && a.style == b.style
+}
+
+fn layer_ids(d: &Drawing, layer: Option<usize>) -> impl Iterator<Item = &str> {
+    let mut at = layer;
+    let mut seen = 0;
+    std::iter::from_fn(move || {
+        let l = at.filter(|&l| l < d.layers.len() && seen < d.layers.len())?;
+        seen += 1;
+        at = d.layers[l].parent;
+        Some(d.layers[l].id.as_str())
+    })
+    .filter(|id| !id.is_empty())
 }
 
 /// A key-frame set that cannot be animated.
@@ -353,25 +421,34 @@ impl Tween {
             .windows(2)
             .map(|w| pair_shapes(&w[0], &w[1], opts))
             .collect();
-        let centres = (
-            drawing_centroid(&keys[0]),
-            drawing_centroid(keys.last().unwrap()),
-        );
+        let riders = riders(&keys, None);
         Ok(Tween {
             keys,
             times,
             eases,
             pairs,
             path: None,
-            centres,
+            riders,
         })
     }
 
-    /// Carries the in-betweens along `path` (its start should be at the first key's centroid);
-    /// `orient` turns them with its tangent.
+    /// Carries the riders along `path`: at every frame their centroid ([`shapes_centroid`]) is
+    /// on it, at the point its arc length reaches at that time, so a key's frame is the key
+    /// exactly where the path passes through its riders' centroid at the key's time; `orient`
+    /// turns them with its tangent. The riders are the shapes not the same in every key.
     pub fn with_path(mut self, path: MotionPath, orient: bool) -> Tween {
         self.path = Some((path, orient));
         self
+    }
+
+    /// Makes the shapes with one of `ids` (their own or one of their groups') the riders of
+    /// the motion path; `None` when no shape of any key has one of them.
+    pub fn with_riders(mut self, ids: &[String]) -> Option<Tween> {
+        let r = riders(&self.keys, Some(ids));
+        r.iter().any(|k| k.contains(&true)).then(|| {
+            self.riders = r;
+            self
+        })
     }
 
     /// The pairs between key `i` and key `i + 1`.
@@ -392,10 +469,11 @@ impl Timed for Tween {
             - 1;
         let (t0, t1) = (self.times[i], self.times[i + 1]);
         let local = (t - t0) / (t1 - t0);
-        let plain = if local <= 0.0 {
-            self.keys[i].clone()
+        // The drawing and which of its shapes ride the path.
+        let (mut plain, ride) = if local <= 0.0 {
+            (self.keys[i].clone(), self.riders[i].clone())
         } else if local >= 1.0 {
-            self.keys[i + 1].clone()
+            (self.keys[i + 1].clone(), self.riders[i + 1].clone())
         } else {
             let b = self.eases[i].apply(local);
             let canvas = &self.keys[0];
@@ -407,7 +485,14 @@ impl Timed for Tween {
                     .filter(|n| !ka.unsupported.contains(n))
                     .cloned(),
             );
-            Drawing {
+            let ride = self.pairs[i]
+                .iter()
+                .map(|p| {
+                    p.sources.0.is_some_and(|j| self.riders[i][j])
+                        || p.sources.1.is_some_and(|j| self.riders[i + 1][j])
+                })
+                .collect();
+            let d = Drawing {
                 width: canvas.width,
                 height: canvas.height,
                 shapes: self.pairs[i]
@@ -421,22 +506,44 @@ impl Timed for Tween {
                     .collect(),
                 layers: in_between_layers(ka, kb),
                 unsupported,
-            }
+            };
+            (d, ride)
         };
         let Some((path, orient)) = &self.path else {
             return plain;
         };
-        // The straight travel R(t) of the plain tween is replaced by the curve C(t): every point
-        // keeps its offset from R(t), turned by the tangent's angle since the start.
-        let r = self.centres.0.lerp(self.centres.1, t);
+        // The straight travel of the riders' centroid is replaced by the curve C(t): the riders
+        // move rigidly, their centroid onto C(t), turned by the tangent's angle since the start.
+        let riding = || {
+            plain
+                .shapes
+                .iter()
+                .zip(&ride)
+                .filter(|(_, r)| **r)
+                .map(|(s, _)| s)
+        };
+        let Some(r) = shapes_centroid(riding()) else {
+            return plain;
+        };
         let (c, angle) = path.at(t);
         let turn = if *orient { angle - path.at(0.0).1 } else { 0.0 };
+        if turn == 0.0 && c == r {
+            return plain;
+        }
         let (cs, sn) = (turn.cos(), turn.sin());
-        let f = |p: Point| {
-            let d = p - r;
-            Point::new(c.x + cs * d.x - sn * d.y, c.y + sn * d.x + cs * d.y)
-        };
-        map_drawing(&plain, f)
+        // p -> c + R(turn) (p - r)
+        let m = crate::geom::Affine::new([
+            cs,
+            -sn,
+            c.x - (cs * r.x - sn * r.y),
+            sn,
+            cs,
+            c.y - (sn * r.x + cs * r.y),
+        ]);
+        for (s, _) in plain.shapes.iter_mut().zip(&ride).filter(|(_, r)| **r) {
+            s.transform(&m);
+        }
+        plain
     }
 }
 

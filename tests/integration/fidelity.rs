@@ -386,6 +386,10 @@ fn written_svg_renders_as_what_was_read() {
         let text = warpmorph::shape::svg::write_svg(&d);
         let back = warpmorph::shape::svg::parse_svg(text.as_bytes(), name, 1 << 24)
             .unwrap_or_else(|e| panic!("{name}: {e}\n{text}"));
-        assert_close(&format!("{name} written"), &render(&back, None), &render(&d, None));
+        assert_close(
+            &format!("{name} written"),
+            &render(&back, None),
+            &render(&d, None),
+        );
     }
 }

@@ -223,7 +223,9 @@ fn later_keys_of_another_size_are_fitted_to_the_first_canvas_with_a_warning() {
     // The last frame is the second key scaled by 1/2 and centred (vertically: 64 - 48 = 16, so
     // 8 px above and below), on the background.
     let mut key = svg::read_svg(&repro.join("key128x96.svg")).unwrap();
-    key.transform(&warpmorph::geom::Affine::new([0.5, 0.0, 0.0, 0.0, 0.5, 8.0]));
+    key.transform(&warpmorph::geom::Affine::new([
+        0.5, 0.0, 0.0, 0.0, 0.5, 8.0,
+    ]));
     (key.width, key.height) = (64.0, 64.0);
     let want = render(&key, Some([1.0, 0.5, 0.0, 1.0]));
     let got = image::open(out.join("frame_0004.png")).unwrap().to_rgba8();
@@ -231,14 +233,19 @@ fn later_keys_of_another_size_are_fitted_to_the_first_canvas_with_a_warning() {
     // --background is in the SVG frames too: rendering the SVG frame gives the PNG frame.
     for k in [0, 2, 4] {
         let frame = svg::read_svg(&out.join(format!("frame_{k:04}.svg"))).unwrap();
-        let png = image::open(out.join(format!("frame_{k:04}.png"))).unwrap().to_rgba8();
+        let png = image::open(out.join(format!("frame_{k:04}.png")))
+            .unwrap()
+            .to_rgba8();
         let drawn = render(&frame, None);
         let off = drawn
             .pixels()
             .zip(png.pixels())
             .filter(|(a, b)| (0..4).any(|c| a[c].abs_diff(b[c]) > 1))
             .count();
-        assert!(off == 0, "frame {k}: {off} pixels differ between the SVG and PNG frames");
+        assert!(
+            off == 0,
+            "frame {k}: {off} pixels differ between the SVG and PNG frames"
+        );
     }
 }
 
@@ -263,13 +270,130 @@ fn gradients_interpolate_and_svg_frames_keep_paint_strokes_and_layers() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     for k in 0..3 {
         let frame = svg::read_svg(&out.join(format!("frame_{k:04}.svg"))).unwrap();
-        let png = image::open(out.join(format!("frame_{k:04}.png"))).unwrap().to_rgba8();
+        let png = image::open(out.join(format!("frame_{k:04}.png")))
+            .unwrap()
+            .to_rgba8();
         let drawn = render(&frame, None);
         let off = drawn
             .pixels()
             .zip(png.pixels())
             .filter(|(a, b)| (0..4).any(|c| a[c].abs_diff(b[c]) > 2))
             .count();
-        assert!(off * 200 <= (png.width() * png.height()) as usize, "frame {k}: {off} pixels differ");
+        assert!(
+            off * 200 <= (png.width() * png.height()) as usize,
+            "frame {k}: {off} pixels differ"
+        );
     }
+}
+
+/// Two 40x40 squares on a full-canvas background rect; the path starts at the first square's
+/// centroid and ends at the second's.
+fn path_keys(dir: &std::path::Path) -> (std::path::PathBuf, std::path::PathBuf) {
+    let key = |x: u32, c: &str| {
+        format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"256\" height=\"256\"><rect id=\"bg\" width=\"256\" height=\"256\" fill=\"#eeeeee\"/><rect id=\"sq\" x=\"{x}\" y=\"180\" width=\"40\" height=\"40\" fill=\"{c}\"/></svg>"
+        )
+    };
+    let (a, b) = (dir.join("a.svg"), dir.join("b.svg"));
+    std::fs::write(&a, key(20, "red")).unwrap();
+    std::fs::write(&b, key(196, "blue")).unwrap();
+    (a, b)
+}
+
+#[test]
+fn a_motion_path_carries_only_what_moves_and_its_keys_are_exact() {
+    let d = tmp();
+    let (a, b) = path_keys(d.path());
+    let out = d.path().join("f");
+    let path = "M 40 200 C 40 40 216 40 216 200";
+    let r = run(&[
+        "tween",
+        s(&a),
+        s(&b),
+        "--path",
+        path,
+        "-n",
+        "9",
+        "--no-orient",
+        "--out",
+        s(&out),
+        "--quiet",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let frame = |k: usize| {
+        image::open(out.join(format!("frame_{k:04}.png")))
+            .unwrap()
+            .to_rgba8()
+    };
+    // Both keys exactly: the path passes through the square's centroid at both ends.
+    assert!(
+        frame(0) == render(&svg::read_svg(&a).unwrap(), None),
+        "frame 0 is key A"
+    );
+    assert!(
+        frame(8) == render(&svg::read_svg(&b).unwrap(), None),
+        "frame 8 is key B"
+    );
+    // The background stays: every frame is grey but for the square (and its anti-aliased rim).
+    for k in 0..9 {
+        let f = frame(k);
+        let other = f.pixels().filter(|p| p.0 != [238, 238, 238, 255]).count();
+        assert!((40 * 40..=41 * 41).contains(&other), "frame {k}: {other}");
+    }
+    // Half way the square's centre is on the path's midpoint: x = 128, y = 200 - 0.75 * 160.
+    let f = frame(4);
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    for (x, y, p) in f.enumerate_pixels() {
+        if p.0 != [238, 238, 238, 255] {
+            xs.push(x as f64);
+            ys.push(y as f64);
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64 + 0.5;
+    assert!(
+        (mean(&xs) - 128.0).abs() < 1.0 && (mean(&ys) - 80.0).abs() < 1.5,
+        "{} {}",
+        mean(&xs),
+        mean(&ys)
+    );
+    // --path-ids chooses the riders: naming the background moves it and leaves the square.
+    let out2 = d.path().join("g");
+    let r = run(&[
+        "tween",
+        s(&a),
+        s(&a),
+        "--path",
+        "M 128 128 L 148 128",
+        "--path-ids",
+        "bg",
+        "-n",
+        "3",
+        "--out",
+        s(&out2),
+        "--quiet",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let f = image::open(out2.join("frame_0001.png")).unwrap().to_rgba8();
+    assert_eq!(f.get_pixel(5, 5)[3], 0, "the background moved right by 10");
+    assert_eq!(
+        f.get_pixel(40, 200).0,
+        [255, 0, 0, 255],
+        "the square stayed"
+    );
+    let r = run(&[
+        "tween",
+        s(&a),
+        s(&b),
+        "--path",
+        path,
+        "--path-ids",
+        "nope",
+        "--out",
+        s(&d.path().join("h")),
+    ]);
+    assert_bad(
+        &r,
+        &["--path-ids nope: no element or group"],
+        &d.path().join("h"),
+    );
 }
