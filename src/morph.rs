@@ -148,6 +148,23 @@ impl Morph {
         let d = s.dissolve_ease.apply(t) as f32;
         match &self.map {
             MorphMap::Mesh(m) => {
+                // The ends are the inputs themselves when the mesh holds the frame's corners (as
+                // with border points): drawn through a mesh that folds over, the identity would
+                // leave the folded triangles' gaps.
+                let (w, h) = (out.width() as f64 - 1.0, out.height() as f64 - 1.0);
+                let framed = |pts: &[Point]| {
+                    [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
+                        .iter()
+                        .all(|&(x, y)| pts.contains(&Point::new(x, y)))
+                };
+                if bt == 0.0 && d == 0.0 && framed(&m.points_a) {
+                    out.copy_from_slice(self.a.image());
+                    return;
+                }
+                if bt == 1.0 && d == 1.0 && framed(&m.points_b) {
+                    out.copy_from_slice(self.b.image());
+                    return;
+                }
                 let dst = m.points_at(bt);
                 let mesh = DestMesh {
                     dst: &dst,

@@ -43,7 +43,6 @@ impl MorphJob {
         let scattered = method.scattered(&self.options)?;
         let pair = load_pair(&self.a, &self.b, self.resize, self.max_pixels)?;
         let size = pair.a.image.dimensions();
-        let b_size = pair.scaled_from.unwrap_or(size);
         let in_alpha = pair.a.has_alpha || pair.b.has_alpha;
         let transparent_edge = self.settings.sampling.edge == EdgeMode::Transparent;
         let (map, covers) = match &self.correspond {
@@ -59,7 +58,6 @@ impl MorphJob {
             }
             Correspond::Points { a, b } => {
                 let mut c = read_points(a, b)?;
-                c.check_inside(size, b_size)?;
                 for p in &mut c.b {
                     *p = pair.scale_b(*p);
                 }

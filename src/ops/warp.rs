@@ -105,7 +105,6 @@ impl WarpJob {
             }
             Correspond::Points { a, b } => {
                 let mut c = read_points(a, b)?;
-                c.check_inside(size, size)?;
                 if self.border {
                     c = c.with_border(size.0, size.1);
                 }

@@ -296,9 +296,22 @@ fn too_few_or_collinear_points_are_refused() {
 }
 
 #[test]
-fn a_point_outside_the_image_is_refused() {
-    let (out, dir, _d) = morph_with(OK3, "10 10\n70 10\n30 40\n", &[]);
-    assert_bad(&out, &["b.txt:2:", "outside the 64x48 image"], &dir);
+fn points_outside_the_image_are_accepted_and_the_ends_are_the_inputs() {
+    for method in ["triangles", "tps", "mls-rigid"] {
+        let (out, dir, d) = morph_with(OK3, "10 10\n170 -30\n30 40\n", &["--method", method]);
+        assert!(
+            out.status.success(),
+            "{method}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let a = image::open(d.path().join("a.png")).unwrap().to_rgba8();
+        let first = image::open(dir.join("frame_0000.png")).unwrap().to_rgba8();
+        let last = image::open(dir.join("frame_0002.png")).unwrap().to_rgba8();
+        assert!(
+            first == a && last == a,
+            "{method}: the ends are A and B (both the pattern)"
+        );
+    }
 }
 
 #[test]

@@ -176,3 +176,95 @@ fn uncovered_pixels_are_transparent_without_the_border() {
     let r = compare(&img, &out, 0).unwrap();
     assert!(r.differing > 0);
 }
+
+/// Control points anywhere: four points far outside the image and the centre, all turned 30°
+/// about the centre, rotate the image (without border points, which would pin its frame). TPS
+/// and MLS-rigid reproduce a rotation exactly, and the triangle mesh of these points is one
+/// rotation, so each result is the image resampled by the exact rotation (bilinear, edge
+/// clamped): within 2 levels on all but a few pixels along the clamped edges.
+#[test]
+fn points_outside_the_image_rotate_it_exactly() {
+    let d = crate::cli::tmp();
+    let img = crate::common::pattern(96, 80, false);
+    let input = d.path().join("in.png");
+    img.save(&input).unwrap();
+    let (cx, cy, a) = (47.5f64, 39.5f64, 30f64.to_radians());
+    let turn = |x: f64, y: f64| {
+        let (dx, dy) = (x - cx, y - cy);
+        (
+            cx + dx * a.cos() - dy * a.sin(),
+            cy + dx * a.sin() + dy * a.cos(),
+        )
+    };
+    let src = [
+        (-150.0, -150.0),
+        (250.0, -150.0),
+        (250.0, 230.0),
+        (-150.0, 230.0),
+        (cx, cy),
+    ];
+    let text = |f: &dyn Fn(f64, f64) -> (f64, f64)| -> String {
+        src.iter()
+            .map(|&(x, y)| {
+                let (u, v) = f(x, y);
+                format!("{u} {v}\n")
+            })
+            .collect()
+    };
+    std::fs::write(d.path().join("a.txt"), text(&|x, y| (x, y))).unwrap();
+    std::fs::write(d.path().join("b.txt"), text(&turn)).unwrap();
+    // The exact result: each pixel samples the input at the inverse rotation, bilinear, clamped.
+    let exact = image::RgbaImage::from_fn(96, 80, |x, y| {
+        let (dx, dy) = (x as f64 - cx, y as f64 - cy);
+        let (sx, sy) = (
+            cx + dx * a.cos() + dy * a.sin(),
+            cy - dx * a.sin() + dy * a.cos(),
+        );
+        let (sx, sy) = (sx.clamp(0.0, 95.0), sy.clamp(0.0, 79.0));
+        let (x0, y0) = (sx.floor().min(94.0), sy.floor().min(78.0));
+        let (fx, fy) = (sx - x0, sy - y0);
+        let p = |i: f64, j: f64| img.get_pixel(i as u32, j as u32).0.map(|v| v as f64);
+        let (p00, p10, p01, p11) = (
+            p(x0, y0),
+            p(x0 + 1.0, y0),
+            p(x0, y0 + 1.0),
+            p(x0 + 1.0, y0 + 1.0),
+        );
+        image::Rgba([0, 1, 2, 3].map(|c| {
+            let top = p00[c] + (p10[c] - p00[c]) * fx;
+            let bottom = p01[c] + (p11[c] - p01[c]) * fx;
+            (top + (bottom - top) * fy).round() as u8
+        }))
+    });
+    for method in ["tps", "mls-rigid", "triangles"] {
+        let out = d.path().join(format!("{method}.png"));
+        let r = crate::cli::run(&[
+            "warp",
+            crate::cli::s(&input),
+            "--method",
+            method,
+            "--from",
+            crate::cli::s(&d.path().join("a.txt")),
+            "--to",
+            crate::cli::s(&d.path().join("b.txt")),
+            "--no-border",
+            "-o",
+            crate::cli::s(&out),
+        ]);
+        assert!(
+            r.status.success(),
+            "{method}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let got = image::open(&out).unwrap().to_rgba8();
+        let off = got
+            .pixels()
+            .zip(exact.pixels())
+            .filter(|(p, q)| (0..4).any(|c| p[c].abs_diff(q[c]) > 2))
+            .count();
+        assert!(
+            off <= 96 * 80 / 200,
+            "{method}: {off} pixels off the exact rotation by more than 2"
+        );
+    }
+}
