@@ -25,15 +25,133 @@ pub fn to_svg_units(p: Point) -> (f32, f32) {
     (p.x as f32 + 0.5, p.y as f32 + 0.5)
 }
 
-/// Draws `triangles` over `points` and labels the first `labelled` points 1, 2, ... (the border
-/// points that follow are drawn unlabelled).
+/// Which points get their number.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Labels {
+    /// None.
+    Off,
+    /// Every point, each placed where it overlaps the fewest labels and dots drawn so far.
+    On,
+    /// Those whose label can be placed without overlapping another label or a dot (the
+    /// default): crowded points are left unnumbered.
+    #[default]
+    Auto,
+}
+
+/// An axis-aligned box `[x0, x1] x [y0, y1]`.
+#[derive(Clone, Copy)]
+struct Boxed {
+    x0: f32,
+    y0: f32,
+    x1: f32,
+    y1: f32,
+}
+
+impl Boxed {
+    fn overlap(&self, o: &Boxed) -> f32 {
+        let w = (self.x1.min(o.x1) - self.x0.max(o.x0)).max(0.0);
+        let h = (self.y1.min(o.y1) - self.y0.max(o.y0)).max(0.0);
+        w * h
+    }
+}
+
+/// Where the labels of the first `labelled` points go (the top-left of their text), or `None`
+/// for a point left unnumbered: around its dot (right, left, above, below, then the corners),
+/// inside the image where possible, avoiding other labels and dots.
+fn place_labels(
+    points: &[(f32, f32)],
+    labelled: usize,
+    labels: Labels,
+    size: (u32, u32),
+    scale: f32,
+) -> Vec<Option<(f32, f32)>> {
+    let r = 3.0 * scale;
+    let cell = 1.4 * scale;
+    let dots: Vec<Boxed> = points
+        .iter()
+        .map(|&(x, y)| Boxed {
+            x0: x - r,
+            y0: y - r,
+            x1: x + r,
+            y1: y + r,
+        })
+        .collect();
+    let mut placed: Vec<Boxed> = Vec::new();
+    let mut out = Vec::with_capacity(labelled);
+    for (i, &(x, y)) in points.iter().enumerate().take(labelled) {
+        if labels == Labels::Off {
+            out.push(None);
+            continue;
+        }
+        let text = (i + 1).to_string();
+        let (w, h) = (text.len() as f32 * 4.0 * cell + cell, 7.0 * cell);
+        let gap = r + 1.0;
+        // Candidate boxes (top-left corners), best first.
+        let candidates = [
+            (x + gap, y - h / 2.0),
+            (x - gap - w, y - h / 2.0),
+            (x - w / 2.0, y - gap - h),
+            (x - w / 2.0, y + gap),
+            (x + gap, y - gap - h),
+            (x - gap - w, y - gap - h),
+            (x + gap, y + gap),
+            (x - gap - w, y + gap),
+        ];
+        let score = |&(bx, by): &(f32, f32)| {
+            let b = Boxed {
+                x0: bx,
+                y0: by,
+                x1: bx + w,
+                y1: by + h,
+            };
+            let hits: f32 = placed.iter().map(|o| b.overlap(o)).sum::<f32>()
+                + dots
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != i)
+                    .map(|(_, o)| b.overlap(o))
+                    .sum::<f32>();
+            let outside = bx < 0.0 || by < 0.0 || bx + w > size.0 as f32 || by + h > size.1 as f32;
+            (hits, outside)
+        };
+        let best = candidates
+            .iter()
+            .map(|c| (c, score(c)))
+            .min_by(|a, b| {
+                let key = |s: &(f32, bool)| (s.0 > 0.0, s.1, s.0);
+                let (ka, kb) = (key(&a.1), key(&b.1));
+                ka.0.cmp(&kb.0)
+                    .then(ka.1.cmp(&kb.1))
+                    .then(ka.2.total_cmp(&kb.2))
+            })
+            .expect("candidates");
+        let ((bx, by), (hits, _)) = best;
+        if labels == Labels::Auto && hits > 0.0 {
+            out.push(None);
+            continue;
+        }
+        placed.push(Boxed {
+            x0: *bx,
+            y0: *by,
+            x1: bx + w,
+            y1: by + h,
+        });
+        out.push(Some((bx + cell, by + cell)));
+    }
+    out
+}
+
+/// Draws `triangles` over `points` and numbers the first `labelled` points 1, 2, ... as
+/// `labels` says (the border points that follow are drawn unnumbered); returns the picture and
+/// how many of the `labelled` points were left unnumbered.
 pub fn draw_overlay(
     image: &RgbaImage,
     points: &[Point],
     triangles: &[[u32; 3]],
     labelled: usize,
     highlight: &[[u32; 3]],
-) -> RgbaImage {
+    labels: Labels,
+) -> (RgbaImage, usize) {
     let (w, h) = image.dimensions();
     let mut pm = Pixmap::new(w, h).expect("non-empty image");
     for (dst, src) in pm.pixels_mut().iter_mut().zip(image.pixels()) {
@@ -67,6 +185,8 @@ pub fn draw_overlay(
     );
     mesh_paint(highlight, Color::from_rgba8(255, 40, 40, 255), 2.0, &mut pm);
 
+    let centres: Vec<(f32, f32)> = points.iter().map(|&p| to_svg_units(p)).collect();
+    let places = place_labels(&centres, labelled.min(points.len()), labels, (w, h), scale);
     for (i, &p) in points.iter().enumerate() {
         let (x, y) = to_svg_units(p);
         let r = 3.0 * scale;
@@ -95,17 +215,17 @@ pub fn draw_overlay(
                 None,
             );
         }
-        if i < labelled {
-            label(
-                &mut pm,
-                &(i + 1).to_string(),
-                x + r + 1.0,
-                y - 3.5 * scale,
-                scale,
-            );
+    }
+    for (i, place) in places.iter().enumerate() {
+        if let Some((x, y)) = place {
+            label(&mut pm, &(i + 1).to_string(), *x, *y, scale);
         }
     }
-    to_image(&pm)
+    let unnumbered = places.iter().filter(|p| p.is_none()).count();
+    (
+        to_image(&pm),
+        if labels == Labels::Off { 0 } else { unnumbered },
+    )
 }
 
 /// Writes `text` (digits) with its top-left at (x, y), white on a dark box.
@@ -144,5 +264,69 @@ fn label(pm: &mut Pixmap, text: &str, x: f32, y: f32, scale: f32) {
             Transform::identity(),
             None,
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn automatic_labels_never_cover_each_other_or_a_dot() {
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as f32 / (1u64 << 31) as f32
+        };
+        let pts: Vec<(f32, f32)> = (0..80)
+            .map(|_| (40.0 + 60.0 * next(), 40.0 + 60.0 * next()))
+            .collect();
+        let scale = 1.0;
+        let places = place_labels(&pts, pts.len(), Labels::Auto, (140, 140), scale);
+        let cell = 1.4 * scale;
+        let boxes: Vec<(usize, Boxed)> = places
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| {
+                let (x, y) = (*p)?;
+                let w = (i + 1).to_string().len() as f32 * 4.0 * cell + cell;
+                Some((
+                    i,
+                    Boxed {
+                        x0: x - cell,
+                        y0: y - cell,
+                        x1: x - cell + w,
+                        y1: y - cell + 7.0 * cell,
+                    },
+                ))
+            })
+            .collect();
+        assert!(boxes.len() >= 10, "only {} numbered", boxes.len());
+        for (k, (i, a)) in boxes.iter().enumerate() {
+            for (_, b) in &boxes[k + 1..] {
+                assert!(a.overlap(b) <= 1e-3, "two labels overlap");
+            }
+            for (j, &(x, y)) in pts.iter().enumerate().filter(|&(j, _)| j != *i) {
+                let dot = Boxed {
+                    x0: x - 3.0,
+                    y0: y - 3.0,
+                    x1: x + 3.0,
+                    y1: y + 3.0,
+                };
+                assert!(
+                    a.overlap(&dot) <= 1e-3,
+                    "label {} covers point {}",
+                    i + 1,
+                    j + 1
+                );
+            }
+        }
+        // On: every point numbered; off: none.
+        let all = place_labels(&pts, pts.len(), Labels::On, (140, 140), scale);
+        assert!(all.iter().all(Option::is_some));
+        let none = place_labels(&pts, pts.len(), Labels::Off, (140, 140), scale);
+        assert!(none.iter().all(Option::is_none));
     }
 }

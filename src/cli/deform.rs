@@ -31,7 +31,7 @@ use warpmorph::ops::{deform, Correspond, DeformJob, DeformerSpec, FfdSpec};
 #[derive(Args, Debug)]
 #[command(
     allow_negative_numbers = true,
-    after_help = "Examples:\n  warpmorph deform face.png --lattice g.txt g-moved.txt -o out.png\n  warpmorph deform face.png --ffd c.txt --frame 100,80,300,0,0,200 --pull 250,180 --by 0,-30 --range 6 --power 2 -o out.png\n  warpmorph deform snake.svg --polyline spine.txt spine-bent.txt --frames 24 --out frames/\n  warpmorph deform drawing.svg --method tps --from a.txt --to b.txt -o moved.svg"
+    after_help = "Examples:\n  warpmorph deform face.png --lattice g.txt g-moved.txt -o out.png\n  warpmorph deform face.png --ffd c.txt --frame 100,80,300,0,0,200 \\\n      --pull 250,180 --by 0,-30 --range 6 --power 2 -o out.png\n  warpmorph deform snake.svg --polyline spine.txt spine-bent.txt \\\n      --frames 24 --out frames/\n  warpmorph deform drawing.svg --method tps --from a.txt --to b.txt \\\n      -o moved.svg"
 )]
 pub struct DeformArgs {
     /// The image (PNG or any format the image crate reads), or an SVG drawing (its coordinates,

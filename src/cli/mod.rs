@@ -76,7 +76,9 @@ pub struct SamplingArgs {
     #[arg(long, default_value = "clamp", value_name = "MODE")]
     pub edge: warpmorph::EdgeMode,
     /// Leave out the 8 border points (4 corners, 4 edge midpoints) that make the mesh cover the
-    /// whole frame; pixels outside the mesh are then transparent.
+    /// whole frame; pixels outside the mesh are then transparent, in every frame. A morph's
+    /// first and last frames are still A and B wherever the mesh covers (and transparent
+    /// beyond it); TPS and MLS cover the whole frame with or without border points.
     #[arg(long)]
     pub no_border: bool,
 }

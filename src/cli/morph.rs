@@ -18,7 +18,7 @@ use warpmorph::{BlendSpace, Ease, MorphSettings};
 #[derive(Args, Debug)]
 #[command(
     allow_negative_numbers = true,
-    after_help = "Examples:\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt --frames 30 --out frames/\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt --at 0.5 -o mid.png\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt --frames 300 --slice 100..199 --out part/"
+    after_help = "Examples:\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt \\\n      --frames 30 --out frames/\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt \\\n      --at 0.5 -o mid.png\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt \\\n      --frames 300 --slice 100..199 --out part/"
 )]
 pub struct MorphArgs {
     /// Image A (t = 0).

@@ -5,6 +5,7 @@ use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use warpmorph::ops::{overlay, OverlayJob};
+use warpmorph::overlay::Labels;
 
 /// Draw an image's points (numbered) and their Delaunay mesh over it, to check them.
 ///
@@ -29,11 +30,26 @@ pub struct OverlayArgs {
     /// Leave out the 8 border points.
     #[arg(long)]
     pub no_border: bool,
+    /// Which points get their number: auto (those with room for it without covering another
+    /// number or point), on (all, each where it covers least) or off.
+    #[arg(long, value_enum, default_value = "auto", value_name = "WHEN")]
+    pub labels: LabelsArg,
     /// Output PNG.
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: PathBuf,
     #[command(flatten)]
     pub common: Common,
+}
+
+/// `--labels` values.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum LabelsArg {
+    /// Numbers where they fit.
+    Auto,
+    /// Every number.
+    On,
+    /// No numbers.
+    Off,
 }
 
 /// Runs `warpmorph overlay`.
@@ -43,6 +59,11 @@ pub fn run(args: OverlayArgs) -> anyhow::Result<ExitCode> {
         points: args.points.clone(),
         points_b: args.points_b.clone(),
         border: !args.no_border,
+        labels: match args.labels {
+            LabelsArg::Auto => Labels::Auto,
+            LabelsArg::On => Labels::On,
+            LabelsArg::Off => Labels::Off,
+        },
         output: args.output.clone(),
         max_pixels: args.common.max_pixels,
     };

@@ -21,7 +21,7 @@ use warpmorph::Ease;
 #[derive(Args, Debug)]
 #[command(
     allow_negative_numbers = true,
-    after_help = "Examples:\n  warpmorph tween a.svg b.svg --frames 30 --out frames/\n  warpmorph tween a.svg b.svg c.svg --frames 61 --keys 0,20,60 --ease smooth,linear --out frames/ --svg\n  warpmorph tween a.svg b.svg --path 'M120 200 C120 60 280 60 280 200' --frames 40 --out frames/\n  warpmorph tween a.svg b.svg --path 'M120 200 L280 200' --path-ids car,wheel --out frames/"
+    after_help = "Examples:\n  warpmorph tween a.svg b.svg --frames 30 --out frames/\n  warpmorph tween a.svg b.svg c.svg --frames 61 --keys 0,20,60 \\\n      --ease smooth,linear --out frames/ --svg\n  warpmorph tween a.svg b.svg --path 'M120 200 C120 60 280 60 280 200' \\\n      --frames 40 --out frames/\n  warpmorph tween a.svg b.svg --path 'M120 200 L280 200' --path-ids car,wheel"
 )]
 pub struct TweenArgs {
     /// Key drawings, in order (at least two).

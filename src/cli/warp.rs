@@ -18,7 +18,7 @@ use warpmorph::ops::{warp, WarpJob};
 #[derive(Args, Debug)]
 #[command(
     allow_negative_numbers = true,
-    after_help = "Examples:\n  warpmorph warp face.png --from face.txt --to smile.txt -o smile.png\n  warpmorph warp face.png --method tps --from face.txt --to smile.txt -o smooth.png\n  warpmorph warp face.png --from-grid g.txt --to-grid g2.txt -o bent.png\n  warpmorph warp face.png --from face.txt --to smile.txt --frames 20 --out frames/"
+    after_help = "Examples:\n  warpmorph warp face.png --from face.txt --to smile.txt -o smile.png\n  warpmorph warp face.png --method tps --from face.txt --to smile.txt \\\n      -o smooth.png\n  warpmorph warp face.png --from-grid g.txt --to-grid g2.txt -o bent.png\n  warpmorph warp face.png --from face.txt --to smile.txt \\\n      --frames 20 --out frames/"
 )]
 pub struct WarpArgs {
     /// The image to warp (`-`: standard input).

@@ -2,7 +2,6 @@
 //! point), so that a mesh that cannot be built is explained in the user's own terms.
 
 use super::{MeshError, PointSet, SetError};
-use crate::fmt::Num;
 use crate::geom::Point;
 use crate::io::points::PointFile;
 
@@ -58,22 +57,6 @@ pub enum CorrespondenceError {
         b: String,
         /// Its count.
         nb: usize,
-    },
-    /// A point lies beyond the image.
-    #[error("{file}:{line}: point ({}, {}) lies outside the {width}x{height} image (x must be in [-0.5, {}], y in [-0.5, {}])", Num(*x), Num(*y), Num(*width as f64 - 0.5), Num(*height as f64 - 0.5))]
-    Outside {
-        /// The file.
-        file: String,
-        /// 1-based line number.
-        line: usize,
-        /// Its x.
-        x: f64,
-        /// Its y.
-        y: f64,
-        /// Image width.
-        width: u32,
-        /// Image height.
-        height: u32,
     },
     /// Two points fall on one position.
     #[error("{set}: {first} and {second} fall on the same position")]
@@ -181,37 +164,6 @@ impl Correspondence {
             self.origin.push(Origin::Border(name));
         }
         self
-    }
-
-    /// Refuses user points outside their images (beyond the outer pixel edges): A's points
-    /// against an image of `size_a`, B's against `size_b`.
-    pub fn check_inside(
-        &self,
-        size_a: (u32, u32),
-        size_b: (u32, u32),
-    ) -> Result<(), CorrespondenceError> {
-        for (set, (pts, (width, height))) in [(&self.a, size_a), (&self.b, size_b)]
-            .into_iter()
-            .enumerate()
-        {
-            let (xmax, ymax) = (width as f64 - 0.5, height as f64 - 0.5);
-            for (i, p) in pts.iter().enumerate() {
-                let Origin::User(k) = self.origin[i] else {
-                    continue;
-                };
-                if !(-0.5..=xmax).contains(&p.x) || !(-0.5..=ymax).contains(&p.y) {
-                    return Err(CorrespondenceError::Outside {
-                        file: self.names[set].clone(),
-                        line: self.lines[set][k],
-                        x: p.x,
-                        y: p.y,
-                        width,
-                        height,
-                    });
-                }
-            }
-        }
-        Ok(())
     }
 
     /// A description of point `i` for messages: its lines in both files, or its border name.

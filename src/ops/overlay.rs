@@ -4,7 +4,7 @@ use super::inputs::load_image;
 use super::warp::read_points;
 use super::{Done, Report};
 use crate::error::{Error, Warning};
-use crate::overlay::draw_overlay;
+use crate::overlay::{draw_overlay, Labels};
 use std::path::PathBuf;
 
 /// A picture of an image's points and mesh.
@@ -19,6 +19,8 @@ pub struct OverlayJob {
     pub points_b: Option<PathBuf>,
     /// Add the 8 border points.
     pub border: bool,
+    /// Which points are numbered.
+    pub labels: Labels,
     /// The output PNG.
     pub output: PathBuf,
     /// Largest input image, in pixels.
@@ -30,7 +32,16 @@ pub fn overlay(job: &OverlayJob, report: &dyn Report) -> Result<Done, Error> {
     let img = load_image(&job.image, job.max_pixels)?;
     let size = img.image.dimensions();
     let mut c = read_points(&job.points, job.points_b.as_ref().unwrap_or(&job.points))?;
-    c.check_inside(size, size)?;
+    let (w, h) = (size.0 as f64 - 0.5, size.1 as f64 - 0.5);
+    let outside = c.a[..c.user_points()]
+        .iter()
+        .filter(|p| !(-0.5..=w).contains(&p.x) || !(-0.5..=h).contains(&p.y))
+        .count();
+    if outside > 0 {
+        report.warn(&Warning::Note(format!(
+            "{outside} of the points lie outside the image and are not shown"
+        )));
+    }
     let labelled = c.user_points();
     if job.border {
         c = c.with_border(size.0, size.1);
@@ -48,13 +59,19 @@ pub fn overlay(job: &OverlayJob, report: &dyn Report) -> Result<Done, Error> {
     } else {
         Vec::new()
     };
-    let out = draw_overlay(
+    let (out, unnumbered) = draw_overlay(
         &img.image,
         &mesh.points_a,
         &mesh.triangles,
         labelled,
         &folds,
+        job.labels,
     );
+    if unnumbered > 0 {
+        report.warn(&Warning::Note(format!(
+            "{unnumbered} of {labelled} points are too crowded for their numbers and are drawn without (--labels on numbers them all)"
+        )));
+    }
     crate::io::image::save_png(&job.output, &out, img.has_alpha)?;
     Ok(Done { frames: 1 })
 }

@@ -427,3 +427,99 @@ fn usage_errors_exit_2_and_help_explains() {
     assert_eq!(bad_ease.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad_ease.stderr).contains("unknown ease 'fast'"));
 }
+
+/// Every subcommand's --help examples fit 80 columns, so no terminal wraps a command in the
+/// middle (long ones continue on the next line after a backslash).
+#[test]
+fn help_examples_fit_eighty_columns() {
+    for cmd in [
+        "morph", "warp", "diff", "overlay", "grid", "deform", "tween", "align",
+    ] {
+        let out = run(&[cmd, "--help"]);
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        let Some(at) = text.find("Example") else {
+            continue;
+        };
+        for line in text[at..].lines().skip(1) {
+            assert!(line.chars().count() <= 80, "{cmd}: {line}");
+        }
+    }
+}
+
+/// With --no-border the ends are the inputs wherever the mesh covers, transparent elsewhere
+/// (as --help says).
+#[test]
+fn without_border_points_the_ends_are_the_inputs_where_the_mesh_covers() {
+    let d = tmp();
+    let (a, b) = (d.path().join("a.png"), d.path().join("b.png"));
+    let (ia, ib) = (pattern(64, 48, false), crate::common::pattern(64, 48, true));
+    ia.save(&a).unwrap();
+    ib.save(&b).unwrap();
+    std::fs::write(d.path().join("a.txt"), "10 10\n50 8\n30 40\n55 40\n").unwrap();
+    std::fs::write(d.path().join("b.txt"), "12 9\n48 10\n28 38\n57 42\n").unwrap();
+    let frames = d.path().join("f");
+    let out = bin()
+        .args(morph_args(d.path(), "5", &frames, &["--no-border"]))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for (k, want) in [(0, &ia), (4, &ib)] {
+        let got = image::open(frames.join(format!("frame_{k:04}.png")))
+            .unwrap()
+            .to_rgba8();
+        let (mut covered, mut bare) = (0, 0);
+        for (g, w) in got.pixels().zip(want.pixels()) {
+            if g[3] == 0 {
+                bare += 1;
+            } else {
+                assert_eq!(g, w, "frame {k}: a covered pixel differs from the input");
+                covered += 1;
+            }
+        }
+        assert!(
+            covered > 500 && bare > 500,
+            "frame {k}: {covered} covered, {bare} bare"
+        );
+    }
+}
+
+/// README's code fences are balanced (so no command line renders as a heading) and every
+/// command in them names a real subcommand.
+#[test]
+fn readme_fences_are_balanced_and_name_real_subcommands() {
+    let text = std::fs::read_to_string(crate::common::root().join("README.md")).unwrap();
+    let subs = [
+        "morph", "warp", "diff", "overlay", "grid", "deform", "tween", "align",
+    ];
+    let mut inside = false;
+    for (n, line) in text.lines().enumerate() {
+        if line.trim_start().starts_with("```") {
+            inside = !inside;
+            continue;
+        }
+        if !inside {
+            assert!(
+                !line.starts_with("# warpmorph") && !line.starts_with("warpmorph "),
+                "README.md:{}: a command outside a code fence: {line}",
+                n + 1
+            );
+            continue;
+        }
+        let cmd = line
+            .strip_prefix("warpmorph ")
+            .or_else(|| line.strip_prefix("cargo run --release -- "));
+        if let Some(rest) = cmd {
+            let sub = rest.split_whitespace().next().unwrap_or("");
+            assert!(
+                subs.contains(&sub),
+                "README.md:{}: unknown subcommand {sub}",
+                n + 1
+            );
+        }
+    }
+    assert!(!inside, "README.md ends inside a code fence");
+}

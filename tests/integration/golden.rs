@@ -154,12 +154,17 @@ fn a_morph_with_alpha_in_linear_light_matches_its_golden_frame() {
 #[test]
 fn sample_overlay_matches_its_golden_image() {
     let mesh = sample_mesh();
-    let img = warpmorph::overlay::draw_overlay(
+    let (img, unnumbered) = warpmorph::overlay::draw_overlay(
         &image("cat.png"),
         &mesh.points_b,
         &mesh.triangles,
         mesh.points_a.len() - 8,
         &[],
+        warpmorph::overlay::Labels::Auto,
+    );
+    assert_eq!(
+        unnumbered, 0,
+        "the sample's points all have room for their numbers"
     );
     check_golden("overlay_cat", &crop(&img), 1);
 }
