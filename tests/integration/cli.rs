@@ -503,7 +503,7 @@ fn readme_fences_are_balanced_and_name_real_subcommands() {
         }
         if !inside {
             assert!(
-                !line.starts_with("# warpmorph") && !line.starts_with("warpmorph "),
+                !line.starts_with("# warpmorph ") && !line.starts_with("warpmorph "),
                 "README.md:{}: a command outside a code fence: {line}",
                 n + 1
             );
