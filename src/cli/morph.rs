@@ -68,9 +68,13 @@ pub struct MorphArgs {
     /// Mix the colours in linear light instead of sRGB.
     #[arg(long)]
     pub linear: bool,
-    /// Scale B (and its points) to A's size when the sizes differ.
-    #[arg(long)]
-    pub resize: bool,
+    /// When B's size differs from A's, scale B (and its points) onto A's frame: stretch (to A's
+    /// size exactly, the default when --resize is given alone; a changed aspect ratio is
+    /// warned about), fit (uniformly, inside A, centred, transparent margins) or fill
+    /// (uniformly, covering A, centred, the overhang cut off). Without --resize, B of another
+    /// size is refused.
+    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "stretch", value_name = "HOW")]
+    pub resize: Option<ResizeArg>,
     /// JPEG quality (1-100) of a .jpg output.
     #[arg(long, default_value_t = 90, value_parser = clap::value_parser!(u8).range(1..=100))]
     pub quality: u8,
@@ -82,6 +86,17 @@ pub struct MorphArgs {
     pub sampling: SamplingArgs,
     #[command(flatten)]
     pub common: Common,
+}
+
+/// `--resize` values.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum ResizeArg {
+    /// To A's size exactly.
+    Stretch,
+    /// Uniformly, inside A.
+    Fit,
+    /// Uniformly, covering A.
+    Fill,
 }
 
 /// Runs `warpmorph morph`.
@@ -111,10 +126,11 @@ pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
         method: args.method.method(),
         options: args.method.options(),
         border: !args.sampling.no_border,
-        resize: if args.resize {
-            Resize::Stretch
-        } else {
-            Resize::No
+        resize: match args.resize {
+            None => Resize::No,
+            Some(ResizeArg::Stretch) => Resize::Stretch,
+            Some(ResizeArg::Fit) => Resize::Fit,
+            Some(ResizeArg::Fill) => Resize::Fill,
         },
         settings: MorphSettings {
             warp_ease: args.warp_ease,

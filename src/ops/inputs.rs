@@ -3,7 +3,6 @@
 
 use crate::error::{Error, Invalid};
 pub use crate::io::image::Loaded;
-use crate::io::points::rescale_point;
 use image::RgbaImage;
 use std::path::{Path, PathBuf};
 
@@ -39,8 +38,23 @@ pub enum Resize {
     /// Refuse it.
     #[default]
     No,
-    /// Scale it (and its points) to the first image's size.
+    /// Scale it (and its points) to the first image's size, the aspect ratio changing if
+    /// need be.
     Stretch,
+    /// Scale it uniformly to fit inside the first image, centred; the margins are transparent.
+    Fit,
+    /// Scale it uniformly to cover the first image, centred; what overhangs is cut off.
+    Fill,
+}
+
+/// How the second image's pixels were placed in the first's frame: image coordinates (pixel
+/// centres at integers) `p` go to `(p + 0.5) · scale - 0.5 + offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    /// Scale in x and y.
+    pub scale: (f64, f64),
+    /// Offset in x and y, pixels.
+    pub offset: (f64, f64),
 }
 
 /// Two images of one size; the second may have been scaled from `scaled_from`.
@@ -51,13 +65,18 @@ pub struct Pair {
     pub b: Loaded,
     /// The second image's own size, when it was scaled.
     pub scaled_from: Option<(u32, u32)>,
+    /// Where the second image's pixels went, when it was scaled.
+    pub placement: Option<Placement>,
 }
 
 impl Pair {
     /// A point of the second image's file in the scaled image.
     pub fn scale_b(&self, p: crate::geom::Point) -> crate::geom::Point {
-        match self.scaled_from {
-            Some(from) => rescale_point(p, from, self.a.image.dimensions()),
+        match self.placement {
+            Some(m) => crate::geom::Point::new(
+                (p.x + 0.5) * m.scale.0 - 0.5 + m.offset.0,
+                (p.y + 0.5) * m.scale.1 - 0.5 + m.offset.1,
+            ),
             None => p,
         }
     }
@@ -98,8 +117,15 @@ pub(crate) fn load_image(path: &Path, max_pixels: u64) -> Result<Loaded, Error> 
     Ok(crate::io::image::load_limited(path, max_pixels)?)
 }
 
-/// Loads A and B; B of another size is refused, or with [`Resize::Stretch`] scaled to A's size.
-pub fn load_pair(a: &Path, b: &Path, resize: Resize, max_pixels: u64) -> Result<Pair, Error> {
+/// Loads A and B; B of another size is refused ([`Resize::No`]) or scaled onto A's frame as
+/// `resize` says; a stretch that changes the aspect ratio is warned about.
+pub fn load_pair(
+    a: &Path,
+    b: &Path,
+    resize: Resize,
+    max_pixels: u64,
+    report: &dyn super::Report,
+) -> Result<Pair, Error> {
     let la = load_image(a, max_pixels)?;
     let mut lb = load_image(b, max_pixels)?;
     let (sa, sb) = (la.image.dimensions(), lb.image.dimensions());
@@ -108,6 +134,7 @@ pub fn load_pair(a: &Path, b: &Path, resize: Resize, max_pixels: u64) -> Result<
             a: la,
             b: lb,
             scaled_from: None,
+            placement: None,
         });
     }
     if resize == Resize::No {
@@ -119,17 +146,110 @@ pub fn load_pair(a: &Path, b: &Path, resize: Resize, max_pixels: u64) -> Result<
         }
         .into());
     }
-    lb.image = resize_premultiplied(&lb.image, sa.0, sa.1);
+    let (wa, ha, wb, hb) = (sa.0 as f64, sa.1 as f64, sb.0 as f64, sb.1 as f64);
+    let placement = match resize {
+        Resize::Stretch | Resize::No => {
+            let (ra, rb) = (wa / ha, wb / hb);
+            if (ra / rb - 1.0).abs() > 0.005 {
+                report.warn(&crate::error::Warning::Note(format!(
+                    "{} ({}x{}) is stretched to {}'s {}x{}: its aspect ratio changes from {:.3} to {:.3} (--resize fit or fill keep it)",
+                    crate::io::display_name(b),
+                    sb.0,
+                    sb.1,
+                    crate::io::display_name(a),
+                    sa.0,
+                    sa.1,
+                    rb,
+                    ra
+                )));
+            }
+            lb.image = resize_premultiplied(&lb.image, sa.0, sa.1);
+            Placement {
+                scale: (wa / wb, ha / hb),
+                offset: (0.0, 0.0),
+            }
+        }
+        Resize::Fit | Resize::Fill => {
+            let s = if resize == Resize::Fit {
+                (wa / wb).min(ha / hb)
+            } else {
+                (wa / wb).max(ha / hb)
+            };
+            // The scaled size, whole pixels, at least A's in the filled direction.
+            let side = |v: f64, frame: f64| {
+                let n = (v * s).round().max(1.0);
+                if resize == Resize::Fill {
+                    n.max(frame)
+                } else {
+                    n.min(frame)
+                }
+            };
+            let (nw, nh) = (side(wb, wa), side(hb, ha));
+            let scaled = resize_premultiplied(&lb.image, nw as u32, nh as u32);
+            // Where the scaled image's top-left pixel lands (negative: cut off).
+            let (ox, oy) = (((wa - nw) / 2.0).floor(), ((ha - nh) / 2.0).floor());
+            let mut canvas = RgbaImage::new(sa.0, sa.1);
+            image::imageops::replace(&mut canvas, &scaled, ox as i64, oy as i64);
+            lb.image = canvas;
+            if resize == Resize::Fit && (nw < wa || nh < ha) {
+                lb.has_alpha = true;
+            }
+            Placement {
+                scale: (nw / wb, nh / hb),
+                offset: (ox, oy),
+            }
+        }
+    };
     Ok(Pair {
         a: la,
         b: lb,
         scaled_from: Some(sb),
+        placement: Some(placement),
     })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// B 20x10: blue with one red pixel at (5, 3); A 40x40. Each mode's placement takes the red
+    /// pixel's centre to where the scaled image is reddest, and fit keeps transparent margins.
+    #[test]
+    fn fit_fill_and_stretch_place_b_and_its_points_alike() {
+        let d = tempfile::tempdir().unwrap();
+        let (a, b) = (d.path().join("a.png"), d.path().join("b.png"));
+        RgbaImage::from_pixel(40, 40, image::Rgba([0, 0, 0, 255]))
+            .save(&a)
+            .unwrap();
+        let mut ib = RgbaImage::from_pixel(20, 10, image::Rgba([0, 0, 255, 255]));
+        ib.put_pixel(5, 3, image::Rgba([255, 0, 0, 255]));
+        ib.save(&b).unwrap();
+        for (mode, margins) in [
+            (Resize::Stretch, false),
+            (Resize::Fit, true),
+            (Resize::Fill, false),
+        ] {
+            let report = super::super::Collect::default();
+            let pair = load_pair(&a, &b, mode, 1 << 20, &report).unwrap();
+            assert_eq!(pair.b.image.dimensions(), (40, 40));
+            let red = pair
+                .b
+                .image
+                .enumerate_pixels()
+                .max_by_key(|(_, _, p)| p[0] as i32 - p[2] as i32)
+                .map(|(x, y, _)| crate::geom::Point::new(x as f64, y as f64))
+                .unwrap();
+            let mapped = pair.scale_b(crate::geom::Point::new(5.0, 3.0));
+            assert!(
+                mapped.distance(red) <= 1.5,
+                "{mode:?}: {mapped:?} vs {red:?}"
+            );
+            let corner = pair.b.image.get_pixel(0, 0)[3];
+            assert_eq!(corner == 0, margins, "{mode:?}: corner alpha {corner}");
+            let warned = report.0.lock().unwrap().len();
+            assert_eq!(warned, usize::from(mode == Resize::Stretch), "{mode:?}");
+        }
+    }
 
     #[test]
     fn resizing_in_premultiplied_alpha_leaves_no_fringe() {

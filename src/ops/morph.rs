@@ -41,7 +41,7 @@ impl MorphJob {
     pub fn prepare(&self, report: &dyn Report) -> Result<(Morph, bool), Error> {
         let method = Method::resolve(self.method, self.correspond.is_grids())?;
         let scattered = method.scattered(&self.options)?;
-        let pair = load_pair(&self.a, &self.b, self.resize, self.max_pixels)?;
+        let pair = load_pair(&self.a, &self.b, self.resize, self.max_pixels, report)?;
         let size = pair.a.image.dimensions();
         let in_alpha = pair.a.has_alpha || pair.b.has_alpha;
         let transparent_edge = self.settings.sampling.edge == EdgeMode::Transparent;

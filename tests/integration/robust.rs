@@ -1379,3 +1379,91 @@ fn negative_values_are_taken_as_values() {
     ]);
     assert_bad(&r, &["-3", "positive"], &f);
 }
+
+/// Outputs are what their names say: an image deformed to `.svg` is refused (nothing written),
+/// an SVG deformed to `.jpg` is rendered as JPEG, a morph frame `-o x.jpg` is JPEG bytes.
+#[test]
+fn outputs_are_of_the_kind_their_extension_names() {
+    let d = tmp();
+    let snake = crate::common::sample("snake.svg");
+    let astro = crate::common::sample("astronaut.png");
+    let svg_out = d.path().join("d.svg");
+    let r = run(&[
+        "deform",
+        s(&astro),
+        "--pull",
+        "200,200",
+        "--by",
+        "10,0",
+        "-o",
+        s(&svg_out),
+    ]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(
+        stderr(&r).contains("only an SVG drawing can be written as SVG"),
+        "{}",
+        stderr(&r)
+    );
+    assert!(!svg_out.exists());
+    let jpg = d.path().join("d.jpg");
+    let r = run(&[
+        "deform",
+        s(&snake),
+        "--pull",
+        "415,98",
+        "--by",
+        "0,-40",
+        "-o",
+        s(&jpg),
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let bytes = std::fs::read(&jpg).unwrap();
+    assert_eq!(&bytes[..3], &[0xff, 0xd8, 0xff], "JPEG magic");
+    assert_eq!(
+        image::guess_format(&bytes).unwrap(),
+        image::ImageFormat::Jpeg
+    );
+}
+
+/// `--resize` scales B in premultiplied alpha: halo.png beside halo32.png shows no green fringe
+/// (the transparent pixels' hidden green lends nothing to the opaque ones).
+#[test]
+fn resize_leaves_no_fringe_from_hidden_colour() {
+    let d = tmp();
+    let out = d.path().join("mid.png");
+    let pts = d.path().join("p.txt");
+    std::fs::write(&pts, "10 10\n50 12\n30 50\n").unwrap();
+    let pts32 = d.path().join("q.txt");
+    std::fs::write(&pts32, "5 5\n25 6\n15 25\n").unwrap();
+    let r = run(&[
+        "morph",
+        s(&repro("halo.png")),
+        s(&repro("halo32.png")),
+        "--points-a",
+        s(&pts),
+        "--points-b",
+        s(&pts32),
+        "--resize",
+        "--at",
+        "1",
+        "-o",
+        s(&out),
+    ]);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let img = image::open(&out).unwrap().to_rgba8();
+    let src = image::open(repro("halo32.png")).unwrap().to_rgba8();
+    // Whatever colour B's visible pixels have, the scaled ones have no more green than the
+    // greenest of them.
+    let max_green = src
+        .pixels()
+        .filter(|p| p[3] > 0)
+        .map(|p| p[1])
+        .max()
+        .unwrap_or(0);
+    for p in img.pixels().filter(|p| p[3] > 16) {
+        assert!(
+            p[1] <= max_green.saturating_add(2),
+            "{p:?} greener than B's {max_green}"
+        );
+    }
+}
