@@ -63,24 +63,66 @@ impl PolylineDeform {
         (best.0, best.1, best.2)
     }
 
-    /// The deformed position of `p`.
-    pub fn deform(&self, p: Point) -> Point {
-        let (k, r, offset) = self.register(p);
-        let (a, b) = (self.moved[k], self.moved[k + 1]);
+    /// Where segment `k`'s frame takes `p`: the same relative position along the moved
+    /// segment (not clamped, so the frame continues past the segment's ends) and the same
+    /// signed offset along its normal.
+    fn through_segment(&self, k: usize, p: Point) -> Point {
+        let (a, b) = (self.rest[k], self.rest[k + 1]);
         let d = b - a;
-        if d.length() == 0.0 {
-            return a;
+        let r = (p - a).dot(d) / d.dot(d);
+        let offset = (p - (a + d * r)).dot(normal(d));
+        let (ma, mb) = (self.moved[k], self.moved[k + 1]);
+        let md = mb - ma;
+        if md.length() == 0.0 {
+            return ma;
         }
-        let foot = a + d * r;
-        let rest_d = self.rest[k + 1] - self.rest[k];
-        // Beyond the polyline's ends the along-segment part continues straight on.
-        let along = (p - self.rest[k]).dot(rest_d) / rest_d.dot(rest_d);
-        let extra = if (k == 0 && along < 0.0) || (k + 2 == self.rest.len() && along > 1.0) {
-            d * (along - r)
+        ma + md * r + normal(md) * offset
+    }
+
+    /// The deformed position of `p`: the lecture's registration to the nearest segment (its
+    /// relative position r and offset, carried to the moved segment), blended with the other
+    /// segments whose distance is within twice the nearest one's, by weights
+    /// (1 - (d_k - d_min) / d_min)², so the map is continuous across the joints (no crack or
+    /// wedge where the nearest segment changes) and is the nearest segment's alone elsewhere.
+    /// Beyond the polyline's ends the end segments' frames continue straight on.
+    pub fn deform(&self, p: Point) -> Point {
+        let n = self.rest.len() - 1;
+        let mut dist = [0.0f64; 64];
+        let mut dist_vec;
+        let dist: &mut [f64] = if n <= 64 {
+            &mut dist[..n]
         } else {
-            Vec2::new(0.0, 0.0)
+            dist_vec = vec![0.0; n];
+            &mut dist_vec
         };
-        foot + normal(d) * offset + extra
+        for (k, w) in self.rest.windows(2).enumerate() {
+            let d = w[1] - w[0];
+            let r = ((p - w[0]).dot(d) / d.dot(d)).clamp(0.0, 1.0);
+            dist[k] = p.distance(w[0] + d * r);
+        }
+        let dmin = dist.iter().copied().fold(f64::INFINITY, f64::min);
+        let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
+        for (k, &dk) in dist.iter().enumerate() {
+            let w = if dmin > 0.0 {
+                let f = 1.0 - (dk - dmin) / dmin;
+                if f > 0.0 {
+                    f * f
+                } else {
+                    0.0
+                }
+            } else if dk == 0.0 {
+                1.0
+            } else {
+                0.0
+            };
+            if w > 0.0 {
+                let q = self.through_segment(k, p);
+                sx += w * q.x;
+                sy += w * q.y;
+                sw += w;
+            }
+        }
+        Point::new(sx / sw, sy / sw)
     }
 }
 

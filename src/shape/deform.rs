@@ -61,6 +61,57 @@ fn adaptive(
     Ok(())
 }
 
+/// The polyline `pts` with the vertices dropped that lie within `tol` of the simplified line
+/// (Douglas-Peucker; a closed outline is split at its start and the vertex farthest from it),
+/// repeated vertices included.
+pub fn simplify(pts: &[Point], closed: bool, tol: f64) -> Vec<Point> {
+    let n = pts.len();
+    if n < 3 {
+        return pts.to_vec();
+    }
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    let dist = |p: Point, a: Point, b: Point| {
+        let ab = b - a;
+        let l2 = ab.dot(ab);
+        if l2 == 0.0 {
+            return p.distance(a);
+        }
+        let t = ((p - a).dot(ab) / l2).clamp(0.0, 1.0);
+        p.distance(a + ab * t)
+    };
+    let mut stack = Vec::new();
+    if closed {
+        let far = (1..n)
+            .max_by(|&i, &j| pts[i].distance(pts[0]).total_cmp(&pts[j].distance(pts[0])))
+            .unwrap_or(1);
+        keep[far] = true;
+        stack.push((0, far));
+        stack.push((far, n));
+    } else {
+        keep[n - 1] = true;
+        stack.push((0, n - 1));
+    }
+    while let Some((i, j)) = stack.pop() {
+        let (a, b) = (pts[i], pts[j % n]);
+        let worst = (i + 1..j)
+            .map(|k| (k, dist(pts[k], a, b)))
+            .max_by(|x, y| x.1.total_cmp(&y.1));
+        if let Some((k, d)) = worst {
+            if d > tol {
+                keep[k] = true;
+                stack.push((i, k));
+                stack.push((k, j));
+            }
+        }
+    }
+    pts.iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(p, _)| *p)
+        .collect()
+}
+
 /// `d` deformed by `map`. An identity map returns the drawing unchanged (curves stay curves);
 /// otherwise outlines come back as polylines within `tol` of the deformed outline.
 pub fn deform_drawing(
@@ -91,6 +142,7 @@ pub fn deform_drawing(
                 if sp.closed {
                     pts.pop();
                 }
+                let pts = simplify(&pts, sp.closed, tol / 4.0);
                 total += pts.len();
                 if total > MAX_OUTLINE_VERTICES {
                     return Err(over_budget());

@@ -7,6 +7,7 @@ pub mod align;
 pub mod clip;
 pub mod correspond;
 pub mod deform;
+pub mod fit;
 pub mod paint;
 pub mod render;
 pub mod svg;

@@ -86,7 +86,7 @@ fn path_of(subpaths: &[Subpath], close: bool) -> Option<tiny_skia::Path> {
 
 /// The control point of the quadratic whose degree elevation the cubic `p0 a b p3` is, if it
 /// is one (to rounding).
-fn elevated_quad(p0: Point, a: Point, b: Point, p3: Point) -> Option<Point> {
+pub(crate) fn elevated_quad(p0: Point, a: Point, b: Point, p3: Point) -> Option<Point> {
     let q1 = Point::new((3.0 * a.x - p0.x) / 2.0, (3.0 * a.y - p0.y) / 2.0);
     let q2 = Point::new((3.0 * b.x - p3.x) / 2.0, (3.0 * b.y - p3.y) / 2.0);
     let scale =

@@ -61,16 +61,50 @@ fn matrix(t: &Affine) -> String {
     format!("matrix({a} {b} {c} {d} {e} {f})")
 }
 
+/// A coordinate written to 1/1000 unit (shortest form that rounds back to it).
+struct C(f64);
+
+impl std::fmt::Display for C {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let r = (self.0 * 1e3).round() / 1e3;
+        if r.is_finite() && r.abs() < 1e15 {
+            // -0 prints as 0.
+            write!(f, "{}", r + 0.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
 fn path_data(subpaths: &[Subpath]) -> String {
     let mut path = String::new();
     for sp in subpaths {
-        let _ = write!(path, "M{} {}", sp.start.x, sp.start.y);
+        let _ = write!(path, "M{} {}", C(sp.start.x), C(sp.start.y));
+        let mut last = sp.start;
         for seg in &sp.segs {
+            let quad = match *seg {
+                Seg::Cubic(a, b, p) => super::render::elevated_quad(last, a, b, p),
+                Seg::Line(_) => None,
+            };
+            last = seg.end();
+            if let Some(q) = quad {
+                // Written as the quadratic it is (font outlines), which renders as it did.
+                let p = seg.end();
+                let _ = write!(path, " Q{} {} {} {}", C(q.x), C(q.y), C(p.x), C(p.y));
+                continue;
+            }
             let _ = match seg {
-                Seg::Line(p) => write!(path, " L{} {}", p.x, p.y),
-                Seg::Cubic(a, b, p) => {
-                    write!(path, " C{} {} {} {} {} {}", a.x, a.y, b.x, b.y, p.x, p.y)
-                }
+                Seg::Line(p) => write!(path, " L{} {}", C(p.x), C(p.y)),
+                Seg::Cubic(a, b, p) => write!(
+                    path,
+                    " C{} {} {} {} {} {}",
+                    C(a.x),
+                    C(a.y),
+                    C(b.x),
+                    C(b.y),
+                    C(p.x),
+                    C(p.y)
+                ),
             };
         }
         if sp.closed {

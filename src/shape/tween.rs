@@ -55,14 +55,22 @@ impl SubPair {
         }
     }
 
-    /// The first outline of the pair, as it is interpolated.
+    /// The first outline of the pair with the vertices that are interpolated: its own
+    /// control points for a same-structure pair, the matched vertices as a polyline otherwise
+    /// (in-betweens refit those with cubics).
     pub fn first(&self) -> Subpath {
-        lerp_sub(self, 0.0)
+        match self {
+            SubPair::Same(..) => lerp_sub(self, 0.0),
+            SubPair::Matched(m) => Subpath::polyline(&m.a, m.closed),
+        }
     }
 
-    /// The second outline of the pair, as it is interpolated.
+    /// The second outline of the pair, likewise.
     pub fn second(&self) -> Subpath {
-        lerp_sub(self, 1.0)
+        match self {
+            SubPair::Same(..) => lerp_sub(self, 1.0),
+            SubPair::Matched(m) => Subpath::polyline(&m.b, m.closed),
+        }
     }
 }
 
@@ -233,11 +241,9 @@ fn lerp_sub(p: &SubPair, t: f64) -> Subpath {
         },
         SubPair::Matched(m) => {
             let pts: Vec<Point> = m.a.iter().zip(&m.b).map(|(p, q)| p.lerp(*q, t)).collect();
-            Subpath {
-                start: pts[0],
-                segs: pts[1..].iter().map(|&p| Seg::Line(p)).collect(),
-                closed: m.closed,
-            }
+            // Refitted as cubics through the interpolated vertices (within FIT_TOLERANCE), so
+            // in-betweens stay smooth and compact.
+            super::fit::fit_outline(&pts, m.closed, FIT_TOLERANCE)
         }
     }
 }
@@ -255,6 +261,9 @@ pub fn in_between_layers(a: &Drawing, b: &Drawing) -> Vec<super::Layer> {
         }))
         .collect()
 }
+
+/// How far (user units) a refitted in-between may pass from its interpolated vertices.
+pub const FIT_TOLERANCE: f64 = 0.1;
 
 /// A curve that in-betweens travel along, parametrised by arc length.
 #[derive(Clone, Debug)]

@@ -150,3 +150,79 @@ fn shapes_are_moved_by_tps_mls_and_spline_warps_too() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(svg::read_svg(&out).unwrap() != svg::read_svg(&drawing).unwrap());
 }
+
+/// Polyline deformation is continuous across the spine's joints: points on a small circle
+/// around each joint (where the nearest segment changes) move without a jump, so the bent
+/// snake has no notch or wedge; its outlines do not cross themselves (no back-tracking loop)
+/// and carry no near-duplicate vertices.
+#[test]
+fn the_bent_snake_has_no_crack_loop_or_duplicate_vertex() {
+    use warpmorph::map::Map;
+    let deform = snake_chain();
+    let rest = PointFile::read(&sample("snake-spine.txt")).unwrap().points;
+    for &j in &rest[1..rest.len() - 1] {
+        for radius in [5.0, 15.0, 30.0] {
+            let ring: Vec<_> = (0..=720)
+                .map(|k| {
+                    let a = k as f64 * std::f64::consts::TAU / 720.0;
+                    deform
+                        .apply(warpmorph::geom::Point::new(
+                            j.x + radius * a.cos(),
+                            j.y + radius * a.sin(),
+                        ))
+                        .unwrap()
+                })
+                .collect();
+            let step = std::f64::consts::TAU * radius / 720.0;
+            let jump = ring
+                .windows(2)
+                .map(|w| w[0].distance(w[1]))
+                .fold(0.0, f64::max);
+            assert!(
+                jump < 4.0 * step,
+                "joint {j:?}, radius {radius}: a jump of {jump} (step {step})"
+            );
+        }
+    }
+    let d = svg::read_svg(&sample("snake.svg")).unwrap();
+    let bent = deform_drawing(&d, &deform, 0.25).unwrap();
+    for shape in &bent.shapes {
+        for sp in &shape.subpaths {
+            let mut pts: Vec<_> = std::iter::once(sp.start)
+                .chain(sp.segs.iter().map(Seg::end))
+                .collect();
+            if sp.closed {
+                pts.push(sp.start);
+            }
+            for w in pts.windows(2) {
+                assert!(
+                    w[0].distance(w[1]) > 1e-3,
+                    "{}: near-duplicate vertices {w:?}",
+                    shape.id
+                );
+            }
+            let n = pts.len() - 1;
+            let cross = |a: warpmorph::geom::Point,
+                         b: warpmorph::geom::Point,
+                         c: warpmorph::geom::Point,
+                         d: warpmorph::geom::Point| {
+                let o = |p: warpmorph::geom::Point,
+                         q: warpmorph::geom::Point,
+                         r: warpmorph::geom::Point| (q - p).cross(r - p);
+                o(a, b, c) * o(a, b, d) < 0.0 && o(c, d, a) * o(c, d, b) < 0.0
+            };
+            for i in 0..n {
+                for k in i + 2..n {
+                    if sp.closed && i == 0 && k == n - 1 {
+                        continue;
+                    }
+                    assert!(
+                        !cross(pts[i], pts[i + 1], pts[k], pts[k + 1]),
+                        "{}: the outline crosses itself (edges {i} and {k})",
+                        shape.id
+                    );
+                }
+            }
+        }
+    }
+}

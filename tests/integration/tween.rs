@@ -180,11 +180,24 @@ fn align_shows_exactly_the_pairing_the_tween_interpolates() {
             for (x, y) in mid.shapes.iter().zip(&side.shapes) {
                 assert_eq!(x.id, y.id);
                 assert_eq!(x.subpaths.len(), y.subpaths.len());
+                // The in-between passes through align's vertices (within the refit's
+                // tolerance; exactly where both outlines have one structure).
                 for (p, q) in x.subpaths.iter().zip(&y.subpaths) {
-                    assert_eq!(p.segs.len(), q.segs.len());
-                    assert!(p.start.distance(q.start) < 1e-6);
-                    for (s1, s2) in p.segs.iter().zip(&q.segs) {
-                        assert!(s1.end().distance(s2.end()) < 1e-6);
+                    let curve = p.flatten(0.001);
+                    for v in std::iter::once(q.start).chain(q.segs.iter().map(|g| g.end())) {
+                        let near = curve
+                            .windows(2)
+                            .map(|w| {
+                                let ab = w[1] - w[0];
+                                let s =
+                                    ((v - w[0]).dot(ab) / ab.dot(ab).max(1e-300)).clamp(0.0, 1.0);
+                                v.distance(w[0].lerp(w[1], s))
+                            })
+                            .fold(f64::INFINITY, f64::min);
+                        assert!(
+                            near <= warpmorph::shape::tween::FIT_TOLERANCE + 1e-6,
+                            "{near}"
+                        );
                     }
                 }
             }
@@ -396,4 +409,59 @@ fn a_motion_path_carries_only_what_moves_and_its_keys_are_exact() {
         &["--path-ids nope: no element or group"],
         &d.path().join("h"),
     );
+}
+
+/// An in-between of outlines of different structure (the sample circle, 4 cubics, and star,
+/// 10 lines) is refitted: at most 40 segments, every interpolated vertex within 0.1 unit.
+#[test]
+fn in_betweens_of_different_structures_are_compact_smooth_cubics() {
+    use warpmorph::shape::tween::{pair_shapes, MatchOptions, SubPair, Tween};
+    let k = keys();
+    let (a, b) = (svg::read_svg(&k[0]).unwrap(), svg::read_svg(&k[1]).unwrap());
+    let pairs = pair_shapes(&a, &b, MatchOptions::default());
+    let SubPair::Matched(m) = &pairs[0].subs[0] else {
+        panic!("a circle and a star have different structures");
+    };
+    let tween = Tween::new(
+        vec![a.clone(), b.clone()],
+        vec![0.0, 1.0],
+        vec![warpmorph::ease::Ease::Linear],
+        MatchOptions::default(),
+    )
+    .unwrap();
+    for t in [0.1, 0.5, 0.9] {
+        let d = tween.at(t);
+        let sp = &d.shapes[0].subpaths[0];
+        assert!(sp.segs.len() <= 40, "t = {t}: {} segments", sp.segs.len());
+        let curve = sp.flatten(0.001);
+        let worst =
+            m.a.iter()
+                .zip(&m.b)
+                .map(|(p, q)| {
+                    let v = p.lerp(*q, t);
+                    curve
+                        .windows(2)
+                        .map(|w| {
+                            let ab = w[1] - w[0];
+                            let s = ((v - w[0]).dot(ab) / ab.dot(ab).max(1e-300)).clamp(0.0, 1.0);
+                            v.distance(w[0].lerp(w[1], s))
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(0.0, f64::max);
+        assert!(
+            worst <= 0.1 + 1e-9,
+            "t = {t}: a vertex is {worst} from the curve"
+        );
+        let mut before = d.clone();
+        let pts: Vec<_> = m.a.iter().zip(&m.b).map(|(p, q)| p.lerp(*q, t)).collect();
+        before.shapes[0].subpaths[0] = warpmorph::shape::Subpath::polyline(&pts, true);
+        eprintln!(
+            "t = {t}: {} segments (polyline: {}), max deviation {worst:.4}, SVG {} bytes (polyline: {})",
+            sp.segs.len(),
+            pts.len(),
+            svg::write_svg(&d).len(),
+            svg::write_svg(&before).len()
+        );
+    }
 }
