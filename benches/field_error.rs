@@ -1,10 +1,12 @@
 //! Position error of the drawn TPS / MLS fields against the exact map, on the sample morph's
 //! midpoint (512²), measured on the drawn mesh's triangles (edge midpoints and centroids) and at
-//! every pixel: `cargo bench --bench field_error` (a measurement, not a timing).
+//! every pixel, for the default adaptive sampling and for regular steps:
+//! `cargo bench --bench field_error` (a measurement, not a timing).
 use warpmorph::geom::{barycentric, Point};
 use warpmorph::io::points::PointFile;
 use warpmorph::map::interpolation_error;
 use warpmorph::mesh::border_points;
+use warpmorph::warp::adaptive::{adaptive_plans, FIELD_TOLERANCE};
 use warpmorph::warp::mls::MlsKind;
 use warpmorph::warp::scattered::{field_plan, Scattered, ScatteredMap};
 
@@ -25,8 +27,13 @@ fn main() {
         },
     ] {
         let exact = ScatteredMap::fit(m, &mid, &a).unwrap();
-        for step in [1usize, 2, 4, 8, 16] {
-            let plan = field_plan(&exact, (512, 512), step);
+        for step in [0usize, 1, 2, 4, 8, 16] {
+            // Step 0: the default, adaptive sampling within FIELD_TOLERANCE.
+            let plan = if step == 0 {
+                adaptive_plans(&[&exact], &mid, (512, 512), FIELD_TOLERANCE).remove(0)
+            } else {
+                field_plan(&exact, (512, 512), step)
+            };
             let mesh_max = interpolation_error(&plan.dst, &plan.src, &plan.triangles, |p| {
                 Some(exact.eval(p))
             });
@@ -60,7 +67,9 @@ fn main() {
             }
             e.sort_by(f64::total_cmp);
             println!(
-                "{m} step {step:2}: mesh bound {mesh_max:.3} px; pixels max {:.3}, 99.9% {:.3}, 99% {:.3}, mean {:.4}",
+                "{m} {}: {} nodes, mesh bound {mesh_max:.3} px; pixels max {:.3}, 99.9% {:.3}, 99% {:.3}, mean {:.4}",
+                if step == 0 { "adaptive".to_string() } else { format!("step {step:2}") },
+                plan.dst.len(),
                 e[e.len() - 1],
                 e[e.len() * 999 / 1000],
                 e[e.len() * 99 / 100],

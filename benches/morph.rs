@@ -110,27 +110,25 @@ fn dense_warps(c: &mut Criterion) {
         .collect();
     src.extend(border_points(size, size));
     dst.extend(border_points(size, size));
+    let tps = Scattered::Tps { smooth: 0.0 };
+    let rigid = Scattered::Mls {
+        kind: MlsKind::Rigid,
+        alpha: 1.0,
+    };
+    let affine = Scattered::Mls {
+        kind: MlsKind::Affine,
+        alpha: 1.0,
+    };
+    // The default (adaptive, within 0.1 px) and, for comparison, the regular steps of before.
     for (name, method, step) in [
-        ("tps_70pts_step4", Scattered::Tps { smooth: 0.0 }, 4),
-        (
-            "mls_rigid_70pts_step2",
-            Scattered::Mls {
-                kind: MlsKind::Rigid,
-                alpha: 1.0,
-            },
-            2,
-        ),
-        (
-            "mls_affine_70pts_step2",
-            Scattered::Mls {
-                kind: MlsKind::Affine,
-                alpha: 1.0,
-            },
-            2,
-        ),
+        ("tps_70pts_adaptive", tps, None),
+        ("mls_rigid_70pts_adaptive", rigid, None),
+        ("mls_affine_70pts_adaptive", affine, None),
+        ("tps_70pts_step4", tps, Some(4)),
+        ("mls_rigid_70pts_step2", rigid, Some(2)),
     ] {
         let settings = WarpSettings {
-            step: Some(step),
+            step,
             ..WarpSettings::default()
         };
         g.bench_function(name, |b| {

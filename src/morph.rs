@@ -6,7 +6,7 @@
 
 use crate::ease::Ease;
 use crate::geom::Point;
-use crate::map::{ImageMesh, Timed};
+use crate::map::{ImageMesh, Plan, Timed};
 use crate::mesh::{border_points, Mesh, SetError};
 use crate::raster::{draw_blend, draw_layer, BlendSpace, DestMesh, Layer, Sampling, Source};
 use crate::warp::scattered::{Scattered, ScatteredMap};
@@ -184,6 +184,43 @@ impl Morph {
                     return;
                 }
                 let dst: Vec<Point> = a.iter().zip(b).map(|(p, q)| p.lerp(*q, bt)).collect();
+                if step.is_none() {
+                    // Both fields on one adaptive mesh, within FIELD_TOLERANCE of the exact ones.
+                    let fa = (d < 1.0).then(|| ScatteredMap::fit(*method, &dst, a).ok());
+                    let fb = (d > 0.0).then(|| ScatteredMap::fit(*method, &dst, b).ok());
+                    if !matches!(fa, Some(None)) && !matches!(fb, Some(None)) {
+                        let maps: Vec<&ScatteredMap> = [fa.as_ref(), fb.as_ref()]
+                            .into_iter()
+                            .flatten()
+                            .flatten()
+                            .collect();
+                        let mut plans = crate::warp::adaptive::adaptive_plans(
+                            &maps,
+                            &dst,
+                            out.dimensions(),
+                            crate::warp::adaptive::FIELD_TOLERANCE,
+                        )
+                        .into_iter();
+                        let sa = if fa.is_some() {
+                            plans.next().expect("A's plan")
+                        } else {
+                            Plan::default()
+                        };
+                        let sb = if fb.is_some() {
+                            plans.next().expect("B's plan")
+                        } else {
+                            Plan::default()
+                        };
+                        let shared = if fa.is_some() { &sa } else { &sb };
+                        let mesh = DestMesh {
+                            dst: &shared.dst,
+                            triangles: &shared.triangles,
+                            lattice: None,
+                        };
+                        self.layers(mesh, &sa.src, &sb.src, d, out);
+                        return;
+                    }
+                }
                 let nodes = ImageMesh::new(
                     out.width() as usize,
                     out.height() as usize,

@@ -146,10 +146,10 @@ pub struct MethodArgs {
         allow_negative_numbers = true
     )]
     pub alpha: f64,
-    /// Node spacing in pixels at which tps and mls are evaluated, linear in between; 1 is exact
-    /// at every pixel. Default 4 for tps, 2 for mls: on the sample morph (a strong deformation)
-    /// positions then stay within 0.38 px (tps) and 0.48 px (mls-rigid) of exact. README has
-    /// the whole table.
+    /// A regular node spacing in pixels at which tps and mls are evaluated, linear in between
+    /// (1 is exact at every pixel). Default: adaptive sampling that keeps every pixel's
+    /// position within 0.1 px of the exact field (cells from 32 px down to 1 px where the field
+    /// bends). README has the error table of regular steps.
     #[arg(long, value_name = "PX", value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub grid_step: Option<u32>,
 }

@@ -11,7 +11,7 @@ use warpmorph::ops::{warp, WarpJob};
 /// Every destination pixel is pulled from the source (inverse mapping), so there are no holes.
 /// Methods: triangles (default: the destination points are Delaunay-triangulated with the 8
 /// border points unless --no-border, each triangle mapped affinely, seam-free); tps and mls-*
-/// (smooth fields through the same points, evaluated every --grid-step pixels); mesh (a spline
+/// (smooth fields through the same points, sampled within 0.1 px of exact); mesh (a spline
 /// through a control grid, with --from-grid and --to-grid instead of point files). Equal
 /// --from and --to (or grids) return the input bit for bit. With --frames N --out DIR, N frames
 /// from the input (t = 0) to the whole warp (t = 1).

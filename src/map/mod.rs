@@ -241,7 +241,7 @@ impl PlanRequest {
 /// What the raster engine draws for a map: a triangle mesh over the destination (`dst`), and
 /// for each vertex the position it reads in the source (`src`). Inside a triangle the source
 /// position is the affine interpolation of its vertices'.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Default)]
 pub struct Plan {
     /// Vertex positions in the destination.
     pub dst: Vec<Point>,

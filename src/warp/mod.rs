@@ -1,6 +1,7 @@
 //! Warps from correspondences, each a forward [`crate::map::Map`]: piecewise affine over a
 //! triangle mesh, Catmull-Rom spline grids, thin-plate splines and moving least squares.
 
+pub mod adaptive;
 pub mod mls;
 pub mod piecewise;
 pub mod scattered;

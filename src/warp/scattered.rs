@@ -28,8 +28,9 @@ pub enum Scattered {
 }
 
 impl Scattered {
-    /// The default node spacing of a drawn field, in pixels: 4 for TPS (smooth), 2 for MLS
-    /// (which bends sharply near its control points).
+    /// A regular node spacing for a drawn field, in pixels: 4 for TPS (smooth), 2 for MLS
+    /// (which bends sharply near its control points). Fields are sampled adaptively unless a
+    /// step is asked for.
     pub fn default_step(&self) -> usize {
         match self {
             Scattered::Tps { .. } => 4,
@@ -174,14 +175,24 @@ impl Map for ScatteredWarp {
     fn is_identity(&self) -> bool {
         self.from == self.to
     }
-    /// Nodes every `request.step` pixels (default [`Scattered::default_step`]) over the
-    /// target, read through the inverse fit.
+    /// The inverse fit sampled on an adaptive mesh over the target, within
+    /// [`super::adaptive::FIELD_TOLERANCE`] of the exact field; with `request.step`, on nodes
+    /// that many pixels apart instead.
     fn plan(&self, request: &PlanRequest) -> Result<Plan, MapError> {
         if self.is_identity() {
             return crate::map::forward_plan(&crate::map::Identity, request);
         }
-        let step = request.step.unwrap_or(self.method.default_step());
-        Ok(field_plan(&self.inverse, request.target, step))
+        Ok(match request.step {
+            Some(step) => field_plan(&self.inverse, request.target, step),
+            None => super::adaptive::adaptive_plans(
+                &[&self.inverse],
+                &self.to,
+                request.target,
+                super::adaptive::FIELD_TOLERANCE,
+            )
+            .pop()
+            .expect("one plan"),
+        })
     }
 }
 

@@ -363,3 +363,67 @@ mod cli {
         }
     }
 }
+
+/// The default sampling of TPS and MLS fields is adaptive and keeps the drawn map within 0.1 px
+/// of the exact one at every pixel: on the sample morph's midpoint and on 70 random points moved
+/// up to ±15 px (the bench's field), each drawn position (linear in its triangle) compared with
+/// the exact field.
+#[test]
+fn adaptive_fields_stay_within_a_tenth_of_a_pixel_everywhere() {
+    use warpmorph::geom::barycentric;
+    use warpmorph::warp::adaptive::{adaptive_plans, FIELD_TOLERANCE};
+    let (a, b) = sample_points();
+    let mid: Vec<Point> = a.iter().zip(&b).map(|(p, q)| p.midpoint(*q)).collect();
+    let mut rng = Rng::new(99);
+    let mut from = random_points(&mut rng, 62, 512, 512, 8.0);
+    let mut to: Vec<Point> = from
+        .iter()
+        .map(|p| Point::new(p.x + rng.range(-15.0, 15.0), p.y + rng.range(-15.0, 15.0)))
+        .collect();
+    from.extend(border_points(512, 512));
+    to.extend(border_points(512, 512));
+    for (name, src, dst) in [("sample", &a, &mid), ("random", &from, &to)] {
+        for m in [METHODS[0], METHODS[3]] {
+            let exact = ScatteredMap::fit(m, dst, src).unwrap();
+            let plan = adaptive_plans(&[&exact], dst, (512, 512), FIELD_TOLERANCE).remove(0);
+            let mut worst = 0.0f64;
+            let mut seen = vec![false; 512 * 512];
+            for t in &plan.triangles {
+                let d = t.map(|i| plan.dst[i as usize]);
+                let s = t.map(|i| plan.src[i as usize]);
+                let (x0, x1) = (
+                    d.iter().map(|p| p.x).fold(f64::MAX, f64::min),
+                    d.iter().map(|p| p.x).fold(f64::MIN, f64::max),
+                );
+                let (y0, y1) = (
+                    d.iter().map(|p| p.y).fold(f64::MAX, f64::min),
+                    d.iter().map(|p| p.y).fold(f64::MIN, f64::max),
+                );
+                for y in y0 as usize..=y1 as usize {
+                    for x in x0 as usize..=x1 as usize {
+                        let q = Point::new(x as f64, y as f64);
+                        let Some(l) = barycentric(d, q) else { continue };
+                        if l.iter().any(|&w| w < -1e-12) {
+                            continue;
+                        }
+                        seen[y * 512 + x] = true;
+                        let drawn = Point::new(
+                            l[0] * s[0].x + l[1] * s[1].x + l[2] * s[2].x,
+                            l[0] * s[0].y + l[1] * s[1].y + l[2] * s[2].y,
+                        );
+                        worst = worst.max(drawn.distance(exact.eval(q)));
+                    }
+                }
+            }
+            assert!(
+                seen.iter().all(|&s| s),
+                "{name} {m}: the mesh covers every pixel"
+            );
+            println!(
+                "{name} {m}: {} nodes, largest error {worst:.4} px",
+                plan.dst.len()
+            );
+            assert!(worst <= FIELD_TOLERANCE, "{name} {m}: {worst} px");
+        }
+    }
+}
