@@ -122,6 +122,96 @@ pub fn deform_drawing(
     if map.is_identity() {
         return Ok(d.clone());
     }
+    let mut out = deform_outlines(d, map, tol)?;
+    resample_images(d, &mut out, map)?;
+    Ok(out)
+}
+
+/// A map in SVG user units seen in pixel-centre coordinates (pixel (0, 0) covers [0, 1]² in
+/// user units, and is centred at (0, 0) in an image).
+struct PixelCentres<'a, M: ?Sized>(&'a M);
+
+impl<M: Map + ?Sized> Map for PixelCentres<'_, M> {
+    fn apply(&self, p: Point) -> Option<Point> {
+        let q = self.0.apply(Point::new(p.x + 0.5, p.y + 0.5))?;
+        Some(Point::new(q.x - 0.5, q.y - 0.5))
+    }
+    fn kind(&self) -> &'static str {
+        self.0.kind()
+    }
+    fn domain(&self) -> &'static str {
+        self.0.domain()
+    }
+    fn apply_vertices(&self, pts: &mut [Point], neighbours: &[Vec<u32>]) -> Result<(), MapError> {
+        for p in pts.iter_mut() {
+            *p = Point::new(p.x + 0.5, p.y + 0.5);
+        }
+        self.0.apply_vertices(pts, neighbours)?;
+        for p in pts.iter_mut() {
+            *p = Point::new(p.x - 0.5, p.y - 0.5);
+        }
+        Ok(())
+    }
+    fn follows_graph(&self) -> bool {
+        self.0.follows_graph()
+    }
+    fn is_identity(&self) -> bool {
+        self.0.is_identity()
+    }
+}
+
+/// Raster images resampled through the map: each image of `rest` is drawn alone on the canvas
+/// and that layer warped by the map (the raster engine, bilinear), becoming a canvas-sized
+/// image of `out` (its outline the canvas).
+fn resample_images(
+    rest: &Drawing,
+    out: &mut Drawing,
+    map: &(impl Map + ?Sized),
+) -> Result<(), MapError> {
+    use super::paint::{ImagePaint, ImageQuality, Paint};
+    for (shape, moved) in rest.shapes.iter().zip(out.shapes.iter_mut()) {
+        if !matches!(shape.style.fill, Some(Paint::Image(_))) {
+            continue;
+        }
+        let alone = Drawing::new(
+            rest.width,
+            rest.height,
+            vec![super::Shape {
+                layer: None,
+                ..shape.clone()
+            }],
+        );
+        let layer = super::render::render(&alone, None);
+        let settings = crate::raster::WarpSettings {
+            sampling: crate::raster::Sampling {
+                edge: crate::raster::EdgeMode::Transparent,
+                ..crate::raster::Sampling::default()
+            },
+            ..crate::raster::WarpSettings::default()
+        };
+        let warped = crate::raster::warp_image(&layer, &PixelCentres(map), &settings)?;
+        let (w, h) = (warped.width() as f64, warped.height() as f64);
+        moved.subpaths = vec![Subpath::polyline(
+            &[
+                Point::new(0.0, 0.0),
+                Point::new(w, 0.0),
+                Point::new(w, h),
+                Point::new(0.0, h),
+            ],
+            true,
+        )];
+        moved.style.fill = Some(Paint::Image(ImagePaint {
+            pixels: std::sync::Arc::new(warped),
+            to_canvas: crate::geom::Affine::IDENTITY,
+            quality: ImageQuality::Nearest,
+            opacity: 1.0,
+        }));
+    }
+    Ok(())
+}
+
+/// `d`'s outlines deformed by `map` (see [`deform_drawing`]).
+fn deform_outlines(d: &Drawing, map: &(impl Map + ?Sized), tol: f64) -> Result<Drawing, MapError> {
     let tol = tol.max(1e-3);
     let mut out = d.clone();
     let mut outlines = out.outlines_mut();

@@ -226,3 +226,46 @@ fn the_bent_snake_has_no_crack_loop_or_duplicate_vertex() {
         }
     }
 }
+
+/// Raster images are resampled through the deformer: a TPS through points all moved by (6, 4)
+/// (a translation, which TPS reproduces) draws the image 6 px right and 4 px down.
+#[test]
+fn deformers_resample_raster_images() {
+    use warpmorph::geom::Point;
+    use warpmorph::warp::{Scattered, ScatteredWarp};
+    let svg = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"96\" height=\"96\"><image x=\"10\" y=\"10\" width=\"64\" height=\"64\" href=\"{}\"/></svg>",
+        sample("cat.png").display()
+    );
+    let d = warpmorph::shape::svg::parse_svg(svg.as_bytes(), "img.svg", 1 << 20).unwrap();
+    let from: Vec<Point> = [
+        (0.0, 0.0),
+        (96.0, 0.0),
+        (96.0, 96.0),
+        (0.0, 96.0),
+        (40.0, 50.0),
+    ]
+    .iter()
+    .map(|&(x, y)| Point::new(x, y))
+    .collect();
+    let to: Vec<Point> = from
+        .iter()
+        .map(|p| Point::new(p.x + 6.0, p.y + 4.0))
+        .collect();
+    let warp = ScatteredWarp::new(from, to, Scattered::Tps { smooth: 0.0 }).unwrap();
+    let moved = deform_drawing(&d, &warp, 0.25).unwrap();
+    let (before, after) = (render(&d, None), render(&moved, None));
+    let mut worst = 0u8;
+    for y in 12..72 {
+        for x in 12..72 {
+            let (p, q) = (before.get_pixel(x, y), after.get_pixel(x + 6, y + 4));
+            worst = worst.max((0..4).map(|c| p[c].abs_diff(q[c])).max().unwrap());
+        }
+    }
+    assert!(
+        worst <= 2,
+        "the moved image differs by up to {worst} levels"
+    );
+    // Outside the moved image nothing is drawn.
+    assert_eq!(after.get_pixel(12, 12)[3], 0);
+}
