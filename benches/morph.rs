@@ -141,6 +141,25 @@ fn dense_warps(c: &mut Criterion) {
         });
     }
 
+    // The sample morph's midpoint field (astronaut points -> half way to the cat's), 1024².
+    let (_, pa) = scaled("astronaut", size);
+    let (_, pb) = scaled("cat", size);
+    let mid: Vec<Point> = pa.iter().zip(&pb).map(|(p, q)| p.midpoint(*q)).collect();
+    for (name, method) in [
+        ("tps_sample_midpoint_adaptive", tps),
+        ("mls_rigid_sample_midpoint_adaptive", rigid),
+    ] {
+        let settings = WarpSettings::default();
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    let warp = ScatteredWarp::new(pa.clone(), mid.clone(), method).unwrap();
+                    warp_into(&warp, &settings)
+                })
+            })
+        });
+    }
+
     // A 5x5 control-point FFD (degree 4) over the whole image, inner control points moved,
     // end to end: the mesh step choice, the vertex map and the render.
     use warpmorph::deform::{Ffd, Frame};
