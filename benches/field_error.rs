@@ -2,9 +2,9 @@
 //! midpoint (512²), measured on the drawn mesh's triangles (edge midpoints and centroids) and at
 //! every pixel, for the default adaptive sampling and for regular steps:
 //! `cargo bench --bench field_error` (a measurement, not a timing).
-use warpmorph::geom::{barycentric, Point};
+use warpmorph::geom::Point;
 use warpmorph::io::points::PointFile;
-use warpmorph::map::interpolation_error;
+use warpmorph::map::{interpolation_error, pixel_errors};
 use warpmorph::mesh::border_points;
 use warpmorph::warp::adaptive::{adaptive_plans, FIELD_TOLERANCE};
 use warpmorph::warp::mls::MlsKind;
@@ -38,33 +38,13 @@ fn main() {
                 Some(exact.eval(p))
             });
             // Every pixel: the drawn position (linear in its triangle) against the exact one.
-            let mut e: Vec<f64> = Vec::with_capacity(512 * 512);
-            for t in &plan.triangles {
-                let d = t.map(|i| plan.dst[i as usize]);
-                let s = t.map(|i| plan.src[i as usize]);
-                let (x0, x1) = (
-                    d.iter().map(|p| p.x).fold(f64::MAX, f64::min),
-                    d.iter().map(|p| p.x).fold(f64::MIN, f64::max),
-                );
-                let (y0, y1) = (
-                    d.iter().map(|p| p.y).fold(f64::MAX, f64::min),
-                    d.iter().map(|p| p.y).fold(f64::MIN, f64::max),
-                );
-                for y in y0.ceil() as i64..=y1.floor() as i64 {
-                    for x in x0.ceil() as i64..=x1.floor() as i64 {
-                        let q = Point::new(x as f64, y as f64);
-                        let Some(l) = barycentric(d, q) else { continue };
-                        if l.iter().any(|&w| w < 0.0) {
-                            continue;
-                        }
-                        let drawn = Point::new(
-                            l[0] * s[0].x + l[1] * s[1].x + l[2] * s[2].x,
-                            l[0] * s[0].y + l[1] * s[1].y + l[2] * s[2].y,
-                        );
-                        e.push(drawn.distance(exact.eval(q)));
-                    }
-                }
-            }
+            let mut e: Vec<f64> =
+                pixel_errors((512, 512), &plan.dst, &plan.src, &plan.triangles, |p| {
+                    exact.eval(p)
+                })
+                .into_iter()
+                .flatten()
+                .collect();
             e.sort_by(f64::total_cmp);
             println!(
                 "{m} {}: {} nodes, mesh bound {mesh_max:.3} px; pixels max {:.3}, 99.9% {:.3}, 99% {:.3}, mean {:.4}",

@@ -53,7 +53,7 @@ impl PolylineDeform {
         let mut best = (0usize, 0.0f64, 0.0f64, f64::INFINITY);
         for (k, w) in self.rest.windows(2).enumerate() {
             let d = w[1] - w[0];
-            let r = ((p - w[0]).dot(d) / d.dot(d)).clamp(0.0, 1.0);
+            let r = p.segment_fraction(w[0], w[1]);
             let foot = w[0] + d * r;
             let dist = p.distance(foot);
             if dist < best.3 {
@@ -96,9 +96,7 @@ impl PolylineDeform {
             &mut dist_vec
         };
         for (k, w) in self.rest.windows(2).enumerate() {
-            let d = w[1] - w[0];
-            let r = ((p - w[0]).dot(d) / d.dot(d)).clamp(0.0, 1.0);
-            dist[k] = p.distance(w[0] + d * r);
+            dist[k] = p.distance_to_segment(w[0], w[1]);
         }
         let dmin = dist.iter().copied().fold(f64::INFINITY, f64::min);
         let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);

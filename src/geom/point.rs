@@ -60,6 +60,23 @@ impl Point {
     pub fn to_vec2(self) -> Vec2 {
         Vec2::new(self.x, self.y)
     }
+
+    /// Where on the segment `a`-`b` the point nearest to `self` lies, as a fraction in [0, 1]
+    /// of the way from `a` (0 for a segment of no length).
+    pub fn segment_fraction(self, a: Point, b: Point) -> f64 {
+        let ab = b - a;
+        let l2 = ab.dot(ab);
+        if l2 > 0.0 {
+            ((self - a).dot(ab) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// The distance from `self` to the segment `a`-`b`.
+    pub fn distance_to_segment(self, a: Point, b: Point) -> f64 {
+        self.distance(a.lerp(b, self.segment_fraction(a, b)))
+    }
 }
 
 impl Vec2 {
@@ -152,6 +169,15 @@ mod tests {
         assert_eq!(a.lerp(b, 0.0), a);
         assert_eq!(a.lerp(b, 1.0), b);
         assert!((a.lerp(b, 0.5) - a.midpoint(b)).length() < 1e-12);
+    }
+
+    #[test]
+    fn distances_to_segments_clamp_to_their_ends() {
+        let (a, b) = (Point::new(0.0, 0.0), Point::new(10.0, 0.0));
+        assert_eq!(Point::new(4.0, 3.0).segment_fraction(a, b), 0.4);
+        assert_eq!(Point::new(4.0, 3.0).distance_to_segment(a, b), 3.0);
+        assert_eq!(Point::new(13.0, 4.0).distance_to_segment(a, b), 5.0);
+        assert_eq!(Point::new(3.0, 4.0).distance_to_segment(a, a), 5.0);
     }
 
     #[test]

@@ -38,6 +38,51 @@ pub fn interpolation_error(
     worst.sqrt()
 }
 
+/// The error of what the raster engine draws at every pixel centre of a `width` x `height`
+/// image: for each pixel inside triangles of `domain`, the distance between a triangle's linear
+/// interpolation of `values` and `exact` there, the largest over the triangles that hold it (a
+/// pixel on a shared edge may be drawn by either); `None` for a pixel no triangle covers. Row
+/// by row.
+pub fn pixel_errors(
+    (width, height): (usize, usize),
+    domain: &[Point],
+    values: &[Point],
+    triangles: &[[u32; 3]],
+    exact: impl Fn(Point) -> Point,
+) -> Vec<Option<f64>> {
+    let mut out = vec![None; width * height];
+    for t in triangles {
+        let d = t.map(|i| domain[i as usize]);
+        let v = t.map(|i| values[i as usize]);
+        let lo = |f: fn(&Point) -> f64| d.iter().map(f).fold(f64::INFINITY, f64::min);
+        let hi = |f: fn(&Point) -> f64| d.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+        let (x0, x1) = (lo(|p| p.x).ceil().max(0.0), hi(|p| p.x).floor());
+        let (y0, y1) = (lo(|p| p.y).ceil().max(0.0), hi(|p| p.y).floor());
+        if !(x0 <= x1 && y0 <= y1) {
+            continue;
+        }
+        for y in y0 as usize..=(y1 as usize).min(height.saturating_sub(1)) {
+            for x in x0 as usize..=(x1 as usize).min(width.saturating_sub(1)) {
+                let q = Point::new(x as f64, y as f64);
+                let Some(l) = crate::geom::barycentric(d, q) else {
+                    continue;
+                };
+                if l.iter().any(|&w| w < -1e-12) {
+                    continue;
+                }
+                let drawn = Point::new(
+                    l[0] * v[0].x + l[1] * v[1].x + l[2] * v[2].x,
+                    l[0] * v[0].y + l[1] * v[1].y + l[2] * v[2].y,
+                );
+                let e = drawn.distance(exact(q));
+                let slot = &mut out[y * width + x];
+                *slot = Some(slot.map_or(e, |o: f64| o.max(e)));
+            }
+        }
+    }
+    out
+}
+
 /// [`interpolation_error`] of a lattice of `cols` x `rows` nodes (row by row) triangulated as
 /// [`crate::geom::lattice_triangles`] does: the same probes, each edge midpoint visited once.
 pub fn lattice_interpolation_error(

@@ -15,7 +15,7 @@ mod image_mesh;
 mod measure;
 
 pub use image_mesh::{forward_plan, image_mesh_for, ImageMesh, MAX_PLAN_VERTICES};
-pub use measure::{interpolation_error, lattice_interpolation_error};
+pub use measure::{interpolation_error, lattice_interpolation_error, pixel_errors};
 
 use crate::fmt::Num;
 use crate::geom::Point;

@@ -71,15 +71,6 @@ pub fn simplify(pts: &[Point], closed: bool, tol: f64) -> Vec<Point> {
     }
     let mut keep = vec![false; n];
     keep[0] = true;
-    let dist = |p: Point, a: Point, b: Point| {
-        let ab = b - a;
-        let l2 = ab.dot(ab);
-        if l2 == 0.0 {
-            return p.distance(a);
-        }
-        let t = ((p - a).dot(ab) / l2).clamp(0.0, 1.0);
-        p.distance(a + ab * t)
-    };
     let mut stack = Vec::new();
     if closed {
         let far = (1..n)
@@ -95,7 +86,7 @@ pub fn simplify(pts: &[Point], closed: bool, tol: f64) -> Vec<Point> {
     while let Some((i, j)) = stack.pop() {
         let (a, b) = (pts[i], pts[j % n]);
         let worst = (i + 1..j)
-            .map(|k| (k, dist(pts[k], a, b)))
+            .map(|k| (k, pts[k].distance_to_segment(a, b)))
             .max_by(|x, y| x.1.total_cmp(&y.1));
         if let Some((k, d)) = worst {
             if d > tol {

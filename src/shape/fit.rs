@@ -242,12 +242,7 @@ mod tests {
     fn distance_to(sp: &Subpath, q: Point) -> f64 {
         let pts = sp.flatten(0.001);
         pts.windows(2)
-            .map(|w| {
-                let (a, b) = (w[0], w[1]);
-                let ab = b - a;
-                let t = ((q - a).dot(ab) / ab.dot(ab).max(1e-300)).clamp(0.0, 1.0);
-                q.distance(a.lerp(b, t))
-            })
+            .map(|w| q.distance_to_segment(w[0], w[1]))
             .fold(f64::INFINITY, f64::min)
     }
 

@@ -228,6 +228,19 @@ impl Drawing {
         paints(self, t);
     }
 
+    /// The layers from the canvas down to `layer`, outermost first (a layer index out of range,
+    /// or a cycle of parents, ends the chain).
+    pub fn layer_chain(&self, layer: Option<usize>) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut at = layer;
+        while let Some(l) = at.filter(|&l| l < self.layers.len() && !out.contains(&l)) {
+            out.push(l);
+            at = self.layers[l].parent;
+        }
+        out.reverse();
+        out
+    }
+
     /// Every outline the drawing's geometry is made of: its shapes', its clip paths' and its
     /// masks' (what a deformer moves).
     pub fn outlines_mut(&mut self) -> Vec<&mut Vec<Subpath>> {

@@ -259,24 +259,12 @@ pub fn render(d: &Drawing, background: Option<Rgba>) -> RgbaImage {
     to_image(&pm)
 }
 
-/// The layers from the canvas down to `layer`, outermost first.
-fn chain(d: &Drawing, layer: Option<usize>) -> Vec<usize> {
-    let mut out = Vec::new();
-    let mut at = layer;
-    while let Some(l) = at.filter(|&l| l < d.layers.len() && !out.contains(&l)) {
-        out.push(l);
-        at = d.layers[l].parent;
-    }
-    out.reverse();
-    out
-}
-
 /// Draws the drawing's shapes into `pm` (of the drawing's canvas size), layer by layer.
 fn draw(d: &Drawing, pm: &mut Pixmap) {
     let (w, h) = (pm.width(), pm.height());
     let mut open: Vec<(usize, Pixmap)> = Vec::new();
     for shape in &d.shapes {
-        let want = chain(d, shape.layer);
+        let want = d.layer_chain(shape.layer);
         let keep = open
             .iter()
             .zip(&want)

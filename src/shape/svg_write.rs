@@ -132,13 +132,7 @@ impl Writer {
         let mut out = String::new();
         let mut open: Vec<usize> = Vec::new();
         for shape in &d.shapes {
-            let mut want = Vec::new();
-            let mut at = shape.layer;
-            while let Some(l) = at.filter(|&l| l < d.layers.len() && !want.contains(&l)) {
-                want.push(l);
-                at = d.layers[l].parent;
-            }
-            want.reverse();
+            let want = d.layer_chain(shape.layer);
             let keep = open.iter().zip(&want).take_while(|(a, b)| a == b).count();
             while open.len() > keep {
                 open.pop();

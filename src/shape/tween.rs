@@ -371,15 +371,10 @@ fn same(a: &Shape, b: &Shape) -> bool {
 }
 
 fn layer_ids(d: &Drawing, layer: Option<usize>) -> impl Iterator<Item = &str> {
-    let mut at = layer;
-    let mut seen = 0;
-    std::iter::from_fn(move || {
-        let l = at.filter(|&l| l < d.layers.len() && seen < d.layers.len())?;
-        seen += 1;
-        at = d.layers[l].parent;
-        Some(d.layers[l].id.as_str())
-    })
-    .filter(|id| !id.is_empty())
+    d.layer_chain(layer)
+        .into_iter()
+        .map(|l| d.layers[l].id.as_str())
+        .filter(|id| !id.is_empty())
 }
 
 /// A key-frame set that cannot be animated.

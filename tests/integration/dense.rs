@@ -370,7 +370,6 @@ mod cli {
 /// the exact field.
 #[test]
 fn adaptive_fields_stay_within_a_tenth_of_a_pixel_everywhere() {
-    use warpmorph::geom::barycentric;
     use warpmorph::warp::adaptive::{adaptive_plans, FIELD_TOLERANCE};
     let (a, b) = sample_points();
     let mid: Vec<Point> = a.iter().zip(&b).map(|(p, q)| p.midpoint(*q)).collect();
@@ -386,35 +385,15 @@ fn adaptive_fields_stay_within_a_tenth_of_a_pixel_everywhere() {
         for m in [METHODS[0], METHODS[3]] {
             let exact = ScatteredMap::fit(m, dst, src).unwrap();
             let plan = adaptive_plans(&[&exact], dst, (512, 512), FIELD_TOLERANCE).remove(0);
-            let mut worst = 0.0f64;
-            let mut seen = vec![false; 512 * 512];
-            for t in &plan.triangles {
-                let d = t.map(|i| plan.dst[i as usize]);
-                let s = t.map(|i| plan.src[i as usize]);
-                let (x0, x1) = (
-                    d.iter().map(|p| p.x).fold(f64::MAX, f64::min),
-                    d.iter().map(|p| p.x).fold(f64::MIN, f64::max),
-                );
-                let (y0, y1) = (
-                    d.iter().map(|p| p.y).fold(f64::MAX, f64::min),
-                    d.iter().map(|p| p.y).fold(f64::MIN, f64::max),
-                );
-                for y in y0 as usize..=y1 as usize {
-                    for x in x0 as usize..=x1 as usize {
-                        let q = Point::new(x as f64, y as f64);
-                        let Some(l) = barycentric(d, q) else { continue };
-                        if l.iter().any(|&w| w < -1e-12) {
-                            continue;
-                        }
-                        seen[y * 512 + x] = true;
-                        let drawn = Point::new(
-                            l[0] * s[0].x + l[1] * s[1].x + l[2] * s[2].x,
-                            l[0] * s[0].y + l[1] * s[1].y + l[2] * s[2].y,
-                        );
-                        worst = worst.max(drawn.distance(exact.eval(q)));
-                    }
-                }
-            }
+            let errors = warpmorph::map::pixel_errors(
+                (512, 512),
+                &plan.dst,
+                &plan.src,
+                &plan.triangles,
+                |p| exact.eval(p),
+            );
+            let seen: Vec<bool> = errors.iter().map(Option::is_some).collect();
+            let worst = errors.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
             assert!(
                 seen.iter().all(|&s| s),
                 "{name} {m}: the mesh covers every pixel"

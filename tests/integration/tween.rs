@@ -5,6 +5,29 @@ use crate::common::sample;
 use warpmorph::shape::{render::render, svg};
 use warpmorph::Timed;
 
+/// The distance from `v` to a polyline (a finely flattened curve).
+fn distance_to_curve(curve: &[warpmorph::geom::Point], v: warpmorph::geom::Point) -> f64 {
+    curve
+        .windows(2)
+        .map(|w| v.distance_to_segment(w[0], w[1]))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// How many pixels of frame `k`'s SVG, rendered, differ from its PNG by more than `tol`, and
+/// the PNG.
+fn svg_frame_against_png(out: &std::path::Path, k: usize, tol: u8) -> (usize, image::RgbaImage) {
+    let frame = svg::read_svg(&out.join(format!("frame_{k:04}.svg"))).unwrap();
+    let png = image::open(out.join(format!("frame_{k:04}.png")))
+        .unwrap()
+        .to_rgba8();
+    let off = render(&frame, None)
+        .pixels()
+        .zip(png.pixels())
+        .filter(|(a, b)| (0..4).any(|c| a[c].abs_diff(b[c]) > tol))
+        .count();
+    (off, png)
+}
+
 fn keys() -> [std::path::PathBuf; 3] {
     ["keys/circle.svg", "keys/star.svg", "keys/frame.svg"].map(sample)
 }
@@ -185,15 +208,7 @@ fn align_shows_exactly_the_pairing_the_tween_interpolates() {
                 for (p, q) in x.subpaths.iter().zip(&y.subpaths) {
                     let curve = p.flatten(0.001);
                     for v in std::iter::once(q.start).chain(q.segs.iter().map(|g| g.end())) {
-                        let near = curve
-                            .windows(2)
-                            .map(|w| {
-                                let ab = w[1] - w[0];
-                                let s =
-                                    ((v - w[0]).dot(ab) / ab.dot(ab).max(1e-300)).clamp(0.0, 1.0);
-                                v.distance(w[0].lerp(w[1], s))
-                            })
-                            .fold(f64::INFINITY, f64::min);
+                        let near = distance_to_curve(&curve, v);
                         assert!(
                             near <= warpmorph::shape::tween::FIT_TOLERANCE + 1e-6,
                             "{near}"
@@ -245,16 +260,7 @@ fn later_keys_of_another_size_are_fitted_to_the_first_canvas_with_a_warning() {
     assert!(got == want, "the last frame is the fitted key");
     // --background is in the SVG frames too: rendering the SVG frame gives the PNG frame.
     for k in [0, 2, 4] {
-        let frame = svg::read_svg(&out.join(format!("frame_{k:04}.svg"))).unwrap();
-        let png = image::open(out.join(format!("frame_{k:04}.png")))
-            .unwrap()
-            .to_rgba8();
-        let drawn = render(&frame, None);
-        let off = drawn
-            .pixels()
-            .zip(png.pixels())
-            .filter(|(a, b)| (0..4).any(|c| a[c].abs_diff(b[c]) > 1))
-            .count();
+        let (off, _) = svg_frame_against_png(&out, k, 1);
         assert!(
             off == 0,
             "frame {k}: {off} pixels differ between the SVG and PNG frames"
@@ -282,16 +288,7 @@ fn gradients_interpolate_and_svg_frames_keep_paint_strokes_and_layers() {
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     for k in 0..3 {
-        let frame = svg::read_svg(&out.join(format!("frame_{k:04}.svg"))).unwrap();
-        let png = image::open(out.join(format!("frame_{k:04}.png")))
-            .unwrap()
-            .to_rgba8();
-        let drawn = render(&frame, None);
-        let off = drawn
-            .pixels()
-            .zip(png.pixels())
-            .filter(|(a, b)| (0..4).any(|c| a[c].abs_diff(b[c]) > 2))
-            .count();
+        let (off, png) = svg_frame_against_png(&out, k, 2);
         assert!(
             off * 200 <= (png.width() * png.height()) as usize,
             "frame {k}: {off} pixels differ"
@@ -439,14 +436,7 @@ fn in_betweens_of_different_structures_are_compact_smooth_cubics() {
                 .zip(&m.b)
                 .map(|(p, q)| {
                     let v = p.lerp(*q, t);
-                    curve
-                        .windows(2)
-                        .map(|w| {
-                            let ab = w[1] - w[0];
-                            let s = ((v - w[0]).dot(ab) / ab.dot(ab).max(1e-300)).clamp(0.0, 1.0);
-                            v.distance(w[0].lerp(w[1], s))
-                        })
-                        .fold(f64::INFINITY, f64::min)
+                    distance_to_curve(&curve, v)
                 })
                 .fold(0.0, f64::max);
         assert!(
