@@ -7,6 +7,7 @@
 //! q* + (v - p*)·c/|c| (rigid). At a control point the map is exactly its target (no division by
 //! zero, no NaN).
 
+use super::lanes::{Chunks, MlsMoments, ON_POINT};
 use super::tps::FitError;
 use crate::geom::Point;
 
@@ -28,6 +29,8 @@ pub struct Mls {
     q: Vec<Point>,
     kind: MlsKind,
     alpha: f64,
+    /// `p` with `q` in lanes, for α = 1.
+    lanes: Chunks,
 }
 
 impl Mls {
@@ -53,7 +56,9 @@ impl Mls {
                 return Err(FitError::Singular);
             }
         }
+        let xy = |v: &[Point]| v.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>();
         Ok(Mls {
+            lanes: Chunks::new(&xy(from), &xy(to)),
             p: from.to_vec(),
             q: to.to_vec(),
             kind,
@@ -63,37 +68,73 @@ impl Mls {
 
     /// The mapped position of `v`.
     pub fn apply(&self, v: Point) -> Point {
+        let m = if self.alpha == 1.0 {
+            self.lanes.mls_moments(v.x, v.y)
+        } else {
+            self.moments(v)
+        };
+        match m {
+            Some(m) => self.solve(m),
+            None => self.on_point(v),
+        }
+    }
+
+    /// The target of the first control point on `v`, where the weights are infinite.
+    fn on_point(&self, v: Point) -> Point {
+        let i = self
+            .p
+            .iter()
+            .position(|p| (p.x - v.x).powi(2) + (p.y - v.y).powi(2) < ON_POINT)
+            .unwrap_or(0);
+        self.q[i]
+    }
+
+    /// The moments for any α, one point at a time (α = 1 runs four at a time in
+    /// [`Chunks::mls_moments`]); `None` on a control point.
+    fn moments(&self, v: Point) -> Option<MlsMoments> {
         // One pass over the points gathers raw weighted moments; the centred moments follow from
         // Σ w·p̂·q̂ = Σ w·p·q - (Σ w)·p*·q* (ample precision in f64 at image scales).
-        let (mut sw, mut px, mut py, mut qx, mut qy) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        let (mut pxx, mut pxy, mut pyy) = (0.0, 0.0, 0.0);
-        let (mut pxqx, mut pxqy, mut pyqx, mut pyqy) = (0.0, 0.0, 0.0, 0.0);
+        let mut m = MlsMoments::default();
         for (p, q) in self.p.iter().zip(&self.q) {
-            let (dx, dy) = (p.x - v.x, p.y - v.y);
-            let d2 = dx * dx + dy * dy;
-            if d2 < 1e-18 {
-                return *q;
+            // Moments are taken relative to v, which keeps them small near v.
+            let (ax, ay) = (v.x - p.x, v.y - p.y);
+            let d2 = ax * ax + ay * ay;
+            if d2 < ON_POINT {
+                return None;
             }
-            let w = if self.alpha == 1.0 {
-                1.0 / d2
-            } else {
-                d2.powf(-self.alpha)
-            };
-            // Moments are taken relative to v (p - v), which keeps them small near v.
-            let (ax, ay) = (-dx, -dy);
-            sw += w;
-            px += w * ax;
-            py += w * ay;
-            qx += w * q.x;
-            qy += w * q.y;
-            pxx += w * ax * ax;
-            pxy += w * ax * ay;
-            pyy += w * ay * ay;
-            pxqx += w * ax * q.x;
-            pxqy += w * ax * q.y;
-            pyqx += w * ay * q.x;
-            pyqy += w * ay * q.y;
+            let w = d2.powf(-self.alpha);
+            m.sw += w;
+            m.px += w * ax;
+            m.py += w * ay;
+            m.qx += w * q.x;
+            m.qy += w * q.y;
+            m.pxx += w * ax * ax;
+            m.pxy += w * ax * ay;
+            m.pyy += w * ay * ay;
+            m.pxqx += w * ax * q.x;
+            m.pxqy += w * ax * q.y;
+            m.pyqx += w * ay * q.x;
+            m.pyqy += w * ay * q.y;
         }
+        Some(m)
+    }
+
+    /// The local map's value at v from the moments there.
+    fn solve(&self, m: MlsMoments) -> Point {
+        let MlsMoments {
+            sw,
+            px,
+            py,
+            qx,
+            qy,
+            pxx,
+            pxy,
+            pyy,
+            pxqx,
+            pxqy,
+            pyqx,
+            pyqy,
+        } = m;
         let (px, py, qx, qy) = (px / sw, py / sw, qx / sw, qy / sw);
         // Centred: a11 = Σ w p̂x², b11 = Σ w p̂x q̂x, ...
         let a11 = pxx - sw * px * px;
@@ -131,7 +172,8 @@ impl Mls {
                 similarity(cr / mu, ci / mu)
             }
             MlsKind::Rigid => {
-                let m = cr.hypot(ci);
+                // Moments stay far from overflow at image scales, so no hypot.
+                let m = (cr * cr + ci * ci).sqrt();
                 if m <= 0.0 {
                     return Point::new(qx + vx, qy + vy);
                 }

@@ -2,6 +2,7 @@
 //! triangle mesh, Catmull-Rom spline grids, thin-plate splines and moving least squares.
 
 pub mod adaptive;
+mod lanes;
 pub mod mls;
 pub mod piecewise;
 pub mod scattered;

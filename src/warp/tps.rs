@@ -37,22 +37,14 @@ pub enum FitError {
 /// A fitted thin-plate spline map.
 #[derive(Clone, Debug)]
 pub struct ThinPlate {
-    centers: Vec<(f64, f64)>,
-    weights: Vec<(f64, f64)>,
+    /// The normalised centres with their weights, in lanes.
+    lanes: Chunks,
     affine: [(f64, f64); 3],
     shift: (f64, f64),
     scale: f64,
 }
 
-/// The radial basis r² ln r, written with r² (0 at r = 0).
-#[inline]
-fn kernel(r2: f64) -> f64 {
-    if r2 <= 0.0 {
-        0.0
-    } else {
-        0.5 * r2 * r2.ln()
-    }
-}
+use super::lanes::{tps_kernel as kernel, Chunks};
 
 /// Most points a thin-plate spline is fitted through: its system is dense (n² numbers, 290 MB
 /// at this count) and its factorisation cubic in n (some 4 s here at 5000 points).
@@ -257,8 +249,7 @@ impl ThinPlate {
             return Err(FitError::Singular);
         }
         Ok(ThinPlate {
-            centers: c,
-            weights,
+            lanes: Chunks::new(&c, &weights),
             affine,
             shift: (cx, cy),
             scale,
@@ -272,14 +263,11 @@ impl ThinPlate {
             (p.y - self.shift.1) * self.scale,
         );
         let [a0, ax, ay] = self.affine;
-        let (mut ox, mut oy) = (a0.0 + ax.0 * x + ay.0 * y, a0.1 + ax.1 * x + ay.1 * y);
-        for (c, w) in self.centers.iter().zip(&self.weights) {
-            let (dx, dy) = (x - c.0, y - c.1);
-            let u = kernel(dx * dx + dy * dy);
-            ox += w.0 * u;
-            oy += w.1 * u;
-        }
-        Point::new(ox, oy)
+        let (sx, sy) = self.lanes.tps_sum(x, y);
+        Point::new(
+            a0.0 + ax.0 * x + ay.0 * y + sx,
+            a0.1 + ax.1 * x + ay.1 * y + sy,
+        )
     }
 }
 
@@ -341,7 +329,7 @@ mod tests {
         let (from, to) = pts();
         for smooth in [0.0, 0.5, 1e3] {
             let t = ThinPlate::fit(&from, &to, smooth).unwrap();
-            let c = &t.centers;
+            let (c, weights) = t.lanes.unpack();
             let [a0, ax, ay] = t.affine;
             let mut worst: f64 = 0.0;
             for (i, ci) in c.iter().enumerate() {
@@ -352,18 +340,18 @@ mod tests {
                 for (j, cj) in c.iter().enumerate() {
                     let (dx, dy) = (ci.0 - cj.0, ci.1 - cj.1);
                     let k = kernel(dx * dx + dy * dy) + if i == j { smooth } else { 0.0 };
-                    sx += k * t.weights[j].0;
-                    sy += k * t.weights[j].1;
+                    sx += k * weights[j].0;
+                    sy += k * weights[j].1;
                 }
                 worst = worst.max((sx - to[i].x).abs()).max((sy - to[i].y).abs());
             }
             assert!(worst < 1e-7, "λ = {smooth}: residual {worst}");
             for side in 0..2 {
                 let pick = |w: &(f64, f64)| if side == 0 { w.0 } else { w.1 };
-                let sums = t.weights.iter().zip(c).fold([0.0f64; 3], |s, (w, ci)| {
+                let sums = weights.iter().zip(&c).fold([0.0f64; 3], |s, (w, ci)| {
                     [s[0] + pick(w), s[1] + pick(w) * ci.0, s[2] + pick(w) * ci.1]
                 });
-                let size = t.weights.iter().map(|w| pick(w).abs()).sum::<f64>();
+                let size = weights.iter().map(|w| pick(w).abs()).sum::<f64>();
                 assert!(
                     sums.iter().all(|s| s.abs() <= 1e-9 * size.max(1.0)),
                     "{sums:?}"
@@ -373,7 +361,9 @@ mod tests {
         // Infinite smoothing leaves the least-squares affine fit; nothing overflows.
         let t = ThinPlate::fit(&from, &to, 1e300).unwrap();
         assert!(t
-            .weights
+            .lanes
+            .unpack()
+            .1
             .iter()
             .all(|w| w.0.abs() < 1e-200 && w.1.abs() < 1e-200));
         let q = t.apply(Point::new(500.0, 500.0));
