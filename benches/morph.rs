@@ -249,5 +249,72 @@ fn shapes(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, morph_frame, dense_warps, shapes);
+/// Scenes: every sample scene rendered whole at 1280x720 (scale 2) on 2 threads, PNG encoding
+/// excluded (frames/s = frames / time); the demo scene (a static photo) with and without the
+/// cache; compiling a script of 1000 literal lines and one whose repeat expands to 10 000
+/// commands.
+fn scenes(c: &mut Criterion) {
+    use rayon::prelude::*;
+    use warpmorph::anim::{compile_file, compile_str, Renderer, SceneGraph};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let mut g = c.benchmark_group("scene_1280x720_2t");
+    g.sample_size(10).measurement_time(Duration::from_secs(6));
+    for name in ["ball", "face", "logo", "demo"] {
+        let compiled = compile_file(&root.join(format!("samples/scenes/{name}.wm"))).unwrap();
+        let graph = SceneGraph::build(&compiled.scene, &compiled.lines);
+        let n = compiled.scene.frames;
+        for cache in [true, false] {
+            if !cache && name != "demo" {
+                continue;
+            }
+            let id = format!("{name}_{n}_frames{}", if cache { "" } else { "_no_cache" });
+            g.bench_function(&id, |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        let r = Renderer::new(&compiled.scene, &graph, 2.0, cache);
+                        (0..n)
+                            .into_par_iter()
+                            .map(|k| r.frame(k).len())
+                            .sum::<usize>()
+                    })
+                })
+            });
+        }
+    }
+    g.finish();
+    let mut g = c.benchmark_group("scene_compile");
+    let literal: String = (0..1000)
+        .map(|i| match i % 4 {
+            0 => format!("shape s{i} circle {} 50 r 5 fill #2040d0\n", i % 600),
+            1 => format!(
+                "set position s{} {} 60 at frame {}\n",
+                i - 1,
+                i % 300,
+                i % 100
+            ),
+            2 => format!(
+                "change rotation s{} to {} from frame 0 to frame 99 ease bounce-out\n",
+                i - 2,
+                i
+            ),
+            _ => format!("set opacity s{} 0.5 at frame {}\n", i - 3, i % 50),
+        })
+        .collect();
+    let literal = format!("canvas 640 360\nframes 100\n{literal}");
+    let repeated = "canvas 640 360\nframes 100\nrepeat i from 0 to 2499 {\n  shape d{i} circle 10 + i * 0.2 60 r 4 fill #2040d0\n  set opacity d{i} 0 at frame floor(i / 50)\n  change opacity d{i} to 1 from frame floor(i / 50) to frame floor(i / 50) + 40 ease smooth\n  drive rotation d{i} sin(frame * pi / 30 + i) * 90\n}\n";
+    let dir = root.join("samples/scenes");
+    g.bench_function("literal_1000_lines", |b| {
+        b.iter(|| compile_str("l.wm", &literal, &dir).unwrap().commands)
+    });
+    g.bench_function("repeat_10000_commands", |b| {
+        b.iter(|| compile_str("r.wm", repeated, &dir).unwrap().commands)
+    });
+    g.finish();
+}
+
+criterion_group!(benches, morph_frame, dense_warps, shapes, scenes);
 criterion_main!(benches);

@@ -53,6 +53,9 @@ pub enum Error {
     /// A frame sequence that cannot be written as asked.
     #[error(transparent)]
     Sequence(#[from] crate::io::sequence::SequenceError),
+    /// A scene script that cannot be compiled (shown with its line and a caret).
+    #[error("{0}")]
+    Script(#[from] crate::anim::ScriptError),
     /// A setting out of its range, or settings that do not go together.
     #[error("{0}")]
     Invalid(#[from] Invalid),

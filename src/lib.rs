@@ -28,6 +28,7 @@
 
 #![deny(missing_docs)]
 
+pub mod anim;
 pub mod deform;
 pub mod diff;
 pub mod ease;

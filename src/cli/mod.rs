@@ -7,6 +7,7 @@ pub mod diff;
 pub mod grid;
 pub mod morph;
 pub mod overlay;
+pub mod scene;
 pub mod tween;
 pub mod warp;
 
@@ -49,6 +50,9 @@ pub enum Command {
     Deform(deform::DeformArgs),
     Tween(tween::TweenArgs),
     Align(tween::AlignArgs),
+    Animate(scene::SceneArgs),
+    Graph(scene::GraphArgs),
+    Check(scene::CheckArgs),
 }
 
 /// Options every rendering command shares.
@@ -302,18 +306,7 @@ pub fn correspond(
 
 /// A `#rrggbb` colour option as straight RGBA in [0, 1].
 pub fn parse_colour(text: &str) -> Result<[f32; 4], String> {
-    // rrggbb without its '#' too, as earlier versions took it.
-    let bare = text.len() == 6 && text.bytes().all(|b| b.is_ascii_hexdigit());
-    let spec = if bare {
-        format!("#{text}")
-    } else {
-        text.to_string()
-    };
-    let c: svgtypes::Color = spec.trim().parse().map_err(|_| {
-        format!("'{text}': expected a colour: #rrggbb, #rgb, a CSS name (white) or rgb(r, g, b)")
-    })?;
-    let f = |v: u8| v as f32 / 255.0;
-    Ok([f(c.red), f(c.green), f(c.blue), f(c.alpha)])
+    warpmorph::shape::parse_colour(text)
 }
 
 /// The same colour as RGB8 bytes.
@@ -469,5 +462,8 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
         ),
         Command::Tween(a) => tween::run(a),
         Command::Align(a) => tween::run_align(a),
+        Command::Animate(a) => scene::run(a),
+        Command::Graph(a) => scene::run_graph(a),
+        Command::Check(a) => scene::run_check(a),
     }
 }

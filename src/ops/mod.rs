@@ -3,6 +3,7 @@
 //! the first pixel is drawn or the first file is written, report warnings and progress through
 //! a [`Report`] (the library prints nothing), and fail with one-line [`Error`]s.
 
+mod animate;
 mod deform;
 mod diff;
 mod grid;
@@ -12,10 +13,14 @@ mod overlay;
 mod tween;
 mod warp;
 
+pub use animate::{
+    animate, check_scene, load_scene, scene_dot, write_text, AnimateJob, LoadedScene, SceneOutput,
+    SceneSummary,
+};
 pub use deform::{deform, DeformJob, DeformerSpec, FfdSpec};
 pub use diff::{diff, Compared, DiffJob};
 pub use grid::write_grid;
-pub use inputs::{load_pair, Correspond, Loaded, Pair, Resize};
+pub use inputs::{load_pair, resize_premultiplied, Correspond, Loaded, Pair, Resize};
 pub use morph::{morph, MorphJob};
 pub use overlay::{overlay, OverlayJob};
 pub use tween::{align, tween, AlignJob, TweenJob};

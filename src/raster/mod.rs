@@ -22,6 +22,16 @@ mod srgb;
 
 pub use sample::{EdgeMode, Filter};
 
+/// An sRGB-encoded value in [0, 1] to linear light.
+pub fn srgb_to_linear(c: f32) -> f32 {
+    srgb::to_linear(c)
+}
+
+/// Linear light in [0, 1] to the sRGB encoding.
+pub fn linear_to_srgb(l: f32) -> f32 {
+    srgb::from_linear(l)
+}
+
 use crate::geom::{Affine, Point};
 use crate::map::{Map, MapError, Plan, PlanRequest};
 use image::RgbaImage;

@@ -375,3 +375,20 @@ impl Subpath {
         }
     }
 }
+
+/// A colour as straight RGBA in [0, 1]: `#rrggbb`, `#rgb`, `#rrggbbaa`, a CSS name (`white`),
+/// `rgb(r, g, b)`, or `rrggbb` without its `#`.
+pub fn parse_colour(text: &str) -> Result<[f32; 4], String> {
+    // rrggbb without its '#' too, as earlier versions took it.
+    let bare = text.len() == 6 && text.bytes().all(|b| b.is_ascii_hexdigit());
+    let spec = if bare {
+        format!("#{text}")
+    } else {
+        text.to_string()
+    };
+    let c: svgtypes::Color = spec.trim().parse().map_err(|_| {
+        format!("'{text}': expected a colour: #rrggbb, #rgb, a CSS name (white) or rgb(r, g, b)")
+    })?;
+    let f = |v: u8| v as f32 / 255.0;
+    Ok([f(c.red), f(c.green), f(c.blue), f(c.alpha)])
+}

@@ -10,6 +10,7 @@ mod golden;
 mod identity;
 mod morph;
 mod robust;
+mod scene;
 mod sequence;
 mod shapes;
 mod tween;
