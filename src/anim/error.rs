@@ -112,6 +112,10 @@ impl SceneError {
     /// The error as shown: a first line `file:line:col: message`, then the line with a caret
     /// (and the other line of a conflict).
     pub fn render(&self, sources: &Sources) -> String {
+        if sources.texts[self.file].is_empty() {
+            // A file that could not be read: nothing to point into.
+            return format!("{}: {}", sources.name(self.file), self.message);
+        }
         let mut files = SimpleFiles::new();
         for i in 0..sources.names.len() {
             files.add(sources.names[i].clone(), sources.texts[i].clone());
