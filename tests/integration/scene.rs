@@ -500,3 +500,31 @@ fn the_parser_survives_random_and_mutated_scripts() {
         }
     }
 }
+
+/// `def`/`use` instantiate a container with parameters (names inside are the def's own) and
+/// `include` reads another file relative to the script.
+#[test]
+fn defs_are_containers_with_parameters_and_includes_read_files() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("parts.wm"), "def wheel(x, r) {\n  shape rim circle x 100 r r\n  change rotation rim to 360 from frame 0 to frame 9\n}\n").unwrap();
+    let c = compile_str(
+        "s.wm",
+        "frames 10\ninclude \"parts.wm\"\nuse wheel front (50, 10)\nuse wheel back (150, 20)\nchange position back by 10 0 from frame 0 to frame 9\n",
+        dir.path(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let front = c.scene.find("front::rim").unwrap();
+    let back = c.scene.find("back::rim").unwrap();
+    assert!((c.scene.objects[front].pivot.x - 50.0).abs() < 1e-9);
+    assert!((c.scene.objects[back].pivot.x - 150.0).abs() < 1e-9);
+    assert_eq!(value(&c, "front::rim", Prop::Rotation, 9)[0], 360.0);
+    // The instance is a group whose pivot is its child's; moving it moves the wheel.
+    assert!((world_pivot(&c, "back::rim", 9).x - 160.0).abs() < 1e-9);
+    let e = compile_str("s.wm", "use wheel w (1)\n", dir.path())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("s.wm:1:5") && e.contains("no def named 'wheel'"),
+        "{e}"
+    );
+}
