@@ -215,6 +215,8 @@ fn compile_limited(
         warnings: Vec::new(),
         drives: Vec::new(),
         max_commands,
+        images: HashMap::new(),
+        svgs: HashMap::new(),
         sources,
     };
     let result = (|| {
@@ -269,9 +271,12 @@ struct Cx {
     /// Drives: (object, property, place), for the cycle check.
     drives: Vec<(usize, Prop, Place)>,
     max_commands: usize,
+    /// Files read so far, by path: each is decoded once.
+    images: HashMap<PathBuf, Arc<image::RgbaImage>>,
+    svgs: HashMap<PathBuf, Arc<crate::shape::Drawing>>,
 }
 
-const COMMANDS: [&str; 19] = [
+const COMMANDS: [&str; 16] = [
     "canvas",
     "background",
     "frames",
@@ -288,9 +293,6 @@ const COMMANDS: [&str; 19] = [
     "change",
     "move",
     "drive",
-    "key",
-    "morph",
-    "pull",
 ];
 
 /// Commands of the language this version does not run yet.
@@ -610,7 +612,7 @@ impl Cx {
             }
             other => {
                 let e = SceneError::at(file, span, format!("unknown command '{other}'"));
-                return Err(match closest(other, COMMANDS.into_iter().filter(|c| !LATER.contains(c))) {
+                return Err(match closest(other, COMMANDS.into_iter()) {
                     Some(c) => e.label(format!("did you mean '{c}'?")),
                     None => e.label("expected a command: shape, image, group, set, change, move, drive, let, repeat, …"),
                 });
@@ -887,15 +889,24 @@ impl Cx {
             Some(Tok::Str(rel)) => {
                 p.pos += 1;
                 let path = self.dirs[file].join(&rel);
-                let d = crate::shape::svg::read_svg(&path)
-                    .map_err(|e| SceneError::at(file, at.clone(), e.to_string()))?;
+                let d = match self.svgs.get(&path) {
+                    Some(d) => d.clone(),
+                    None => {
+                        let d = Arc::new(
+                            crate::shape::svg::read_svg(&path)
+                                .map_err(|e| SceneError::at(file, at.clone(), e.to_string()))?,
+                        );
+                        self.svgs.insert(path.clone(), d.clone());
+                        d
+                    }
+                };
                 for u in &d.unsupported {
                     let w = format!("{}: {u}", crate::io::display_name(&path));
                     if !self.warnings.contains(&w) {
                         self.warnings.push(w);
                     }
                 }
-                let mut shapes = d.shapes;
+                let mut shapes = d.shapes.clone();
                 for s in &mut shapes {
                     s.layer = None;
                 }
@@ -919,7 +930,7 @@ impl Cx {
                                 "a circle's radius is positive",
                             ));
                         }
-                        vec![circle(c, r)]
+                        vec![Subpath::circle(c, r)]
                     }
                     "rect" => {
                         let o = self.point(p)?;
@@ -1000,9 +1011,17 @@ impl Cx {
         let name = self.name(p)?;
         let (rel, at) = self.string(p)?;
         let path = self.dirs[file].join(&rel);
-        let loaded =
-            crate::io::image::load(&path).map_err(|e| SceneError::at(file, at, e.to_string()))?;
-        let img = loaded.image;
+        // Decoded once per file, however many objects show it (a repeat, a def).
+        let img = match self.images.get(&path) {
+            Some(img) => img.clone(),
+            None => {
+                let loaded = crate::io::image::load(&path)
+                    .map_err(|e| SceneError::at(file, at, e.to_string()))?;
+                let img = Arc::new(loaded.image);
+                self.images.insert(path.clone(), img.clone());
+                img
+            }
+        };
         let mut centre = Point::new(
             self.scene.width as f64 / 2.0,
             self.scene.height as f64 / 2.0,
@@ -1024,7 +1043,7 @@ impl Cx {
         self.end(p)?;
         let full = self.full_name(&name);
         let kind = Kind::Image {
-            pixels: Arc::new(img),
+            pixels: img,
             centre,
             size,
             file: rel,
@@ -1281,8 +1300,8 @@ impl Cx {
             let to = node(&mut g, (*id, *prop));
             let track = self.scene.objects[*id].track(*prop);
             let mut refs = Vec::new();
-            for ev in track_drive_exprs(track) {
-                ev.refs(&mut refs);
+            for e in track.pending_drives().flatten() {
+                e.refs(&mut refs);
             }
             for (rid, rprop, _) in refs {
                 let from = node(&mut g, (rid, super::graph::prop_of(rprop)));
@@ -1315,27 +1334,6 @@ impl Cx {
             return Err(e);
         }
         Ok(())
-    }
-}
-
-fn track_drive_exprs(t: &super::track::Track) -> Vec<&Expr> {
-    t.pending_drives().flat_map(|e| e.iter()).collect()
-}
-
-/// A circle as four cubic Béziers (control points at 0.5523·r: radius error below 0.03 %).
-fn circle(c: Point, r: f64) -> Subpath {
-    let k = 0.552_284_749_830_793_6 * r;
-    let p = |x: f64, y: f64| Point::new(c.x + x, c.y + y);
-    use crate::shape::Seg::Cubic;
-    Subpath {
-        start: p(r, 0.0),
-        segs: vec![
-            Cubic(p(r, k), p(k, r), p(0.0, r)),
-            Cubic(p(-k, r), p(-r, k), p(-r, 0.0)),
-            Cubic(p(-r, -k), p(-k, -r), p(0.0, -r)),
-            Cubic(p(k, -r), p(r, -k), p(r, 0.0)),
-        ],
-        closed: true,
     }
 }
 

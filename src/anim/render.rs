@@ -7,7 +7,7 @@
 //! group with opacity below 1 is one layer, composited as a whole (as SVG's group opacity).
 
 use super::eval::FrameEval;
-use super::graph::{NodeKind, SceneGraph};
+use super::graph::SceneGraph;
 use super::scene::{value_colour, Kind, Prop, Scene};
 use crate::geom::{Affine, Point, Vec2};
 use crate::map::Plan;
@@ -24,8 +24,9 @@ pub enum Item {
     Shapes(Vec<Shape>),
     /// A canvas-sized raster layer (straight alpha).
     Raster(Arc<RgbaImage>),
-    /// Items composited as one layer with an opacity.
-    Layer(f32, Vec<Item>),
+    /// Items composited as one layer with an opacity (shared, so a cached static item is
+    /// never copied to be drawn).
+    Layer(f32, Vec<Arc<Item>>),
 }
 
 /// Renders frames of a compiled scene.
@@ -85,17 +86,13 @@ impl<'a> Renderer<'a> {
         crate::shape::svg::write_svg_on(&self.drawing(k), self.scene.background)
     }
 
-    fn children(&self, ev: &FrameEval, ids: &[usize]) -> Vec<Item> {
+    fn children(&self, ev: &FrameEval, ids: &[usize]) -> Vec<Arc<Item>> {
         let mut order: Vec<(f64, usize)> = ids
             .iter()
             .map(|&i| (ev.value(i, Prop::Depth)[0], i))
             .collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        order
-            .into_iter()
-            .map(|(_, i)| self.output(ev, i))
-            .map(|it| (*it).clone())
-            .collect()
+        order.into_iter().map(|(_, i)| self.output(ev, i)).collect()
     }
 
     /// An object's drawing: from the cache when its node is static.
@@ -130,11 +127,8 @@ impl<'a> Renderer<'a> {
             Kind::Group => Item::Layer(1.0, self.children(ev, &o.children)),
             Kind::Shapes(shapes) => {
                 let t = self.to_canvas(ev, id);
-                let paint = self.graph.graph[self.graph.output[id]].kind == NodeKind::Draw;
                 let mut out = shapes.clone();
-                if paint {
-                    self.paint(ev, id, &mut out);
-                }
+                self.paint(ev, id, &mut out);
                 for s in &mut out {
                     s.transform(&t);
                 }
@@ -153,7 +147,7 @@ impl<'a> Renderer<'a> {
             ))),
         };
         if opacity < 1.0 {
-            Item::Layer(opacity, vec![inner])
+            Item::Layer(opacity, vec![Arc::new(inner)])
         } else {
             inner
         }
@@ -248,9 +242,9 @@ impl<'a> Renderer<'a> {
 }
 
 /// Items into a drawing's shapes and layers (a raster layer as a full-canvas image paint).
-fn flatten(items: &[Item], layer: Option<usize>, d: &mut Drawing) {
+fn flatten(items: &[Arc<Item>], layer: Option<usize>, d: &mut Drawing) {
     for it in items {
-        match it {
+        match &**it {
             Item::Shapes(shapes) => d.shapes.extend(shapes.iter().cloned().map(|mut s| {
                 s.layer = layer;
                 s

@@ -366,6 +366,23 @@ impl Subpath {
         self.map_points(|p| t.apply(p));
     }
 
+    /// A circle of centre `c` and radius `r` as four cubic Béziers (control points at
+    /// 0.5523·r: radius error below 0.03 %), starting at its rightmost point, clockwise on screen.
+    pub fn circle(c: Point, r: f64) -> Subpath {
+        let k = 0.552_284_749_830_793_6 * r;
+        let p = |x: f64, y: f64| Point::new(c.x + x, c.y + y);
+        Subpath {
+            start: p(r, 0.0),
+            segs: vec![
+                Seg::Cubic(p(r, k), p(k, r), p(0.0, r)),
+                Seg::Cubic(p(-k, r), p(-r, k), p(-r, 0.0)),
+                Seg::Cubic(p(-r, -k), p(-k, -r), p(0.0, -r)),
+                Seg::Cubic(p(k, -r), p(r, -k), p(r, 0.0)),
+            ],
+            closed: true,
+        }
+    }
+
     /// The outline made of straight lines through `pts` (the first is its start).
     pub fn polyline(pts: &[Point], closed: bool) -> Subpath {
         Subpath {

@@ -580,20 +580,8 @@ mod tests {
         }
     }
 
-    /// A circle as 4 cubic arcs (kappa 0.5523).
     fn circle(c: Point, r: f64) -> Subpath {
-        let k = 0.552_284_749_8 * r;
-        let p = |x: f64, y: f64| Point::new(c.x + x, c.y + y);
-        Subpath {
-            start: p(r, 0.0),
-            segs: vec![
-                Seg::Cubic(p(r, k), p(k, r), p(0.0, r)),
-                Seg::Cubic(p(-k, r), p(-r, k), p(-r, 0.0)),
-                Seg::Cubic(p(-r, -k), p(-k, -r), p(0.0, -r)),
-                Seg::Cubic(p(k, -r), p(r, -k), p(r, 0.0)),
-            ],
-            closed: true,
-        }
+        Subpath::circle(c, r)
     }
 
     fn square(c: Point, h: f64, turn: f64) -> Subpath {
