@@ -250,7 +250,7 @@ fn shapes(c: &mut Criterion) {
 }
 
 /// Scenes: every sample scene rendered whole at 1280x720 (scale 2) on 2 threads, PNG encoding
-/// excluded (frames/s = frames / time); the demo scene (a static photo) with and without the
+/// excluded (frames/s = frames / time); the demo and photo-panel scenes with and without the
 /// cache; compiling a script of 1000 literal lines and one whose repeat expands to 10 000
 /// commands.
 fn scenes(c: &mut Criterion) {
@@ -263,12 +263,12 @@ fn scenes(c: &mut Criterion) {
         .unwrap();
     let mut g = c.benchmark_group("scene_1280x720_2t");
     g.sample_size(10).measurement_time(Duration::from_secs(6));
-    for name in ["ball", "face", "logo", "demo"] {
+    for name in ["ball", "face", "logo", "demo", "panel", "snake"] {
         let compiled = compile_file(&root.join(format!("samples/scenes/{name}.wm"))).unwrap();
         let graph = SceneGraph::build(&compiled.scene, &compiled.lines);
         let n = compiled.scene.frames;
         for cache in [true, false] {
-            if !cache && name != "demo" {
+            if !cache && !matches!(name, "demo" | "panel") {
                 continue;
             }
             let id = format!("{name}_{n}_frames{}", if cache { "" } else { "_no_cache" });
@@ -278,7 +278,7 @@ fn scenes(c: &mut Criterion) {
                         let r = Renderer::new(&compiled.scene, &graph, 2.0, cache);
                         (0..n)
                             .into_par_iter()
-                            .map(|k| r.frame(k).len())
+                            .map(|k| r.frame(k).unwrap().len())
                             .sum::<usize>()
                     })
                 })

@@ -135,6 +135,11 @@ impl Morph {
         self.a.image().dimensions()
     }
 
+    /// Image B as the morph holds it (of A's size): the frame at t = 1, byte for byte.
+    pub fn target(&self) -> &RgbaImage {
+        self.b.image()
+    }
+
     /// Whether either input has a pixel that is not opaque.
     pub fn has_alpha(&self) -> bool {
         !self.a.is_opaque() || !self.b.is_opaque()

@@ -13,10 +13,12 @@ use crate::ease::Ease;
 use crate::geom::Point;
 use crate::shape::tween::MotionPath;
 use crate::shape::{Paint, Shape, StrokeStyle, Style, Subpath};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+mod nodes;
 
 /// Most commands a script may expand to (after repeats, defs and includes).
 pub const MAX_COMMANDS: usize = 1_000_000;
@@ -217,6 +219,11 @@ fn compile_limited(
         max_commands,
         images: HashMap::new(),
         svgs: HashMap::new(),
+        image_paths: HashMap::new(),
+        key_events: BTreeMap::new(),
+        morph_lines: BTreeMap::new(),
+        deformer_files: HashMap::new(),
+        set_places: Vec::new(),
         sources,
     };
     let result = (|| {
@@ -225,6 +232,7 @@ fn compile_limited(
         cx.run(&top)?;
         cx.check_frames()?;
         cx.check_cycles()?;
+        cx.finish_nodes()?;
         cx.scene.finish()
     })();
     match result {
@@ -233,10 +241,7 @@ fn compile_limited(
                 .scene
                 .objects
                 .iter()
-                .map(|o| {
-                    let (l, _) = cx.sources.line_col(o.place.0, o.place.1.start);
-                    format!("{}:{l}", cx.sources.name(o.place.0))
-                })
+                .map(|o| cx.line_of(&o.place))
                 .collect();
             Ok(Compiled {
                 scene: cx.scene,
@@ -274,9 +279,19 @@ struct Cx {
     /// Files read so far, by path: each is decoded once.
     images: HashMap<PathBuf, Arc<image::RgbaImage>>,
     svgs: HashMap<PathBuf, Arc<crate::shape::Drawing>>,
+    /// The file of each image object.
+    image_paths: HashMap<usize, PathBuf>,
+    /// `key` lines per shape object, put in frame order at the end.
+    key_events: BTreeMap<usize, Vec<super::content::KeyEvent>>,
+    /// `morph` lines per image object, chained in frame order at the end.
+    morph_lines: BTreeMap<usize, Vec<nodes::MorphLine>>,
+    /// Key sets of deformers read so far, by (deformer, file).
+    deformer_files: HashMap<(usize, PathBuf), usize>,
+    /// Where each key set of each deformer is named: (deformer, set, place).
+    set_places: Vec<(usize, usize, Place)>,
 }
 
-const COMMANDS: [&str; 16] = [
+const COMMANDS: [&str; 22] = [
     "canvas",
     "background",
     "frames",
@@ -293,10 +308,13 @@ const COMMANDS: [&str; 16] = [
     "change",
     "move",
     "drive",
+    "key",
+    "morph",
+    "lattice",
+    "ffd",
+    "bend",
+    "pull",
 ];
-
-/// Commands of the language this version does not run yet.
-const LATER: [&str; 6] = ["key", "morph", "lattice", "ffd", "bend", "pull"];
 
 fn number_name(v: f64) -> String {
     if v.fract() == 0.0 && v.abs() < 1e15 {
@@ -605,11 +623,9 @@ impl Cx {
             "change" => self.change(&mut p, place)?,
             "move" => self.motion(&mut p, place)?,
             "drive" => self.drive(&mut p, place)?,
-            c if LATER.contains(&c) => {
-                return Err(SceneError::at(file, span, format!("'{c}' is not available in scenes yet")).label(
-                    "this version animates shapes, images and groups (set, change, move, drive); see README",
-                ));
-            }
+            "key" => self.key(&mut p, place)?,
+            "morph" => self.morph(&mut p, place)?,
+            c @ ("lattice" | "ffd" | "bend" | "pull") => self.deformer(c, &mut p, place)?,
             other => {
                 let e = SceneError::at(file, span, format!("unknown command '{other}'"));
                 return Err(match closest(other, COMMANDS.into_iter()) {
@@ -888,32 +904,7 @@ impl Cx {
         let shapes: Vec<Shape> = match p.peek().map(|t| t.tok.clone()) {
             Some(Tok::Str(rel)) => {
                 p.pos += 1;
-                let path = self.dirs[file].join(&rel);
-                let d = match self.svgs.get(&path) {
-                    Some(d) => d.clone(),
-                    None => {
-                        let d = Arc::new(
-                            crate::shape::svg::read_svg(&path)
-                                .map_err(|e| SceneError::at(file, at.clone(), e.to_string()))?,
-                        );
-                        self.svgs.insert(path.clone(), d.clone());
-                        d
-                    }
-                };
-                for u in &d.unsupported {
-                    let w = format!("{}: {u}", crate::io::display_name(&path));
-                    if !self.warnings.contains(&w) {
-                        self.warnings.push(w);
-                    }
-                }
-                let mut shapes = d.shapes.clone();
-                for s in &mut shapes {
-                    s.layer = None;
-                }
-                if shapes.is_empty() {
-                    return Err(SceneError::at(file, at, format!("'{rel}' draws nothing")));
-                }
-                shapes
+                self.svg_shapes(file, &rel, at.clone())?
             }
             Some(Tok::Word(kind)) => {
                 p.pos += 1;
@@ -1048,7 +1039,8 @@ impl Cx {
             size,
             file: rel,
         };
-        self.scene.add(&full, kind, self.parent, None, place)?;
+        let id = self.scene.add(&full, kind, self.parent, None, place)?;
+        self.image_paths.insert(id, path);
         Ok(())
     }
 
@@ -1115,6 +1107,9 @@ impl Cx {
     }
 
     fn set(&mut self, p: &mut Parser, place: Place) -> Result<(), SceneError> {
+        if is_deformer_key(p) {
+            return self.deformer_key(p, place, false);
+        }
         let (prop, id, _) = self.target(p)?;
         let value = self.values(p, prop)?;
         self.expect_word(p, "at")?;
@@ -1131,6 +1126,9 @@ impl Cx {
     }
 
     fn change(&mut self, p: &mut Parser, place: Place) -> Result<(), SceneError> {
+        if is_deformer_key(p) {
+            return self.deformer_key(p, place, true);
+        }
         let (prop, id, _) = self.target(p)?;
         if prop == Prop::Depth {
             return Err(SceneError::at(
@@ -1353,6 +1351,11 @@ fn starts_number(p: &Parser) -> bool {
         }) => !matches!(w.as_str(), "at" | "from" | "ease" | "to"),
         _ => false,
     }
+}
+
+/// Whether a `set` or `change` keys a deformer (`set lattice L …`).
+fn is_deformer_key(p: &Parser) -> bool {
+    matches!(p.peek(), Some(Token { tok: Tok::Word(w), .. }) if nodes::DEFORMER_KEYS.contains(&w.as_str()))
 }
 
 fn p_file(p: &Parser) -> usize {

@@ -19,6 +19,12 @@ pub enum NodeKind {
     Transform,
     /// A shape's fill, stroke and width tracks.
     Paint,
+    /// Key shapes in-betweened (the tween machinery).
+    Tween,
+    /// An image morphed into another (the morph machinery).
+    Morph,
+    /// A lattice, FFD, bend or pull bound to an object, with its keys.
+    Deformer,
     /// An object drawn in canvas coordinates.
     Draw,
     /// A container: its children drawn as one.
@@ -34,6 +40,9 @@ impl NodeKind {
             NodeKind::Source => "source",
             NodeKind::Transform => "transform",
             NodeKind::Paint => "paint",
+            NodeKind::Tween => "tween",
+            NodeKind::Morph => "morph",
+            NodeKind::Deformer => "deformer",
             NodeKind::Draw => "draw",
             NodeKind::Group => "group",
             NodeKind::Compositor => "compositor",
@@ -80,7 +89,7 @@ pub fn prop_of(r: RefProp) -> Prop {
 }
 
 impl SceneGraph {
-    /// The graph of `scene`; `lines[i]` is where object i is defined.
+    /// The graph of `scene`; `lines[i]` is where object i is defined (may be empty).
     pub fn build(scene: &Scene, lines: &[String]) -> SceneGraph {
         let mut g: DiGraph<Node, ()> = DiGraph::new();
         let n = scene.objects.len();
@@ -149,9 +158,67 @@ impl SceneGraph {
                         }
                         Kind::Group => unreachable!(),
                     };
-                    let src = g.add_node(node(NodeKind::Source, what, false));
+                    let mut last = g.add_node(node(NodeKind::Source, what, false));
+                    let step = |g: &mut DiGraph<Node, ()>, from: NodeIndex, n: Node| {
+                        let v = g.add_node(n);
+                        g.add_edge(from, v, ());
+                        v
+                    };
+                    if let Some(k) = &o.keys {
+                        let tween = g.add_node(node(
+                            NodeKind::Tween,
+                            format!("{} ({} key(s))", o.name, k.files.len()),
+                            k.varies(),
+                        ));
+                        g.add_edge(last, tween, ());
+                        for (f, file) in k.frames.iter().zip(&k.files) {
+                            let src = g.add_node(node(
+                                NodeKind::Source,
+                                format!("{file} (key at frame {})", crate::fmt::Num(*f)),
+                                false,
+                            ));
+                            g.add_edge(src, tween, ());
+                        }
+                        last = tween;
+                    }
+                    for m in &o.morphs {
+                        let src = g.add_node(Node {
+                            line: m.line.clone(),
+                            ..node(NodeKind::Source, m.file.clone(), false)
+                        });
+                        let label = format!(
+                            "{} to {} (frames {}..{})",
+                            o.name,
+                            m.file,
+                            crate::fmt::Num(m.a),
+                            crate::fmt::Num(m.b)
+                        );
+                        let n = Node {
+                            line: m.line.clone(),
+                            ..node(NodeKind::Morph, label, true)
+                        };
+                        let v = step(&mut g, last, n);
+                        g.add_edge(src, v, ());
+                        last = v;
+                    }
+                    for &d in &o.deformers {
+                        let def = &scene.deformers[d];
+                        let n = Node {
+                            kind: NodeKind::Deformer,
+                            object: Some(i),
+                            label: format!(
+                                "{} {} ({} key set(s))",
+                                def.kind.name(),
+                                def.name,
+                                def.basis.len()
+                            ),
+                            line: def.line.clone(),
+                            timed: def.blend.varies(),
+                        };
+                        last = step(&mut g, last, n);
+                    }
                     let draw = g.add_node(node(NodeKind::Draw, o.name.clone(), false));
-                    g.add_edge(src, draw, ());
+                    g.add_edge(last, draw, ());
                     g.add_edge(transform[i], draw, ());
                     if matches!(kind, Kind::Shapes(_))
                         && [Prop::Fill, Prop::Stroke, Prop::Width].iter().any(|p| {
@@ -186,7 +253,9 @@ impl SceneGraph {
                 .any(|e| g[e.source()].timed);
             let own = match (g[v].kind, g[v].object) {
                 (NodeKind::Transform, Some(i)) => own_timed[i],
-                (NodeKind::Paint, _) => g[v].timed,
+                (NodeKind::Paint | NodeKind::Tween | NodeKind::Morph | NodeKind::Deformer, _) => {
+                    g[v].timed
+                }
                 _ => false,
             };
             g[v].timed = own || from_inputs;

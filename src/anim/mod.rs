@@ -29,12 +29,13 @@
 //! scene.finish().unwrap();
 //! let graph = SceneGraph::build(&scene, &[]);
 //! let r = Renderer::new(&scene, &graph, 1.0, true);
-//! let last = r.frame(10);
+//! let last = r.frame(10).unwrap();
 //! assert_eq!(last.get_pixel(60, 16).0, [255, 0, 0, 255]);
 //! assert_eq!(last.get_pixel(4, 16).0[3], 0);
 //! ```
 
 mod compile;
+mod content;
 mod error;
 mod eval;
 mod expr;
@@ -47,6 +48,7 @@ mod track;
 pub use compile::{
     compile_file, compile_str, compile_str_limited, Compiled, ScriptError, MAX_COMMANDS,
 };
+pub use content::{morphed, Blend, DeformKind, KeyEvent, MorphStep, SceneDeformer, ShapeKeys};
 pub use error::{SceneError, Sources};
 pub use eval::FrameEval;
 pub use expr::{rand, RefProp};

@@ -2,6 +2,7 @@
 //! tracks for its animatable properties. Scripts compile to it ([`super::compile`]); Rust code
 //! can build one directly.
 
+use super::content::{MorphStep, SceneDeformer, ShapeKeys};
 use super::error::SceneError;
 use super::track::{Event, Place, Track, Value};
 use crate::geom::{Affine, Point};
@@ -110,6 +111,12 @@ pub struct Object {
     pub tracks: Vec<Track>,
     /// Where it is defined.
     pub place: Place,
+    /// Key shapes (a shape object), in-betweened.
+    pub keys: Option<Arc<ShapeKeys>>,
+    /// Morphs into other images (an image object), in frame order.
+    pub morphs: Vec<MorphStep>,
+    /// Its deformers (indices into [`Scene::deformers`]), in the order declared.
+    pub deformers: Vec<usize>,
 }
 
 impl Object {
@@ -139,8 +146,12 @@ pub struct Scene {
     pub background: Option<Rgba>,
     /// The objects in declaration order.
     pub objects: Vec<Object>,
+    /// The deformers, in declaration order.
+    pub deformers: Vec<SceneDeformer>,
     /// Object names to indices.
     index: std::collections::HashMap<String, usize>,
+    /// Deformer names to indices.
+    deformer_index: std::collections::HashMap<String, usize>,
 }
 
 /// Most frames a scene may have.
@@ -171,7 +182,9 @@ impl Scene {
             fps: 30.0,
             background: None,
             objects: Vec::new(),
+            deformers: Vec::new(),
             index: std::collections::HashMap::new(),
+            deformer_index: std::collections::HashMap::new(),
         }
     }
 
@@ -245,10 +258,37 @@ impl Scene {
             pivot,
             tracks,
             place,
+            keys: None,
+            morphs: Vec::new(),
+            deformers: Vec::new(),
         });
         if let Some(p) = parent {
             self.objects[p].children.push(id);
         }
+        Ok(id)
+    }
+
+    /// The deformer named `name`.
+    pub fn find_deformer(&self, name: &str) -> Option<usize> {
+        self.deformer_index.get(name).copied()
+    }
+
+    /// Binds a deformer to its object (after the deformers bound before it); returns its
+    /// index. Its keys are resolved by [`Scene::finish`].
+    pub fn add_deformer(&mut self, d: SceneDeformer) -> Result<usize, SceneError> {
+        if let Some(other) = self.find_deformer(&d.name) {
+            let o = &self.deformers[other];
+            return Err(SceneError::at(
+                d.place.0,
+                d.place.1.clone(),
+                format!("a deformer named '{}' is already defined", d.name),
+            )
+            .also(o.place.0, o.place.1.clone(), "first defined here"));
+        }
+        let id = self.deformers.len();
+        self.deformer_index.insert(d.name.clone(), id);
+        self.objects[d.object].deformers.push(id);
+        self.deformers.push(d);
         Ok(id)
     }
 
@@ -278,6 +318,9 @@ impl Scene {
             for t in &mut o.tracks {
                 t.resolve()?;
             }
+        }
+        for d in &mut self.deformers {
+            d.blend.resolve(d.basis.len())?;
         }
         Ok(())
     }

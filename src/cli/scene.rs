@@ -10,14 +10,16 @@ use warpmorph::ops::{animate, check_scene, scene_dot, AnimateJob, SceneOutput};
 /// Render a scene script (.wm) to PNG frames.
 ///
 /// A script says where things are at which frame and how they change: `canvas W H`, `frames N`,
-/// objects (`shape`, `image`, `group … { … }`), tracks (`set`, `change`, `move`, `drive`) and
-/// programming (`let`, `repeat`, `def`/`use`, `include`). README.md describes the language.
+/// objects (`shape`, `image`, `group … { … }`), tracks (`set`, `change`, `move`, `drive`), the
+/// library's operations as nodes (`key` shapes, `morph` of an image, the deformers `lattice`,
+/// `ffd`, `bend` and `pull` with their own keys) and programming (`let`, `repeat`, `def`/`use`,
+/// `include`). README.md describes the language.
 /// Frames are numbered 0..N-1; each is a pure function of its number, so a --slice is
 /// byte-identical to the same frames of a full render.
 #[derive(Args, Debug)]
 #[command(
     allow_negative_numbers = true,
-    after_help = "Examples:\n  warpmorph animate samples/scenes/ball.wm --out frames/\n  warpmorph animate scene.wm --out frames/ --gif scene.gif\n  warpmorph animate scene.wm --at 42 -o frame42.png --scale 0.5\n  warpmorph animate scene.wm --slice 30..59 --out part/"
+    after_help = "Examples:\n  warpmorph animate samples/scenes/ball.wm --out frames/\n  warpmorph animate samples/scenes/panel.wm --out frames/ --gif panel.gif\n  warpmorph animate scene.wm --out frames/ --gif scene.gif\n  warpmorph animate scene.wm --at 42 -o frame42.png --scale 0.5\n  warpmorph animate scene.wm --slice 30..59 --out part/"
 )]
 pub struct SceneArgs {
     /// The scene script.

@@ -123,13 +123,13 @@ pub fn animate(job: &AnimateJob, report: &dyn Report) -> Result<Done, Error> {
                     .into());
                 }
                 crate::io::atomic::check_writable(path).map_err(|e| write_error(path, &e))?;
-                crate::io::atomic::write_atomic(path, r.svg(*frame).as_bytes())
+                crate::io::atomic::write_atomic(path, r.svg(*frame)?.as_bytes())
                     .map_err(|e| write_error(path, &e))?;
             } else {
                 let out = super::Output::image(path.clone());
                 super::check_output(&out, false)?;
                 let enc = out.encoding(scene.background.is_none())?;
-                crate::io::image::save(path, &r.frame(*frame), enc)?;
+                crate::io::image::save(path, &r.frame(*frame)?, enc)?;
             }
             Ok(Done { frames: 1 })
         }
@@ -160,7 +160,7 @@ pub fn animate(job: &AnimateJob, report: &dyn Report) -> Result<Done, Error> {
             crate::io::sequence::prepare::<Error>(&seq)?;
             let want_svg = seq.svg;
             write_frames(&seq, report, |k| {
-                let d = r.drawing(k);
+                let d = r.drawing(k)?;
                 Ok(Frame {
                     image: crate::shape::render::render(&d, scene.background),
                     svg: want_svg.then(|| crate::shape::svg::write_svg_on(&d, scene.background)),

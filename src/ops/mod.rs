@@ -103,6 +103,29 @@ impl Default for MethodOptions {
 }
 
 impl Method {
+    /// Every method's name, as the command line and scene scripts write it.
+    pub const NAMES: [&'static str; 6] = [
+        "triangles",
+        "mesh",
+        "tps",
+        "mls-affine",
+        "mls-similarity",
+        "mls-rigid",
+    ];
+
+    /// The method named `s` (one of [`Method::NAMES`]).
+    pub fn parse(s: &str) -> Option<Method> {
+        let all = [
+            Method::Triangles,
+            Method::Mesh,
+            Method::Tps,
+            Method::MlsAffine,
+            Method::MlsSimilarity,
+            Method::MlsRigid,
+        ];
+        Method::NAMES.iter().position(|n| *n == s).map(|i| all[i])
+    }
+
     /// The method to use: the one asked for (checked against the inputs), else triangles for
     /// points and mesh for grids. This one resolver serves every operation.
     pub fn resolve(asked: Option<Method>, grids: bool) -> Result<Method, Invalid> {

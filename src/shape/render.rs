@@ -20,7 +20,7 @@ pub(crate) fn paint(c: Color) -> tiny_skia::Paint<'static> {
 }
 
 /// A colour of components in [0, 1] (out-of-range values clamped).
-pub(crate) fn colour(c: Rgba) -> Color {
+pub fn colour(c: Rgba) -> Color {
     let f = |v: f32| {
         if v.is_finite() {
             v.clamp(0.0, 1.0)
@@ -32,7 +32,7 @@ pub(crate) fn colour(c: Rgba) -> Color {
 }
 
 /// A pixmap as straight-alpha RGBA8.
-pub(crate) fn to_image(pm: &Pixmap) -> RgbaImage {
+pub fn to_image(pm: &Pixmap) -> RgbaImage {
     let data: Vec<u8> = pm
         .pixels()
         .iter()
@@ -257,6 +257,23 @@ pub fn render(d: &Drawing, background: Option<Rgba>) -> RgbaImage {
     }
     draw(d, &mut pm);
     to_image(&pm)
+}
+
+/// Draws the drawing's shapes onto `pm` (of the drawing's canvas size) over what it holds,
+/// layer by layer, as [`render`] does.
+pub fn draw_onto(d: &Drawing, pm: &mut Pixmap) {
+    draw(d, pm)
+}
+
+/// Composites a premultiplied canvas-sized `layer` over `pm` with `opacity`, as a group with
+/// opacity is composited.
+pub fn composite_layer(pm: &mut Pixmap, layer: &Pixmap, opacity: f32) {
+    let paint = tiny_skia::PixmapPaint {
+        opacity: opacity.clamp(0.0, 1.0),
+        blend_mode: tiny_skia::BlendMode::SourceOver,
+        quality: tiny_skia::FilterQuality::Nearest,
+    };
+    pm.draw_pixmap(0, 0, layer.as_ref(), &paint, Transform::identity(), None);
 }
 
 /// Draws the drawing's shapes into `pm` (of the drawing's canvas size), layer by layer.

@@ -11,6 +11,7 @@ mod identity;
 mod morph;
 mod robust;
 mod scene;
+mod scene_nodes;
 mod sequence;
 mod shapes;
 mod tween;

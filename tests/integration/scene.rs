@@ -198,10 +198,10 @@ fn static_nodes_are_evaluated_once_per_render() {
     let ball = c.scene.find("ball").unwrap();
     assert!(!g.graph[g.output[photo]].timed && g.graph[g.output[ball]].timed);
     let r = Renderer::new(&c.scene, &g, 1.0, true);
-    let cached: Vec<_> = (0..12).map(|k| r.frame(k)).collect();
+    let cached: Vec<_> = (0..12).map(|k| r.frame(k).unwrap()).collect();
     assert_eq!((r.evaluations(photo), r.evaluations(ball)), (1, 12));
     let r = Renderer::new(&c.scene, &g, 1.0, false);
-    let uncached: Vec<_> = (0..12).map(|k| r.frame(k)).collect();
+    let uncached: Vec<_> = (0..12).map(|k| r.frame(k).unwrap()).collect();
     assert_eq!((r.evaluations(photo), r.evaluations(ball)), (12, 12));
     assert!(cached == uncached, "the cache changes nothing drawn");
 }
@@ -225,7 +225,7 @@ fn images_are_copied_exactly_and_prefiltered_when_shrunk() {
     )
     .unwrap();
     let g = SceneGraph::build(&c.scene, &c.lines);
-    let f = Renderer::new(&c.scene, &g, 1.0, true).frame(0);
+    let f = Renderer::new(&c.scene, &g, 1.0, true).frame(0).unwrap();
     for (x, y, p) in img.enumerate_pixels() {
         assert_eq!(f.get_pixel(20 + x, 20 + y), p, "({x},{y})");
     }
@@ -246,7 +246,7 @@ fn group_opacity_is_one_layer() {
         "canvas 60 30\nframes 1\nbackground white\ngroup g {\n  shape a rect 0 0 40 30 fill #0000ff\n  shape b rect 20 0 40 30 fill #0000ff\n}\nset opacity g 0.5 at frame 0\n",
     );
     let g = SceneGraph::build(&c.scene, &c.lines);
-    let f = Renderer::new(&c.scene, &g, 1.0, true).frame(0);
+    let f = Renderer::new(&c.scene, &g, 1.0, true).frame(0).unwrap();
     assert_eq!(f.get_pixel(10, 15), f.get_pixel(30, 15));
     assert!(f.get_pixel(30, 15).0[0] > 100 && f.get_pixel(30, 15).0[0] < 140);
 }
@@ -319,11 +319,18 @@ fn slices_equal_full_renders_byte_for_byte() {
 /// Golden frames of the sample scenes (pixel diff, 2 levels per channel).
 #[test]
 fn sample_scenes_match_their_golden_frames() {
-    for (name, frame) in [("demo", 45), ("ball", 20), ("face", 30), ("logo", 40)] {
+    for (name, frame) in [
+        ("demo", 45),
+        ("ball", 20),
+        ("face", 30),
+        ("logo", 40),
+        ("panel", 45),
+        ("snake", 45),
+    ] {
         let c = warpmorph::anim::compile_file(&root().join(format!("samples/scenes/{name}.wm")))
             .unwrap_or_else(|e| panic!("{e}"));
         let g = SceneGraph::build(&c.scene, &c.lines);
-        let img = Renderer::new(&c.scene, &g, 0.5, true).frame(frame);
+        let img = Renderer::new(&c.scene, &g, 0.5, true).frame(frame).unwrap();
         check_golden(&format!("scene_{name}_{frame}"), &img, 2);
     }
 }
@@ -393,7 +400,15 @@ fn the_graph_shows_kinds_lines_and_time() {
     assert!(dot.starts_with("digraph scene {"));
     assert!(dot.contains("source: ../astronaut.png") && dot.contains("demo.wm:25"));
     let photo_draw = dot.lines().find(|l| l.contains("draw: photo")).unwrap();
-    assert!(photo_draw.contains("time=\"static\""), "{photo_draw}");
+    assert!(photo_draw.contains("time=\"timed\""), "{photo_draw}");
+    let morph = dot
+        .lines()
+        .find(|l| l.contains("morph: photo to ../cat.png"))
+        .unwrap();
+    assert!(
+        morph.contains("time=\"timed\"") && morph.contains("demo.wm:26"),
+        "{morph}"
+    );
     let ball = dot.lines().find(|l| l.contains("transform: ball")).unwrap();
     assert!(ball.contains("time=\"timed\""), "{ball}");
     assert!(dot.contains("compositor"));
@@ -405,8 +420,15 @@ fn the_parser_survives_random_and_mutated_scripts() {
     let seeds: Vec<String> = ["demo", "ball", "face", "logo"]
         .iter()
         .map(|n| std::fs::read_to_string(root().join(format!("samples/scenes/{n}.wm"))).unwrap())
+        // Morph lines read two photos and triangulate: a mutated script that keeps one would
+        // spend the test's time there, so the morph seed below names files that are missing.
+        .map(|t| t.lines().filter(|l| !l.starts_with("morph")).collect::<Vec<_>>().join("\n"))
+        .chain([
+            std::fs::read_to_string(root().join("samples/scenes/snake.wm")).unwrap(),
+            "frames 20\nimage p \"../astronaut.png\" size 16 16\nmorph p to \"none.png\" points \"a.txt\" \"b.txt\" from frame 2 to frame 9 method tps warp-ease smooth\nshape s circle 5 5 r 4\nlattice l on s rest \"../astronaut-lattice.txt\"\nchange lattice l to \"../astronaut-lattice-moved.txt\" from frame 0 to frame 9\nkey s \"../keys/star.svg\" at frame 3 ease bounce-out\nffd f on p frame 0,0,10,0,0,10 grid \"../astronaut-ffd.txt\"\n".to_string(),
+        ])
         .collect();
-    const WORDS: [&str; 40] = [
+    const WORDS: [&str; 48] = [
         "shape ",
         "group ",
         "{",
@@ -447,13 +469,21 @@ fn the_parser_survives_random_and_mutated_scripts() {
         " -0",
         "def f(a) {\n",
         "use f u (2)\n",
+        "key ",
+        "morph ",
+        "lattice ",
+        "bend ",
+        "pull ",
+        "ffd ",
+        "on ",
+        "rest ",
     ];
     let mut rng = Rng::new(12);
     let dir = root().join("samples/scenes");
     for case in 0..100_000 {
         let text = if case % 4 == 0 {
             (0..rng.next_u64() % 60)
-                .map(|_| WORDS[(rng.next_u64() % 40) as usize])
+                .map(|_| WORDS[(rng.next_u64() % WORDS.len() as u64) as usize])
                 .collect::<String>()
         } else {
             let mut s = seeds[case % seeds.len()].clone().into_bytes();
@@ -461,7 +491,7 @@ fn the_parser_survives_random_and_mutated_scripts() {
                 let at = (rng.next_u64() as usize) % (s.len() + 1);
                 match rng.next_u64() % 4 {
                     0 => {
-                        let w = WORDS[(rng.next_u64() % 40) as usize];
+                        let w = WORDS[(rng.next_u64() % WORDS.len() as u64) as usize];
                         s.splice(at..at, w.bytes());
                     }
                     1 => {
