@@ -316,5 +316,77 @@ fn scenes(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, morph_frame, dense_warps, shapes, scenes);
+/// Rubber sheets, one thread: meshing (CDT + refinement) and factoring a body of about 10 000
+/// vertices, one ARAP iteration at 10 000 and 38 000 vertices, and a whole 1024² `rubber` frame
+/// (mesh of about 10 000 vertices, 50 iterations at most, PNG excluded) to compare with one
+/// cv2.remap of that image; the frame on 2 threads too.
+fn physics(c: &mut Criterion) {
+    use warpmorph::geom::Point;
+    use warpmorph::map::{Map, PlanRequest};
+    use warpmorph::physics::{BodyMesh, Carry, Rubber, RubberSettings};
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let mut g = c.benchmark_group("physics_1t");
+    g.sample_size(10).measurement_time(Duration::from_secs(4));
+    let handles = [
+        Point::new(100.0, 100.0),
+        Point::new(900.0, 150.0),
+        Point::new(500.0, 900.0),
+    ];
+    let moved = [
+        Point::new(100.0, 100.0),
+        Point::new(900.0, 150.0),
+        Point::new(620.0, 820.0),
+    ];
+    for (label, size) in [("10k", 10.24), ("38k", 5.25)] {
+        let mesh = BodyMesh::from_image(1024, 1024, None, size, &handles).unwrap();
+        eprintln!(
+            "{label}: {} vertices, {} triangles",
+            mesh.points.len(),
+            mesh.triangles.len()
+        );
+        if label == "10k" {
+            g.bench_function("mesh_10k", |b| {
+                b.iter(|| BodyMesh::from_image(1024, 1024, None, size, &handles).unwrap())
+            });
+            g.bench_function("factor_10k", |b| {
+                b.iter(|| Rubber::new(&mesh, &mesh.chosen, RubberSettings::default()).unwrap())
+            });
+        }
+        let single = RubberSettings {
+            iterations: 1,
+            tolerance: 0.0,
+            ..Default::default()
+        };
+        let sheet = Rubber::new(&mesh, &mesh.chosen, single).unwrap();
+        g.bench_function(format!("iteration_{label}"), |b| {
+            b.iter(|| one.install(|| sheet.solve(&moved)))
+        });
+    }
+    let (img, _) = scaled("astronaut", 1024);
+    let source = Source::new(&img);
+    let frame = |pool: &rayon::ThreadPool| {
+        pool.install(|| {
+            let mesh = BodyMesh::from_image(1024, 1024, None, 10.24, &handles).unwrap();
+            let sheet = Rubber::new(&mesh, &mesh.chosen, RubberSettings::default()).unwrap();
+            let pose = sheet.solve(&moved);
+            let carry = Carry::new(mesh.points.clone(), pose.points, mesh.triangles.clone());
+            let plan = carry.plan(&PlanRequest::same_size(1024, 1024)).unwrap();
+            let mut out = image::RgbaImage::new(1024, 1024);
+            warpmorph::raster::draw(&source, &plan, Default::default(), &mut out);
+            out
+        })
+    };
+    g.bench_function("rubber_frame_1024px", |b| b.iter(|| frame(&one)));
+    g.bench_function("rubber_frame_1024px_2t", |b| b.iter(|| frame(&two)));
+    g.finish();
+}
+
+criterion_group!(benches, morph_frame, dense_warps, shapes, scenes, physics);
 criterion_main!(benches);

@@ -42,6 +42,7 @@ pub mod mesh;
 pub mod morph;
 pub mod ops;
 pub mod overlay;
+pub mod physics;
 pub mod raster;
 pub mod shape;
 #[cfg(test)]

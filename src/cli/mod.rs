@@ -7,6 +7,7 @@ pub mod diff;
 pub mod grid;
 pub mod morph;
 pub mod overlay;
+pub mod rubber;
 pub mod scene;
 pub mod tween;
 pub mod warp;
@@ -48,6 +49,7 @@ pub enum Command {
     Overlay(overlay::OverlayArgs),
     Grid(grid::GridArgs),
     Deform(deform::DeformArgs),
+    Rubber(rubber::RubberArgs),
     Tween(tween::TweenArgs),
     Align(tween::AlignArgs),
     Animate(scene::SceneArgs),
@@ -460,6 +462,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
                 .subcommand_matches("deform")
                 .expect("the deform subcommand's matches"),
         ),
+        Command::Rubber(a) => rubber::run(a),
         Command::Tween(a) => tween::run(a),
         Command::Align(a) => tween::run_align(a),
         Command::Animate(a) => scene::run(a),

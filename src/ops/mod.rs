@@ -10,6 +10,7 @@ mod grid;
 mod inputs;
 mod morph;
 mod overlay;
+mod rubber;
 mod tween;
 mod warp;
 
@@ -23,6 +24,7 @@ pub use grid::write_grid;
 pub use inputs::{load_pair, resize_premultiplied, Correspond, Loaded, Pair, Resize};
 pub use morph::{morph, MorphJob};
 pub use overlay::{overlay, OverlayJob};
+pub use rubber::{rubber, RubberJob};
 pub use tween::{align, tween, AlignJob, TweenJob};
 pub use warp::{warp, WarpJob};
 

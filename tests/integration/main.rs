@@ -10,6 +10,7 @@ mod golden;
 mod identity;
 mod morph;
 mod robust;
+mod rubber;
 mod scene;
 mod scene_nodes;
 mod sequence;

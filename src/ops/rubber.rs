@@ -1,0 +1,206 @@
+//! `rubber`: an image or SVG drawing made of rubber, pulled by handles (as-rigid-as-possible
+//! with optional bending, spring and gravity terms), one frame or frames from rest.
+
+use super::inputs::load_image;
+use super::{Done, Output, Report};
+use crate::error::{Error, Invalid, Warning};
+use crate::geom::Point;
+use crate::io::points::PointFile;
+use crate::io::sequence::Frame as SeqFrame;
+use crate::map::{Map, PlanRequest};
+use crate::physics::{BodyError, BodyMesh, Carry, Rubber, RubberSettings};
+use crate::raster::{draw, Filter, Sampling};
+use crate::shape::deform::deform_drawing;
+use crate::shape::render::render;
+use crate::shape::{svg, Drawing, Rgba};
+use image::RgbaImage;
+use std::path::PathBuf;
+
+/// A rubber-sheet deformation of an image or SVG drawing.
+#[derive(Clone, Debug)]
+pub struct RubberJob {
+    /// The image, or an SVG drawing (`.svg`: handles in its user units).
+    pub input: PathBuf,
+    /// Handle positions at rest (a point file, each inside the body).
+    pub rest: PathBuf,
+    /// Where the handles go (same count and order).
+    pub moved: PathBuf,
+    /// Target edge length of the body mesh (default: a mesh of about 10 000 vertices).
+    pub mesh_size: Option<f64>,
+    /// Energy weights and iterations.
+    pub settings: RubberSettings,
+    /// SVG: how far a deformed outline may stray from the exact deformed shape.
+    pub tolerance: f64,
+    /// Reconstruction filter of images.
+    pub filter: Filter,
+    /// SVG: background of rendered images (default transparent).
+    pub background: Option<Rgba>,
+    /// One file, or frames from rest to the full pull.
+    pub output: Output,
+    /// Largest input, in pixels.
+    pub max_pixels: u64,
+}
+
+/// Target vertex count of the default mesh.
+const DEFAULT_VERTICES: f64 = 10_000.0;
+
+/// The body of a drawing: its filled outlines, flattened.
+fn drawing_polygons(d: &Drawing) -> Vec<Vec<Point>> {
+    d.shapes
+        .iter()
+        .filter(|s| s.style.fill.is_some())
+        .flat_map(|s| s.subpaths.iter())
+        .map(|sp| sp.flatten(0.05))
+        .filter(|p| p.len() >= 3)
+        .collect()
+}
+
+fn body_error(e: BodyError, rest: &PointFile) -> Error {
+    match e {
+        BodyError::Outside { index, x, y } => Invalid::Combination(format!(
+            "{} line {}: handle {index} ({}, {}) lies outside the body (every handle must lie on the drawing's filled shapes, or on the image's pixels with alpha above 0)",
+            rest.name,
+            rest.lines.get(index - 1).copied().unwrap_or(0),
+            crate::fmt::Num(x),
+            crate::fmt::Num(y)
+        ))
+        .into(),
+        other => Invalid::Combination(other.to_string()).into(),
+    }
+}
+
+/// Runs a rubber job.
+pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
+    let svg_input = super::is_svg(&job.input);
+    super::check_output(&job.output, svg_input)?;
+    let (rest, moved) = (PointFile::read(&job.rest)?, PointFile::read(&job.moved)?);
+    if rest.points.is_empty() {
+        return Err(Invalid::Combination(format!(
+            "{}: no handle given: at least one point",
+            rest.name
+        ))
+        .into());
+    }
+    if rest.points.len() != moved.points.len() {
+        return Err(Invalid::Combination(format!(
+            "{} holds {} handles and {} holds {}: give the same handles in both",
+            rest.name,
+            rest.points.len(),
+            moved.name,
+            moved.points.len()
+        ))
+        .into());
+    }
+    if let Some(size) = job.mesh_size {
+        if !(size.is_finite() && size > 0.0) {
+            return Err(Invalid::number("the mesh size", size, "must be a positive number").into());
+        }
+    }
+    let still = rest.points == moved.points;
+    let handles_at = |t: f64| -> Vec<Point> {
+        rest.points
+            .iter()
+            .zip(&moved.points)
+            .map(|(a, b)| a.lerp(*b, t))
+            .collect()
+    };
+    if svg_input {
+        let drawing = svg::read_svg_limited(&job.input, job.max_pixels)?;
+        let polygons = drawing_polygons(&drawing);
+        let area = (drawing.width as f64 * drawing.height as f64).max(1.0);
+        let size = job
+            .mesh_size
+            .unwrap_or_else(|| (area / DEFAULT_VERTICES).sqrt().max(0.5));
+        let mesh = BodyMesh::from_polygons(&polygons, size, &rest.points)
+            .map_err(|e| body_error(e, &rest))?;
+        let sheet = Rubber::new(&mesh, &mesh.chosen, job.settings)
+            .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
+        let name = crate::io::display_name(&job.input);
+        let carry = |t: f64| {
+            Carry::new(
+                mesh.points.clone(),
+                sheet.solve(&handles_at(t)).points,
+                mesh.triangles.clone(),
+            )
+        };
+        let full = carry(1.0);
+        if full.flipped() > 0 && !still {
+            report.warn(&Warning::FoldedTriangles {
+                count: full.flipped(),
+                total: mesh.triangles.len(),
+            });
+        }
+        let svg_file = matches!(&job.output, Output::Image { path, .. } if super::is_svg(path));
+        let encoding = if svg_file {
+            crate::io::image::Encoding::png(true)
+        } else {
+            job.output.encoding(job.background.is_none())?
+        };
+        let sidecars =
+            svg_file || matches!(&job.output, Output::Frames { sequence, .. } if sequence.svg);
+        return super::emit(&job.output, encoding, report, |t| {
+            let d = if t <= 0.0 || still {
+                drawing.clone()
+            } else {
+                let m = if t >= 1.0 { full.clone() } else { carry(t) };
+                deform_drawing(&drawing, &m, job.tolerance)
+                    .map_err(|e| Error::from(e).within(name.clone()))?
+            };
+            Ok(SeqFrame {
+                image: if svg_file {
+                    RgbaImage::new(1, 1)
+                } else {
+                    render(&d, job.background)
+                },
+                svg: sidecars.then(|| svg::write_svg_on(&d, job.background)),
+            })
+        });
+    }
+    let img = load_image(&job.input, job.max_pixels)?;
+    let (w, h) = img.image.dimensions();
+    let alpha: Option<Vec<u8>> = img
+        .has_alpha
+        .then(|| img.image.pixels().map(|p| p[3]).collect());
+    let size = job
+        .mesh_size
+        .unwrap_or_else(|| ((w as f64 * h as f64) / DEFAULT_VERTICES).sqrt().max(1.0));
+    let mesh = BodyMesh::from_image(w, h, alpha.as_deref(), size, &rest.points)
+        .map_err(|e| body_error(e, &rest))?;
+    let sheet = Rubber::new(&mesh, &mesh.chosen, job.settings)
+        .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
+    let source = super::inputs::source(&img);
+    let sampling = Sampling {
+        filter: job.filter,
+        ..Sampling::default()
+    };
+    let request = PlanRequest::same_size(w, h);
+    let frame = |t: f64| -> Result<(RgbaImage, usize), Error> {
+        if t <= 0.0 || still {
+            return Ok((img.image.clone(), 0));
+        }
+        let carry = Carry::new(
+            mesh.points.clone(),
+            sheet.solve(&handles_at(t)).points,
+            mesh.triangles.clone(),
+        );
+        let plan = carry.plan(&request)?;
+        let mut out = RgbaImage::new(w, h);
+        draw(&source, &plan, sampling, &mut out);
+        Ok((out, carry.flipped()))
+    };
+    let (full, flipped) = frame(1.0)?;
+    if flipped > 0 {
+        report.warn(&Warning::FoldedTriangles {
+            count: flipped,
+            total: mesh.triangles.len(),
+        });
+    }
+    let alpha = img.has_alpha || full.pixels().any(|p| p[3] < 255);
+    let encoding = job.output.encoding(alpha)?;
+    super::emit(&job.output, encoding, report, |t| {
+        if t >= 1.0 {
+            return Ok(full.clone().into());
+        }
+        Ok(frame(t)?.0.into())
+    })
+}

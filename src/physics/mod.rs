@@ -1,0 +1,10 @@
+//! Physically based deformation: bodies meshed by a quality constrained Delaunay refinement
+//! ([`body`]), rubber sheets posed by energy minimisation ([`rubber`]).
+
+pub mod body;
+pub mod carry;
+pub mod rubber;
+
+pub use body::{BodyError, BodyMesh, MAX_TRIANGLES};
+pub use carry::Carry;
+pub use rubber::{Pose, Rubber, RubberError, RubberSettings};

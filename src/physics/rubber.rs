@@ -1,0 +1,610 @@
+//! Rubber-sheet deformation: the mesh pose that minimises an energy of the displacement with
+//! handle vertices held where they are put.
+//!
+//! E = E_stretch + w_bend·E_bend + w_spring·E_spring + E_gravity, where E_stretch is
+//! as-rigid-as-possible (Sorkine & Alexa 2007; spokes: per vertex, its one-ring's edges with
+//! cotangent weights against one fitted rotation), E_bend = ‖L(p' − p)‖²_M⁻¹ (the discrete
+//! Laplacian of the displacement), E_spring = ‖p' − p‖²_M (a pull back to rest) and E_gravity =
+//! −Σ mᵢ g·p'ᵢ / stiffness (M: lumped vertex areas). Local/global iterations: rotations fitted
+//! per vertex (the local step, in closed form in 2D), then one sparse linear system whose
+//! matrix, the same every iteration, is factored once (faer's sparse Cholesky, sequential).
+//! Handles are eliminated from the system (their rows and columns moved to the right-hand side),
+//! which keeps it positive definite. The first rotations are the rigid fit of the handles, so a
+//! rigid motion of the handles gives that rigid motion at once.
+
+use super::body::BodyMesh;
+use crate::geom::{Point, Vec2};
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use faer::Side;
+
+/// Settings of a rubber-sheet solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RubberSettings {
+    /// w_bend: weight of the bending term (0: none).
+    pub bend: f64,
+    /// w_spring: weight of the pull back to rest (0: none).
+    pub spring: f64,
+    /// Gravity (units per area), against `stiffness`.
+    pub gravity: Vec2,
+    /// What gravity works against (> 0).
+    pub stiffness: f64,
+    /// Most local/global iterations.
+    pub iterations: usize,
+    /// Stop when the energy changes by less than this fraction.
+    pub tolerance: f64,
+}
+
+impl Default for RubberSettings {
+    fn default() -> Self {
+        RubberSettings {
+            bend: 0.0,
+            spring: 0.0,
+            gravity: Vec2::new(0.0, 0.0),
+            stiffness: 1.0,
+            iterations: 50,
+            tolerance: 1e-6,
+        }
+    }
+}
+
+/// Why a rubber sheet cannot be set up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RubberError {
+    /// No handle.
+    #[error("no handle given: at least one handle holds the sheet")]
+    NoHandles,
+    /// A part of the body holds no handle (the pose of that part is not determined).
+    #[error("a part of the body (around ({x}, {y})) holds no handle: give it one, or a spring weight above 0")]
+    FreePart {
+        /// A vertex of that part.
+        x: f64,
+        /// Its y.
+        y: f64,
+    },
+    /// A weight that is negative or not finite.
+    #[error("{what} must be a finite number of 0 or more, got {value}")]
+    Weight {
+        /// Which.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The system cannot be factored.
+    #[error("the rubber system cannot be factored (a degenerate mesh)")]
+    Singular,
+}
+
+/// A solved pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pose {
+    /// Vertex positions.
+    pub points: Vec<Point>,
+    /// Iterations run.
+    pub iterations: usize,
+    /// The energy at the end.
+    pub energy: f64,
+}
+
+/// A rubber sheet: the mesh, its handles and the factored system.
+pub struct Rubber {
+    rest: Vec<Point>,
+    /// Per vertex: (neighbour, cotangent weight of the edge).
+    spokes: Vec<Vec<(u32, f64)>>,
+    /// The spokes flat: vertex i's are `start[i]..start[i + 1]` of `nbr`, `w` and `e` (the rest
+    /// edge p_i - p_j).
+    start: Vec<u32>,
+    nbr: Vec<u32>,
+    w: Vec<f64>,
+    e: Vec<Vec2>,
+    /// Per vertex: Σ_j w_ij |e_ij|² / 2.
+    rest_term: Vec<f64>,
+    /// Per free row: the handles it is coupled to, (handle vertex, A entry), flat by
+    /// `couple_start`.
+    couple_start: Vec<u32>,
+    couple: Vec<(u32, f64)>,
+    mass: Vec<f64>,
+    handles: Vec<u32>,
+    free: Vec<u32>,
+    /// A·p at rest (the bending and spring terms' right-hand side).
+    a_rest: Vec<Vec2>,
+    llt: faer::sparse::linalg::solvers::Llt<usize, f64>,
+    settings: RubberSettings,
+}
+
+impl std::fmt::Debug for Rubber {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Rubber")
+            .field("vertices", &self.rest.len())
+            .field("handles", &self.handles.len())
+            .finish()
+    }
+}
+
+/// cot of the angle at `o` in the triangle (o, a, b).
+fn cot(o: Point, a: Point, b: Point) -> f64 {
+    let (u, v) = (a - o, b - o);
+    let cross = u.cross(v).abs();
+    if cross <= 1e-300 {
+        return 0.0;
+    }
+    u.dot(v) / cross
+}
+
+/// Entries (column, value) sorted by column with equal columns summed.
+fn merge(mut row: Vec<(u32, f64)>) -> Vec<(u32, f64)> {
+    row.sort_by_key(|e| e.0);
+    let mut out: Vec<(u32, f64)> = Vec::with_capacity(row.len());
+    for (j, v) in row {
+        match out.last_mut() {
+            Some(last) if last.0 == j => last.1 += v,
+            _ => out.push((j, v)),
+        }
+    }
+    out
+}
+
+/// Cotangent weights of the mesh's edges, by vertex (neighbours in order): w_ij = (cot α +
+/// cot β) / 2.
+pub fn cotangent_spokes(points: &[Point], triangles: &[[u32; 3]]) -> Vec<Vec<(u32, f64)>> {
+    let mut spokes: Vec<Vec<(u32, f64)>> = vec![Vec::with_capacity(8); points.len()];
+    for t in triangles {
+        for k in 0..3 {
+            let (o, a, b) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            let c = cot(points[o as usize], points[a as usize], points[b as usize]) / 2.0;
+            spokes[a as usize].push((b, c));
+            spokes[b as usize].push((a, c));
+        }
+    }
+    spokes.into_iter().map(merge).collect()
+}
+
+/// Lumped vertex areas: a third of each adjacent triangle's.
+fn lumped_mass(points: &[Point], triangles: &[[u32; 3]]) -> Vec<f64> {
+    let mut m = vec![0.0; points.len()];
+    for t in triangles {
+        let [a, b, c] = t.map(|i| points[i as usize]);
+        let area = (b - a).cross(c - a).abs() / 2.0;
+        for &i in t {
+            m[i as usize] += area / 3.0;
+        }
+    }
+    m
+}
+
+/// The best rotation taking `from` onto `to` (least squares, about their centroids).
+fn rigid_rotation(from: &[Point], to: &[Point]) -> f64 {
+    let n = from.len() as f64;
+    if from.len() < 2 {
+        return 0.0;
+    }
+    let c = |v: &[Point]| {
+        let (x, y) = v.iter().fold((0.0, 0.0), |(x, y), p| (x + p.x, y + p.y));
+        Point::new(x / n, y / n)
+    };
+    let (ca, cb) = (c(from), c(to));
+    let (mut s, mut k) = (0.0, 0.0);
+    for (p, q) in from.iter().zip(to) {
+        let (e, f) = (*p - ca, *q - cb);
+        k += e.dot(f);
+        s += e.cross(f);
+    }
+    if s == 0.0 && k == 0.0 {
+        0.0
+    } else {
+        s.atan2(k)
+    }
+}
+
+fn rotate(v: Vec2, (s, c): (f64, f64)) -> Vec2 {
+    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+impl Rubber {
+    /// The sheet of `mesh` held by the vertices `handles` (at least one), its system factored.
+    pub fn new(
+        mesh: &BodyMesh,
+        handles: &[u32],
+        settings: RubberSettings,
+    ) -> Result<Rubber, RubberError> {
+        for (what, value) in [
+            ("the bending weight", settings.bend),
+            ("the spring weight", settings.spring),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(RubberError::Weight { what, value });
+            }
+        }
+        if !(settings.stiffness.is_finite() && settings.stiffness > 0.0) {
+            return Err(RubberError::Weight {
+                what: "the stiffness",
+                value: settings.stiffness,
+            });
+        }
+        if handles.is_empty() && settings.spring == 0.0 {
+            return Err(RubberError::NoHandles);
+        }
+        let n = mesh.points.len();
+        let rest = mesh.points.clone();
+        let spokes = cotangent_spokes(&rest, &mesh.triangles);
+        let mass = lumped_mass(&rest, &mesh.triangles);
+        let mut handles: Vec<u32> = handles.to_vec();
+        handles.dedup();
+        // Every connected part needs a handle (or springs).
+        if settings.spring == 0.0 {
+            let mut seen = vec![false; n];
+            for &h in &handles {
+                seen[h as usize] = true;
+            }
+            let mut stack: Vec<u32> = handles.clone();
+            while let Some(v) = stack.pop() {
+                for &(u, _) in &spokes[v as usize] {
+                    if !seen[u as usize] {
+                        seen[u as usize] = true;
+                        stack.push(u);
+                    }
+                }
+            }
+            if let Some(v) = seen.iter().position(|s| !s) {
+                return Err(RubberError::FreePart {
+                    x: rest[v].x,
+                    y: rest[v].y,
+                });
+            }
+        }
+        // A = L + w_spring·M + w_bend·L M⁻¹ L, by rows.
+        let mut a: Vec<Vec<(u32, f64)>> = spokes
+            .iter()
+            .enumerate()
+            .map(|(i, sp)| {
+                let mut r: Vec<(u32, f64)> = sp.iter().map(|&(j, w)| (j, -w)).collect();
+                let d: f64 = sp.iter().map(|s| s.1).sum();
+                r.push((i as u32, d + settings.spring * mass[i]));
+                r
+            })
+            .collect();
+        if settings.bend > 0.0 {
+            // (L M⁻¹ L)_ij = Σ_k L_ik L_kj / m_k over k and its neighbours.
+            let l_row = |k: usize| -> Vec<(u32, f64)> {
+                let mut r: Vec<(u32, f64)> = spokes[k].iter().map(|&(j, w)| (j, -w)).collect();
+                r.push((k as u32, spokes[k].iter().map(|s| s.1).sum()));
+                r
+            };
+            for (k, &mass_k) in mass.iter().enumerate() {
+                let r = l_row(k);
+                let mk = mass_k.max(1e-12);
+                for &(i, li) in &r {
+                    for &(j, lj) in &r {
+                        a[i as usize].push((j, settings.bend * li * lj / mk));
+                    }
+                }
+            }
+        }
+        let a: Vec<Vec<(u32, f64)>> = a.into_iter().map(merge).collect();
+        // The spring and bending terms pull towards rest: their part of A·p_rest, which is
+        // A·p_rest less the Laplacian's.
+        let a_rest: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let mut v = Vec2::new(0.0, 0.0);
+                for &(j, val) in &a[i] {
+                    let q = rest[j as usize];
+                    v = v + Vec2::new(q.x, q.y) * val;
+                }
+                for &(j, w) in &spokes[i] {
+                    v = v - (rest[i] - rest[j as usize]) * w;
+                }
+                v
+            })
+            .collect();
+        let mut row = vec![0u32; n];
+        for &h in &handles {
+            row[h as usize] = u32::MAX;
+        }
+        let mut free = Vec::with_capacity(n);
+        for (v, r) in row.iter_mut().enumerate() {
+            if *r != u32::MAX {
+                *r = free.len() as u32;
+                free.push(v as u32);
+            }
+        }
+        let m = free.len();
+        let mut trips = Vec::new();
+        for &v in &free {
+            let i = row[v as usize] as usize;
+            for &(u, val) in &a[v as usize] {
+                let j = row[u as usize];
+                if j != u32::MAX && (j as usize) >= i {
+                    trips.push(Triplet::new(j as usize, i, val));
+                }
+            }
+        }
+        let llt = if m == 0 {
+            SparseColMat::<usize, f64>::try_new_from_triplets(1, 1, &[Triplet::new(0, 0, 1.0)])
+                .map_err(|_| RubberError::Singular)?
+                .sp_cholesky(Side::Lower)
+                .map_err(|_| RubberError::Singular)?
+        } else {
+            SparseColMat::<usize, f64>::try_new_from_triplets(m, m, &trips)
+                .map_err(|_| RubberError::Singular)?
+                .sp_cholesky(Side::Lower)
+                .map_err(|_| RubberError::Singular)?
+        };
+        let mut start = vec![0u32];
+        let (mut nbr, mut w, mut e, mut rest_term) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for (i, sp) in spokes.iter().enumerate() {
+            let mut t = 0.0;
+            for &(j, wij) in sp {
+                let eij = rest[i] - rest[j as usize];
+                nbr.push(j);
+                w.push(wij);
+                e.push(eij);
+                t += wij * eij.dot(eij) / 2.0;
+            }
+            rest_term.push(t);
+            start.push(nbr.len() as u32);
+        }
+        let mut couple_start = vec![0u32];
+        let mut couple = Vec::new();
+        for &v in &free {
+            for &(u, val) in &a[v as usize] {
+                if row[u as usize] == u32::MAX {
+                    couple.push((u, val));
+                }
+            }
+            couple_start.push(couple.len() as u32);
+        }
+        Ok(Rubber {
+            rest,
+            spokes,
+            start,
+            nbr,
+            w,
+            e,
+            rest_term,
+            couple_start,
+            couple,
+            mass,
+            handles,
+            free,
+            a_rest,
+            llt,
+            settings,
+        })
+    }
+
+    /// The handles' vertices.
+    pub fn handles(&self) -> &[u32] {
+        &self.handles
+    }
+
+    /// The pose with the handles at `at` (one position per handle, in order): a pure function
+    /// of `at`.
+    pub fn solve(&self, at: &[Point]) -> Pose {
+        let n = self.rest.len();
+        let mut p: Vec<Point> = self.rest.clone();
+        for (&h, &q) in self.handles.iter().zip(at) {
+            p[h as usize] = q;
+        }
+        let rest_h: Vec<Point> = self
+            .handles
+            .iter()
+            .map(|&h| self.rest[h as usize])
+            .collect();
+        let theta = rigid_rotation(&rest_h, at);
+        let mut rot = vec![theta.sin_cos(); n];
+        let mut energy = f64::INFINITY;
+        let mut iterations = 0;
+        for it in 0..self.settings.iterations.max(1) {
+            self.global(&rot, &mut p);
+            let e = self.local(&p, &mut rot) + self.extra_energy(&p);
+            iterations = it + 1;
+            let done =
+                (energy - e).abs() <= self.settings.tolerance * e.abs().max(1e-300) || e <= 1e-24;
+            energy = e;
+            if done {
+                break;
+            }
+        }
+        Pose {
+            points: p,
+            iterations,
+            energy,
+        }
+    }
+
+    /// The global step: the free vertices from the rotations (handles where they are).
+    fn global(&self, rot: &[(f64, f64)], p: &mut [Point]) {
+        let m = self.free.len();
+        if m == 0 {
+            return;
+        }
+        let g = self.settings.gravity * (0.5 / self.settings.stiffness);
+        let mut rhs = faer::Mat::<f64>::zeros(m, 2);
+        for (i, &v) in self.free.iter().enumerate() {
+            let vi = v as usize;
+            let mut b = self.a_rest[vi] + g * self.mass[vi];
+            let ri = rot[vi];
+            for k in self.start[vi] as usize..self.start[vi + 1] as usize {
+                let rj = rot[self.nbr[k] as usize];
+                // (R_i + R_j)·e / 2 with R = [c -s; s c].
+                let (c, sn) = ((ri.1 + rj.1) * 0.5, (ri.0 + rj.0) * 0.5);
+                let e = self.e[k];
+                b = b + Vec2::new(c * e.x - sn * e.y, sn * e.x + c * e.y) * self.w[k];
+            }
+            for &(u, val) in
+                &self.couple[self.couple_start[i] as usize..self.couple_start[i + 1] as usize]
+            {
+                let q = p[u as usize];
+                b = b - Vec2::new(q.x, q.y) * val;
+            }
+            rhs[(i, 0)] = b.x;
+            rhs[(i, 1)] = b.y;
+        }
+        self.llt.solve_in_place(rhs.as_mut());
+        for (i, &v) in self.free.iter().enumerate() {
+            p[v as usize] = Point::new(rhs[(i, 0)], rhs[(i, 1)]);
+        }
+    }
+
+    /// The local step: each vertex's rotation fitted to its spokes; returns the stretching
+    /// energy with the fitted rotations, Σ_i Σ_j w_ij |f_ij - R_i e_ij|² / 2 = Σ_i (Σ_j w_ij
+    /// (|f|² + |e|²) / 2 - |(Σ w e·f, Σ w e×f)|).
+    fn local(&self, p: &[Point], rot: &mut [(f64, f64)]) -> f64 {
+        let mut energy = 0.0;
+        for (i, r) in rot.iter_mut().enumerate() {
+            let (mut k, mut s, mut ff) = (0.0, 0.0, 0.0);
+            let pi = p[i];
+            for q in self.start[i] as usize..self.start[i + 1] as usize {
+                let (e, w) = (self.e[q], self.w[q]);
+                let f = pi - p[self.nbr[q] as usize];
+                k += w * e.dot(f);
+                s += w * e.cross(f);
+                ff += w * f.dot(f);
+            }
+            // The best rotation: (cos, sin) ∝ (k, s), without a trigonometric call.
+            let len = (k * k + s * s).sqrt();
+            if len > 0.0 {
+                *r = (s / len, k / len);
+            }
+            energy += ff / 2.0 + self.rest_term[i] - (k * r.1 + s * r.0);
+        }
+        energy
+    }
+
+    /// The spring, gravity and bending energies of a pose.
+    fn extra_energy(&self, p: &[Point]) -> f64 {
+        let s = self.settings;
+        let mut e = 0.0;
+        if s.spring > 0.0 || s.gravity.x != 0.0 || s.gravity.y != 0.0 {
+            for ((q, r), m) in p.iter().zip(&self.rest).zip(&self.mass) {
+                let d = *q - *r;
+                e += s.spring * m * d.dot(d) - m * s.gravity.dot(d) / s.stiffness;
+            }
+        }
+        if s.bend > 0.0 {
+            for i in 0..p.len() {
+                let mut l = Vec2::new(0.0, 0.0);
+                let di = p[i] - self.rest[i];
+                for &(j, w) in &self.spokes[i] {
+                    let dj = p[j as usize] - self.rest[j as usize];
+                    l = l + (di - dj) * w;
+                }
+                e += s.bend * l.dot(l) / self.mass[i].max(1e-12);
+            }
+        }
+        e
+    }
+
+    /// The energy of a pose with rotations (each vertex's angle as (sin, cos)).
+    pub fn energy(&self, p: &[Point], rot: &[(f64, f64)]) -> f64 {
+        let mut e = 0.0;
+        for (i, r) in rot.iter().enumerate() {
+            for q in self.start[i] as usize..self.start[i + 1] as usize {
+                let d = (p[i] - p[self.nbr[q] as usize]) - rotate(self.e[q], *r);
+                e += self.w[q] * d.dot(d) / 2.0;
+            }
+        }
+        e + self.extra_energy(p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sheet(handles: &[Point]) -> (BodyMesh, Vec<u32>) {
+        let sq = vec![
+            Point::new(0.0, 0.0),
+            Point::new(100.0, 0.0),
+            Point::new(100.0, 60.0),
+            Point::new(0.0, 60.0),
+        ];
+        let m = BodyMesh::from_polygons(&[sq], 6.0, handles).unwrap();
+        let h = m.chosen.clone();
+        (m, h)
+    }
+
+    #[test]
+    fn a_rigid_motion_of_the_handles_moves_every_vertex_rigidly() {
+        let hs = [
+            Point::new(10.0, 10.0),
+            Point::new(90.0, 20.0),
+            Point::new(50.0, 50.0),
+        ];
+        let (m, h) = sheet(&hs);
+        let r = Rubber::new(&m, &h, RubberSettings::default()).unwrap();
+        let (s, c) = 0.6f64.sin_cos();
+        let motion = |p: Point| Point::new(c * p.x - s * p.y + 30.0, s * p.x + c * p.y - 12.5);
+        let pose = r.solve(&hs.map(motion));
+        for (p, q) in m.points.iter().zip(&pose.points) {
+            assert!(motion(*p).distance(*q) < 1e-6, "{p:?} -> {q:?}");
+        }
+    }
+
+    #[test]
+    fn handles_at_rest_leave_the_sheet_at_rest_and_stretching_is_resisted() {
+        let hs = [Point::new(5.0, 30.0), Point::new(95.0, 30.0)];
+        let (m, h) = sheet(&hs);
+        let r = Rubber::new(&m, &h, RubberSettings::default()).unwrap();
+        let pose = r.solve(&hs);
+        for (p, q) in m.points.iter().zip(&pose.points) {
+            assert!(p.distance(*q) < 1e-9);
+        }
+        // Pull one handle up: the vertices near it follow, those near the other stay.
+        let pose = r.solve(&[hs[0], Point::new(95.0, 10.0)]);
+        assert!(pose.iterations > 1 && pose.energy > 0.0);
+        let near = |p: Point| m.points.iter().position(|q| q.distance(p) < 4.0).unwrap();
+        let (a, b) = (near(Point::new(90.0, 30.0)), near(Point::new(10.0, 30.0)));
+        assert!(pose.points[a].y < 15.0 && (pose.points[b].y - m.points[b].y).abs() < 3.0);
+        // Energy never rises from iteration to iteration.
+        let mut last = f64::INFINITY;
+        for k in 1..8 {
+            let r = Rubber::new(
+                &m,
+                &h,
+                RubberSettings {
+                    iterations: k,
+                    tolerance: 0.0,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let e = r.solve(&[hs[0], Point::new(95.0, 10.0)]).energy;
+            assert!(e <= last + 1e-9, "iteration {k}: {e} > {last}");
+            last = e;
+        }
+    }
+
+    #[test]
+    fn gravity_sags_a_sheet_more_when_it_is_softer() {
+        let hs = [Point::new(2.0, 2.0), Point::new(2.0, 58.0)];
+        let (m, h) = sheet(&hs);
+        let tip = m
+            .points
+            .iter()
+            .position(|p| p.x == 100.0 && p.y == 0.0)
+            .unwrap();
+        let sag = |stiffness: f64| {
+            let r = Rubber::new(
+                &m,
+                &h,
+                RubberSettings {
+                    gravity: Vec2::new(0.0, 1.0),
+                    stiffness,
+                    spring: 0.0,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            r.solve(&hs).points[tip].y
+        };
+        let (soft, hard) = (sag(5.0), sag(50.0));
+        assert!(soft > hard && hard > 0.0, "{soft} {hard}");
+        assert!(matches!(
+            Rubber::new(&m, &[], RubberSettings::default()),
+            Err(RubberError::NoHandles)
+        ));
+    }
+}
