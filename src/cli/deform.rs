@@ -1,6 +1,6 @@
 //! `warpmorph deform`.
 
-use super::{parse_colour, run_job, AnimateArgs, Common, MethodArgs, SequenceArgs};
+use super::{run_job, AnimateArgs, Common, DrawArgs, MethodArgs, SequenceArgs};
 use anyhow::{bail, Context};
 use clap::Args;
 use std::path::PathBuf;
@@ -101,20 +101,8 @@ pub struct DeformArgs {
     /// Spacing of the image mesh in pixels.
     #[arg(long, value_name = "PX", value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub mesh_step: Option<u32>,
-    /// SVG input: also write every frame as SVG beside the PNG.
-    #[arg(long)]
-    pub svg: bool,
-    /// SVG input: how far, in user units, a deformed outline may stray from the exact deformed
-    /// shape (edges are split where they bend more).
-    #[arg(long, default_value_t = 0.25, value_name = "PX")]
-    pub tolerance: f64,
-    /// SVG input: background colour of rendered images, #rrggbb, #rgb or a CSS name (default
-    /// transparent; JPEG output: white).
-    #[arg(long, value_name = "COLOUR", value_parser = parse_colour)]
-    pub background: Option<[f32; 4]>,
-    /// Reconstruction filter: nearest, bilinear or bicubic.
-    #[arg(long, default_value = "bilinear", value_name = "NAME")]
-    pub filter: warpmorph::Filter,
+    #[command(flatten)]
+    pub draw: DrawArgs,
     /// JPEG quality (1-100) of a .jpg output.
     #[arg(long, default_value_t = 90, value_parser = clap::value_parser!(u8).range(1..=100))]
     pub quality: u8,
@@ -268,7 +256,7 @@ pub fn run(args: DeformArgs, matches: &clap::ArgMatches) -> anyhow::Result<ExitC
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
     if !svg_input {
-        if args.background.is_some()
+        if args.draw.background.is_some()
             && !args.output.as_ref().is_some_and(|p| {
                 p.extension().is_some_and(|e| {
                     e.eq_ignore_ascii_case("jpg") || e.eq_ignore_ascii_case("jpeg")
@@ -279,12 +267,12 @@ pub fn run(args: DeformArgs, matches: &clap::ArgMatches) -> anyhow::Result<ExitC
                 "--background applies to SVG input (and JPEG output); it is ignored here",
             );
         }
-        if args.tolerance != 0.25 {
+        if args.draw.tolerance != 0.25 {
             super::warn_flags(
                 "--tolerance applies to SVG input; images use --mesh-step; it is ignored here",
             );
         }
-        if args.svg {
+        if args.draw.svg {
             super::warn_flags("--svg applies to SVG input; it is ignored here");
         }
     } else if args.mesh_step.is_some() {
@@ -295,17 +283,19 @@ pub fn run(args: DeformArgs, matches: &clap::ArgMatches) -> anyhow::Result<ExitC
     let output = args.animate.output(
         args.output.as_ref(),
         args.quality,
-        args.background.map_or([255, 255, 255], super::colour_bytes),
+        args.draw
+            .background
+            .map_or([255, 255, 255], super::colour_bytes),
         &args.sequence,
-        args.svg,
+        args.draw.svg,
     )?;
     let job = DeformJob {
         input: args.input.clone(),
         deformers,
         mesh_step: args.mesh_step.map(|s| s as usize),
-        tolerance: args.tolerance,
-        filter: args.filter,
-        background: args.background,
+        tolerance: args.draw.tolerance,
+        filter: args.draw.filter,
+        background: args.draw.background,
         output,
         max_pixels: args.common.max_pixels,
     };

@@ -9,6 +9,7 @@ pub mod morph;
 pub mod overlay;
 pub mod rubber;
 pub mod scene;
+pub mod simulate;
 pub mod tween;
 pub mod warp;
 
@@ -50,6 +51,7 @@ pub enum Command {
     Grid(grid::GridArgs),
     Deform(deform::DeformArgs),
     Rubber(rubber::RubberArgs),
+    Simulate(simulate::SimulateArgs),
     Tween(tween::TweenArgs),
     Align(tween::AlignArgs),
     Animate(scene::SceneArgs),
@@ -217,6 +219,16 @@ pub fn parse_slice(s: &str) -> Result<std::ops::RangeInclusive<usize>, String> {
 /// Options of every command that writes frame sequences.
 #[derive(Args, Debug, Clone)]
 pub struct SequenceArgs {
+    #[command(flatten)]
+    pub frames: SliceArgs,
+    /// Frame rate of the GIF.
+    #[arg(long, default_value_t = 25.0, value_name = "FPS")]
+    pub fps: f64,
+}
+
+/// Which frames of a sequence are written, and what else: a slice, a clean folder, a GIF.
+#[derive(Args, Debug, Clone)]
+pub struct SliceArgs {
     /// Render only frames A..B of the sequence (inclusive), named and made exactly as in a
     /// full render (so slices rendered apart join into the whole).
     #[arg(long, value_name = "A..B", value_parser = parse_slice)]
@@ -227,22 +239,46 @@ pub struct SequenceArgs {
     /// Also write an animated GIF of the frames written.
     #[arg(long, value_name = "FILE")]
     pub gif: Option<PathBuf>,
-    /// Frame rate of the GIF.
-    #[arg(long, default_value_t = 25.0, value_name = "FPS")]
-    pub fps: f64,
+}
+
+impl SliceArgs {
+    /// The sequence of `count` frames into `dir` at `fps` (the GIF's rate).
+    pub fn sequence(&self, count: usize, dir: PathBuf, svg: bool, fps: f64) -> Sequence {
+        let mut s = Sequence::new(count, dir, false);
+        s.slice = self.slice.clone();
+        s.clean = self.clean;
+        s.gif = self.gif.clone();
+        s.fps = fps;
+        s.svg = svg;
+        s
+    }
 }
 
 impl SequenceArgs {
     /// The sequence of `count` frames into `dir`.
     pub fn sequence(&self, count: usize, dir: PathBuf, svg: bool) -> Sequence {
-        let mut s = Sequence::new(count, dir, false);
-        s.slice = self.slice.clone();
-        s.clean = self.clean;
-        s.gif = self.gif.clone();
-        s.fps = self.fps;
-        s.svg = svg;
-        s
+        self.frames.sequence(count, dir, svg, self.fps)
     }
+}
+
+/// How a moved body is drawn (deform, rubber, simulate): SVG side-cars and outline tolerance
+/// for drawings, the background of rendered drawings, the filter of images.
+#[derive(Args, Debug, Clone)]
+pub struct DrawArgs {
+    /// SVG input: also write every frame as SVG beside the PNG.
+    #[arg(long)]
+    pub svg: bool,
+    /// SVG input: how far, in user units, a deformed outline may stray from the exact deformed
+    /// shape (edges are split where they bend more).
+    #[arg(long, default_value_t = 0.25, value_name = "PX")]
+    pub tolerance: f64,
+    /// SVG input: background colour of rendered images, #rrggbb, #rgb or a CSS name (default
+    /// transparent; JPEG output: white).
+    #[arg(long, value_name = "COLOUR", value_parser = parse_colour)]
+    pub background: Option<[f32; 4]>,
+    /// Reconstruction filter of images: nearest, bilinear or bicubic.
+    #[arg(long, default_value = "bilinear", value_name = "NAME")]
+    pub filter: warpmorph::Filter,
 }
 
 /// The frames of a command that animates from rest (t = 0) to its whole effect (t = 1).
@@ -463,6 +499,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
                 .expect("the deform subcommand's matches"),
         ),
         Command::Rubber(a) => rubber::run(a),
+        Command::Simulate(a) => simulate::run(a),
         Command::Tween(a) => tween::run(a),
         Command::Align(a) => tween::run_align(a),
         Command::Animate(a) => scene::run(a),

@@ -1,6 +1,6 @@
 //! `warpmorph rubber`.
 
-use super::{parse_colour, run_job, AnimateArgs, Common, SequenceArgs};
+use super::{run_job, AnimateArgs, Common, DrawArgs, SequenceArgs};
 use anyhow::bail;
 use clap::Args;
 use std::path::PathBuf;
@@ -61,19 +61,8 @@ pub struct RubberArgs {
     pub output: Option<PathBuf>,
     #[command(flatten)]
     pub animate: AnimateArgs,
-    /// SVG input: also write every frame as SVG beside the PNG.
-    #[arg(long)]
-    pub svg: bool,
-    /// SVG input: how far, in user units, a deformed outline may stray from the exact deformed
-    /// shape.
-    #[arg(long, default_value_t = 0.25, value_name = "PX")]
-    pub tolerance: f64,
-    /// SVG input: background colour of rendered images (default transparent).
-    #[arg(long, value_name = "COLOUR", value_parser = parse_colour)]
-    pub background: Option<[f32; 4]>,
-    /// Reconstruction filter: nearest, bilinear or bicubic.
-    #[arg(long, default_value = "bilinear", value_name = "NAME")]
-    pub filter: warpmorph::Filter,
+    #[command(flatten)]
+    pub draw: DrawArgs,
     /// JPEG quality (1-100) of a .jpg output.
     #[arg(long, default_value_t = 90, value_parser = clap::value_parser!(u8).range(1..=100))]
     pub quality: u8,
@@ -102,7 +91,7 @@ pub fn run(args: RubberArgs) -> anyhow::Result<ExitCode> {
         ("--bend", args.bend, false),
         ("--spring", args.spring, false),
         ("--stiffness", args.stiffness, true),
-        ("--tolerance", args.tolerance, true),
+        ("--tolerance", args.draw.tolerance, true),
     ] {
         if !v.is_finite() || v < 0.0 || (positive && v == 0.0) {
             let want = if positive {
@@ -116,9 +105,11 @@ pub fn run(args: RubberArgs) -> anyhow::Result<ExitCode> {
     let output = args.animate.output(
         args.output.as_ref(),
         args.quality,
-        args.background.map_or([255, 255, 255], super::colour_bytes),
+        args.draw
+            .background
+            .map_or([255, 255, 255], super::colour_bytes),
         &args.sequence,
-        args.svg,
+        args.draw.svg,
     )?;
     let job = RubberJob {
         input: args.input.clone(),
@@ -133,9 +124,9 @@ pub fn run(args: RubberArgs) -> anyhow::Result<ExitCode> {
             iterations: args.iterations as usize,
             tolerance: 1e-6,
         },
-        tolerance: args.tolerance,
-        filter: args.filter,
-        background: args.background,
+        tolerance: args.draw.tolerance,
+        filter: args.draw.filter,
+        background: args.draw.background,
         output,
         max_pixels: args.common.max_pixels,
     };

@@ -11,6 +11,7 @@ mod inputs;
 mod morph;
 mod overlay;
 mod rubber;
+mod simulate;
 mod tween;
 mod warp;
 
@@ -25,6 +26,7 @@ pub use inputs::{load_pair, resize_premultiplied, Correspond, Loaded, Pair, Resi
 pub use morph::{morph, MorphJob};
 pub use overlay::{overlay, OverlayJob};
 pub use rubber::{rubber, RubberJob};
+pub use simulate::{simulate, SimulateJob};
 pub use tween::{align, tween, AlignJob, TweenJob};
 pub use warp::{warp, WarpJob};
 

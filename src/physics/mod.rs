@@ -1,10 +1,13 @@
 //! Physically based deformation: bodies meshed by a quality constrained Delaunay refinement
-//! ([`body`]), rubber sheets posed by energy minimisation ([`rubber`]).
+//! ([`body`]), rubber sheets posed by energy minimisation ([`rubber`]), and mass-spring
+//! dynamics by XPBD ([`sim`]).
 
 pub mod body;
 pub mod carry;
 pub mod rubber;
+pub mod sim;
 
 pub use body::{BodyError, BodyMesh, MAX_TRIANGLES};
 pub use carry::Carry;
 pub use rubber::{Pose, Rubber, RubberError, RubberSettings};
+pub use sim::{Link, Sim, SimError, SimSettings};

@@ -295,3 +295,125 @@ fn arap_agrees_with_libigl() {
         "largest difference from libigl: {worst}"
     );
 }
+
+/// `simulate`: frame 0 is the input bit for bit, the same bytes on 1 and 2 threads, a slice
+/// equals the full run's frames, and bad settings or a run that blows up write nothing.
+#[test]
+fn simulations_start_at_rest_are_deterministic_and_refuse_bad_settings() {
+    let dir = tempfile::tempdir().unwrap();
+    let astro = root().join("samples/astronaut.png");
+    let blob = root().join("samples/physics/blob.svg");
+    let frames_of = |d: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut v: Vec<_> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "png"))
+            .map(|p| {
+                (
+                    p.file_name().unwrap().to_string_lossy().into_owned(),
+                    std::fs::read(&p).unwrap(),
+                )
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let mut runs = Vec::new();
+    for (threads, slice) in [("1", None), ("2", None), ("2", Some("4..6"))] {
+        let out = dir
+            .path()
+            .join(format!("cloth{threads}{}", slice.is_some()));
+        let mut args = vec![
+            "simulate",
+            astro.to_str().unwrap(),
+            "--pin",
+            "0,0",
+            "--pin",
+            "511,0",
+            "--stiffness",
+            "4e4",
+            "--frames",
+            "8",
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--quiet",
+        ];
+        if let Some(s) = slice {
+            args.extend(["--slice", s]);
+        }
+        let o = run(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        runs.push(frames_of(&out));
+    }
+    assert_eq!(runs[0].len(), 8);
+    assert!(runs[0] == runs[1], "1 and 2 threads differ");
+    assert_eq!(runs[2].len(), 3);
+    for (name, bytes) in &runs[2] {
+        assert!(
+            runs[0].iter().any(|(n, b)| n == name && b == bytes),
+            "{name} of the slice differs"
+        );
+    }
+    let first = image::load_from_memory(&runs[0][0].1).unwrap().to_rgba8();
+    assert!(first == load(&astro), "frame 0 is not the input");
+    assert!(runs[0][7].1 != runs[0][0].1, "the cloth did not move");
+    // The blob drips: its lowest point goes down and stays down (plastic).
+    let out = dir.path().join("blob");
+    let o = run(&[
+        "simulate",
+        blob.to_str().unwrap(),
+        "--pin",
+        "200,61",
+        "--gravity",
+        "0,600",
+        "--stiffness",
+        "5e4",
+        "--plastic",
+        "0.15",
+        "--frames",
+        "30",
+        "--out",
+        out.to_str().unwrap(),
+        "--svg",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("frame_0029.svg").exists());
+    let bad: [(&[&str], &str); 6] = [
+        (&["--density", "0"], "--density must be a positive number"),
+        (
+            &["--stiffness", "-5"],
+            "--stiffness must be a positive number",
+        ),
+        (&["--substeps", "0"], "--substeps"),
+        (&["--gravity", "nan,1"], "--gravity"),
+        (
+            &["--pin", "900,900"],
+            "--pin 900,900: no vertex of the body",
+        ),
+        (&["--gravity", "0,1e12"], "blows up at frame"),
+    ];
+    for (extra, words) in bad {
+        let out = dir.path().join("bad");
+        let mut args = vec![
+            "simulate",
+            astro.to_str().unwrap(),
+            "--frames",
+            "5",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let o = run(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(words), "{extra:?}: no {words:?} in {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(
+            !out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(),
+            "{extra:?} wrote frames"
+        );
+    }
+}

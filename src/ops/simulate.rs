@@ -1,0 +1,291 @@
+//! `simulate`: an image or SVG drawing as mass-spring bodies under gravity (XPBD), rendered
+//! frame by frame through their deformed meshes.
+
+use super::inputs::load_image;
+use super::{write_frames, Done, Report};
+use crate::error::{Error, Invalid};
+use crate::geom::{Affine, Point, Vec2};
+use crate::io::sequence::{Frame, Sequence};
+use crate::map::{Map, PlanRequest};
+use crate::physics::{BodyMesh, Carry, Sim, SimSettings};
+use crate::raster::{draw, Filter, Sampling};
+use crate::shape::deform::deform_drawing;
+use crate::shape::render::render;
+use crate::shape::{svg, Drawing, Rgba};
+use image::RgbaImage;
+use std::path::PathBuf;
+
+/// A simulation of an image or SVG drawing.
+#[derive(Clone, Debug)]
+pub struct SimulateJob {
+    /// The image, or an SVG drawing (each filled element one body).
+    pub input: PathBuf,
+    /// Pinned points (each snaps to the nearest vertex within two mesh sizes).
+    pub pins: Vec<Point>,
+    /// The physics.
+    pub settings: SimSettings,
+    /// Target edge length of the meshes (default: about 3000 vertices in all).
+    pub mesh_size: Option<f64>,
+    /// Pixels added on every side of the canvas, for bodies that leave it.
+    pub pad: u32,
+    /// Where the frames go (its count is the number of frames; frame 0 is the rest state).
+    pub sequence: Sequence,
+    /// SVG: how far a deformed outline may stray from the exact deformed shape.
+    pub tolerance: f64,
+    /// Reconstruction filter of images.
+    pub filter: Filter,
+    /// SVG: background of rendered frames (default transparent).
+    pub background: Option<Rgba>,
+    /// Largest input, in pixels.
+    pub max_pixels: u64,
+}
+
+/// Target vertex count of the default meshes.
+const DEFAULT_VERTICES: f64 = 3000.0;
+
+/// The bodies of the input, meshed into one vertex set: the mesh and each vertex's body.
+fn bodies(polygons_by_body: &[Vec<Vec<Point>>], size: f64) -> Result<(BodyMesh, Vec<u32>), Error> {
+    let mut all = BodyMesh {
+        points: Vec::new(),
+        triangles: Vec::new(),
+        chosen: Vec::new(),
+    };
+    let mut body = Vec::new();
+    for (b, polys) in polygons_by_body.iter().enumerate() {
+        let m = match BodyMesh::from_polygons(polys, size, &[]) {
+            Ok(m) => m,
+            Err(crate::physics::BodyError::Empty) => continue,
+            Err(e) => return Err(Invalid::Combination(e.to_string()).into()),
+        };
+        let base = all.points.len() as u32;
+        all.points.extend(&m.points);
+        all.triangles
+            .extend(m.triangles.iter().map(|t| t.map(|i| i + base)));
+        body.extend(std::iter::repeat_n(b as u32, m.points.len()));
+    }
+    if all.points.is_empty() {
+        return Err(Invalid::Combination(
+            "nothing to simulate: no filled shape (or no pixel with alpha above 0)".into(),
+        )
+        .into());
+    }
+    Ok((all, body))
+}
+
+/// Runs a simulation: every state first (so a run that blows up writes nothing), then the
+/// frames.
+pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
+    job.settings
+        .check()
+        .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
+    if let Some(s) = job.mesh_size {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(Invalid::number("the mesh size", s, "must be a positive number").into());
+        }
+    }
+    if job.sequence.count < 1 {
+        return Err(Invalid::Combination("--frames must be 1 or more".into()).into());
+    }
+    let svg_input = super::is_svg(&job.input);
+    enum Content {
+        Image(crate::io::image::Loaded),
+        Svg(Drawing),
+    }
+    let (content, w, h, polygons) = if svg_input {
+        let d = svg::read_svg_limited(&job.input, job.max_pixels)?;
+        let polys: Vec<Vec<Vec<Point>>> = d
+            .shapes
+            .iter()
+            .filter(|s| s.style.fill.is_some())
+            .map(|s| {
+                s.subpaths
+                    .iter()
+                    .map(|sp| sp.flatten(0.05))
+                    .filter(|p| p.len() >= 3)
+                    .collect()
+            })
+            .collect();
+        let (w, h) = (d.width.ceil() as u32, d.height.ceil() as u32);
+        (Content::Svg(d), w.max(1), h.max(1), polys)
+    } else {
+        let img = load_image(&job.input, job.max_pixels)?;
+        let (w, h) = img.image.dimensions();
+        let poly = if img.has_alpha {
+            let alpha: Vec<u8> = img.image.pixels().map(|p| p[3]).collect();
+            let size = job
+                .mesh_size
+                .unwrap_or(((w as f64 * h as f64) / DEFAULT_VERTICES).sqrt().max(1.0));
+            // The alpha region's outlines come from the body mesher itself.
+            let m = BodyMesh::from_image(w, h, Some(&alpha), size, &[])
+                .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
+            vec![boundary_of(&m)]
+        } else {
+            let (x1, y1) = (w as f64 - 1.0, h as f64 - 1.0);
+            vec![vec![vec![
+                Point::new(0.0, 0.0),
+                Point::new(x1.max(1e-3), 0.0),
+                Point::new(x1.max(1e-3), y1.max(1e-3)),
+                Point::new(0.0, y1.max(1e-3)),
+            ]]]
+        };
+        (Content::Image(img), w, h, poly)
+    };
+    let area: f64 = polygons
+        .iter()
+        .flatten()
+        .map(|p| polygon_area(p).abs())
+        .sum::<f64>()
+        .max(1.0);
+    let size = job
+        .mesh_size
+        .unwrap_or_else(|| (area / DEFAULT_VERTICES).sqrt().max(0.5));
+    let (mesh, body) = bodies(&polygons, size)?;
+    let mut pins = Vec::new();
+    for p in &job.pins {
+        let (k, d) = mesh
+            .points
+            .iter()
+            .enumerate()
+            .map(|(k, q)| (k, q.distance(*p)))
+            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+        if d > 2.0 * size {
+            return Err(Invalid::Combination(format!(
+                "--pin {},{}: no vertex of the body within {} (two mesh sizes); pins must lie on the body",
+                crate::fmt::Num(p.x),
+                crate::fmt::Num(p.y),
+                crate::fmt::Num(2.0 * size)
+            ))
+            .into());
+        }
+        pins.push(k as u32);
+    }
+    let (fw, fh) = (w as f64, h as f64);
+    let bounds = (
+        Point::new(-49.5 * fw, -49.5 * fh),
+        Point::new(50.5 * fw, 50.5 * fh),
+    );
+    let settings = SimSettings {
+        radius: 0.4 * size,
+        ..job.settings
+    };
+    let mut sim = Sim::from_mesh(&mesh, body, &pins, settings, bounds)
+        .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
+    let last = job
+        .sequence
+        .slice
+        .as_ref()
+        .map_or(job.sequence.count - 1, |s| *s.end());
+    let mut states = vec![mesh.points.clone()];
+    for _ in 0..last {
+        sim.step()
+            .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
+        states.push(sim.x.clone());
+    }
+    let pad = job.pad as f64;
+    let (cw, ch) = (w + 2 * job.pad, h + 2 * job.pad);
+    let shift = Vec2::new(pad, pad);
+    let mut seq = job.sequence.clone();
+    match content {
+        Content::Image(img) => {
+            seq.encoding = crate::io::image::Encoding::png(true);
+            let source = super::inputs::source(&img);
+            let sampling = Sampling {
+                filter: job.filter,
+                ..Sampling::default()
+            };
+            write_frames(&seq, report, |k| {
+                let mut out = RgbaImage::new(cw, ch);
+                if k == 0 {
+                    image::imageops::replace(&mut out, &img.image, job.pad as i64, job.pad as i64);
+                    return Ok(out.into());
+                }
+                let carry = Carry::new(
+                    mesh.points.clone(),
+                    states[k].clone(),
+                    mesh.triangles.clone(),
+                );
+                let mut plan = carry.plan(&PlanRequest::same_size(w, h))?;
+                for p in &mut plan.dst {
+                    *p += shift;
+                }
+                draw(&source, &plan, sampling, &mut out);
+                Ok(out.into())
+            })
+        }
+        Content::Svg(d) => {
+            seq.encoding = crate::io::image::Encoding::png(job.background.is_none());
+            let name = crate::io::display_name(&job.input);
+            let want_svg = seq.svg;
+            let place = |mut d: Drawing| {
+                d.transform(&Affine::translate(shift));
+                (d.width, d.height) = (cw as f32, ch as f32);
+                d
+            };
+            write_frames(&seq, report, |k| {
+                let moved = if k == 0 {
+                    d.clone()
+                } else {
+                    let carry = Carry::new(
+                        mesh.points.clone(),
+                        states[k].clone(),
+                        mesh.triangles.clone(),
+                    );
+                    deform_drawing(&d, &carry, job.tolerance)
+                        .map_err(|e| Error::from(e).within(name.clone()))?
+                };
+                let out = place(moved);
+                Ok(Frame {
+                    image: render(&out, job.background),
+                    svg: want_svg.then(|| svg::write_svg_on(&out, job.background)),
+                })
+            })
+        }
+    }
+}
+
+fn polygon_area(p: &[Point]) -> f64 {
+    let n = p.len();
+    (0..n)
+        .map(|i| p[i].x * p[(i + 1) % n].y - p[(i + 1) % n].x * p[i].y)
+        .sum::<f64>()
+        / 2.0
+}
+
+/// The boundary loops of a mesh (edges used by one triangle), as polygons.
+fn boundary_of(m: &BodyMesh) -> Vec<Vec<Point>> {
+    let mut count: std::collections::BTreeMap<(u32, u32), (u32, u32)> = Default::default();
+    for t in &m.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let e = count.entry((a.min(b), a.max(b))).or_insert((0, 0));
+            e.0 += 1;
+            e.1 = if a < b { 0 } else { 1 };
+        }
+    }
+    let mut next: std::collections::BTreeMap<u32, u32> = Default::default();
+    for (&(a, b), &(n, dir)) in &count {
+        if n == 1 {
+            if dir == 0 {
+                next.insert(a, b);
+            } else {
+                next.insert(b, a);
+            }
+        }
+    }
+    let mut loops = Vec::new();
+    while let Some((&start, _)) = next.iter().next() {
+        let mut lp = vec![m.points[start as usize]];
+        let mut at = next.remove(&start).expect("a boundary edge");
+        while at != start {
+            lp.push(m.points[at as usize]);
+            match next.remove(&at) {
+                Some(n) => at = n,
+                None => break,
+            }
+        }
+        if lp.len() >= 3 {
+            loops.push(lp);
+        }
+    }
+    loops
+}
