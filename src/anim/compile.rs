@@ -291,7 +291,7 @@ struct Cx {
     set_places: Vec<(usize, usize, Place)>,
 }
 
-const COMMANDS: [&str; 22] = [
+const COMMANDS: [&str; 23] = [
     "canvas",
     "background",
     "frames",
@@ -314,6 +314,7 @@ const COMMANDS: [&str; 22] = [
     "ffd",
     "bend",
     "pull",
+    "rubber",
 ];
 
 fn number_name(v: f64) -> String {
@@ -625,7 +626,9 @@ impl Cx {
             "drive" => self.drive(&mut p, place)?,
             "key" => self.key(&mut p, place)?,
             "morph" => self.morph(&mut p, place)?,
-            c @ ("lattice" | "ffd" | "bend" | "pull") => self.deformer(c, &mut p, place)?,
+            c @ ("lattice" | "ffd" | "bend" | "pull" | "rubber") => {
+                self.deformer(c, &mut p, place)?
+            }
             other => {
                 let e = SceneError::at(file, span, format!("unknown command '{other}'"));
                 return Err(match closest(other, COMMANDS.into_iter()) {

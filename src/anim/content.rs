@@ -133,6 +133,13 @@ pub enum DeformKind {
         /// The spine at rest.
         rest: Vec<Point>,
     },
+    /// A rubber sheet (ARAP) over the object's body; the keys are handle positions.
+    Rubber {
+        /// The body mesh, in the object's own coordinates.
+        mesh: Arc<crate::physics::BodyMesh>,
+        /// Its factored sheet.
+        sheet: Arc<crate::physics::Rubber>,
+    },
     /// Picking and pulling; the keys are the seed's displacement (one point).
     Pull {
         /// The pick.
@@ -152,6 +159,7 @@ impl DeformKind {
             DeformKind::Ffd { .. } => "ffd",
             DeformKind::Bend { .. } => "bend",
             DeformKind::Pull { .. } => "pull",
+            DeformKind::Rubber { .. } => "rubber",
         }
     }
 }
@@ -212,6 +220,18 @@ impl SceneDeformer {
             }
             DeformKind::Bend { rest } => {
                 Box::new(PolylineDeform::new(rest.clone(), points).map_err(|e| e.to_string())?)
+            }
+            DeformKind::Rubber { mesh, sheet } => {
+                let moved = if points == self.basis[0][..] {
+                    mesh.points.clone()
+                } else {
+                    sheet.solve(&points).points
+                };
+                Box::new(crate::physics::Carry::new(
+                    mesh.points.clone(),
+                    moved,
+                    mesh.triangles.clone(),
+                ))
             }
             DeformKind::Pull { at, range, power } => {
                 let by = Vec2::new(points[0].x, points[0].y);

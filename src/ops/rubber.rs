@@ -12,7 +12,7 @@ use crate::physics::{BodyError, BodyMesh, Carry, Rubber, RubberSettings};
 use crate::raster::{draw, Filter, Sampling};
 use crate::shape::deform::deform_drawing;
 use crate::shape::render::render;
-use crate::shape::{svg, Drawing, Rgba};
+use crate::shape::{svg, Rgba};
 use image::RgbaImage;
 use std::path::PathBuf;
 
@@ -43,17 +43,6 @@ pub struct RubberJob {
 
 /// Target vertex count of the default mesh.
 const DEFAULT_VERTICES: f64 = 10_000.0;
-
-/// The body of a drawing: its filled outlines, flattened.
-fn drawing_polygons(d: &Drawing) -> Vec<Vec<Point>> {
-    d.shapes
-        .iter()
-        .filter(|s| s.style.fill.is_some())
-        .flat_map(|s| s.subpaths.iter())
-        .map(|sp| sp.flatten(0.05))
-        .filter(|p| p.len() >= 3)
-        .collect()
-}
 
 fn body_error(e: BodyError, rest: &PointFile) -> Error {
     match e {
@@ -106,7 +95,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
     };
     if svg_input {
         let drawing = svg::read_svg_limited(&job.input, job.max_pixels)?;
-        let polygons = drawing_polygons(&drawing);
+        let polygons = crate::physics::body::filled_polygons(&drawing.shapes);
         let area = (drawing.width as f64 * drawing.height as f64).max(1.0);
         let size = job
             .mesh_size

@@ -58,6 +58,18 @@ pub enum BodyError {
     Triangulation(String),
 }
 
+/// The body of shapes: their filled outlines, flattened (unfilled strokes ride along but are
+/// not part of it).
+pub fn filled_polygons(shapes: &[crate::shape::Shape]) -> Vec<Vec<Point>> {
+    shapes
+        .iter()
+        .filter(|s| s.style.fill.is_some())
+        .flat_map(|s| s.subpaths.iter())
+        .map(|sp| sp.flatten(0.05))
+        .filter(|p| p.len() >= 3)
+        .collect()
+}
+
 /// The signed area of a closed polygon (positive when clockwise on screen, y down).
 fn signed_area(poly: &[Point]) -> f64 {
     let n = poly.len();

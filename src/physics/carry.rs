@@ -95,6 +95,23 @@ impl Carry {
     }
 }
 
+impl crate::map::Timed for Carry {
+    type Output = Carry;
+    /// The mesh a fraction `t` of the way from rest to its pose.
+    fn at(&self, t: f64) -> Carry {
+        let moved = self
+            .rest
+            .iter()
+            .zip(&self.moved)
+            .map(|(a, b)| a.lerp(*b, t))
+            .collect();
+        Carry {
+            moved,
+            ..self.clone()
+        }
+    }
+}
+
 impl Map for Carry {
     fn apply(&self, p: Point) -> Option<Point> {
         if !p.is_finite() {

@@ -378,3 +378,42 @@ fn graphviz_draws_every_sample_graph() {
         assert!(svg.contains("<svg") && svg.contains("compositor"), "{name}");
     }
 }
+
+/// A rubber sheet bound to an image draws what `warpmorph rubber` draws with the same handles;
+/// with its handles at rest the image is copied exactly.
+#[test]
+fn a_rubber_sheet_in_a_scene_draws_what_rubber_draws() {
+    let c = compile(
+        "canvas 512 512\nframes 11\nimage p \"../astronaut.png\"\n\
+         rubber arm on p handles \"../astronaut-arm-rest.txt\" mesh-size 10\n\
+         change rubber arm to \"../astronaut-arm-raised.txt\" from frame 2 to frame 10 ease smooth\n",
+    );
+    let a = load(&samples().join("astronaut.png"));
+    assert!(frame(&c, 0) == a && frame(&c, 2) == a, "at rest, the image");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r.png");
+    let job = warpmorph::ops::RubberJob {
+        input: samples().join("astronaut.png"),
+        rest: samples().join("astronaut-arm-rest.txt"),
+        moved: samples().join("astronaut-arm-raised.txt"),
+        mesh_size: Some(10.0),
+        settings: Default::default(),
+        tolerance: 0.25,
+        filter: warpmorph::Filter::Bilinear,
+        background: None,
+        output: Output::image(out.clone()),
+        max_pixels: warpmorph::io::image::DEFAULT_MAX_PIXELS,
+    };
+    warpmorph::ops::rubber(&job, &warpmorph::ops::Silent).unwrap();
+    let (n, worst) = diff(&frame(&c, 10), &load(&out), 2);
+    assert!(n == 0, "{n} values off by more than 2 (worst {worst})");
+    let (g, _) = renderer(&c);
+    assert!(g.dot().contains("deformer: rubber arm"));
+    let e = error(
+        "canvas 512 512\nimage p \"../astronaut.png\"\nrubber r on p handles \"../astronaut-arm-rest.txt\"\nset rubber r \"../snake-spine.txt\" at frame 3\n",
+    );
+    assert!(
+        e.contains("s.wm:4:14") && e.contains("holds 13 handles and the rubber sheet 'r' 11"),
+        "{e}"
+    );
+}

@@ -36,7 +36,7 @@ pub(super) struct MorphLine {
 }
 
 /// The deformer words of `set` and `change`.
-pub(super) const DEFORMER_KEYS: [&str; 3] = ["lattice", "ffd", "bend"];
+pub(super) const DEFORMER_KEYS: [&str; 4] = ["lattice", "ffd", "bend", "rubber"];
 
 impl Cx {
     /// `file:line` of a place.
@@ -251,6 +251,30 @@ impl Cx {
                     (DeformKind::Bend { rest: f.points }, pts, rel)
                 }
             }
+            "rubber" => {
+                self.expect_word(p, "handles")?;
+                let (rel, at) = self.string(p)?;
+                let f = PointFile::read(&self.dirs[file].join(&rel))
+                    .map_err(|e| SceneError::at(file, at.clone(), e.to_string()))?;
+                let size = if self.maybe_word(p, "mesh-size") {
+                    let s_at = p.here();
+                    let s = self.num(p)?;
+                    if s <= 0.0 {
+                        return Err(SceneError::at(file, s_at, "a mesh size is positive"));
+                    }
+                    Some(s)
+                } else {
+                    None
+                };
+                let kind = self.rubber_sheet(object, &f.points, size).map_err(|e| {
+                    SceneError::at(
+                        file,
+                        at.clone(),
+                        format!("the rubber sheet of '{rel}': {e}"),
+                    )
+                })?;
+                (kind, f.points, rel)
+            }
             "ffd" => {
                 self.expect_word(p, "frame")?;
                 let at = p.here();
@@ -337,6 +361,52 @@ impl Cx {
         Ok(())
     }
 
+    /// A rubber sheet over an object's body (an image's pixels with alpha above 0, a shape's
+    /// filled outlines), held by `handles`.
+    fn rubber_sheet(
+        &self,
+        object: usize,
+        handles: &[Point],
+        size: Option<f64>,
+    ) -> Result<DeformKind, String> {
+        use crate::physics::{BodyMesh, Rubber, RubberSettings};
+        let mesh = match &self.scene.objects[object].kind {
+            Kind::Image { pixels, .. } => {
+                let (w, h) = pixels.dimensions();
+                let alpha: Option<Vec<u8>> = pixels
+                    .pixels()
+                    .any(|p| p[3] < 255)
+                    .then(|| pixels.pixels().map(|p| p[3]).collect());
+                let size = size.unwrap_or(((w as f64 * h as f64) / 10_000.0).sqrt().max(1.0));
+                BodyMesh::from_image(w, h, alpha.as_deref(), size, handles)
+            }
+            Kind::Shapes(shapes) => {
+                let polys = crate::physics::body::filled_polygons(shapes);
+                let area: f64 = polys
+                    .iter()
+                    .map(|p| {
+                        let n = p.len();
+                        (0..n)
+                            .map(|i| p[i].x * p[(i + 1) % n].y - p[(i + 1) % n].x * p[i].y)
+                            .sum::<f64>()
+                            .abs()
+                            / 2.0
+                    })
+                    .sum();
+                let size = size.unwrap_or((area / 5_000.0).sqrt().max(0.5));
+                BodyMesh::from_polygons(&polys, size, handles)
+            }
+            Kind::Group => unreachable!("deformers are checked to act on content"),
+        }
+        .map_err(|e| e.to_string())?;
+        let sheet = Rubber::new(&mesh, &mesh.chosen, RubberSettings::default())
+            .map_err(|e| e.to_string())?;
+        Ok(DeformKind::Rubber {
+            mesh: Arc::new(mesh),
+            sheet: Arc::new(sheet),
+        })
+    }
+
     /// A deformer by name (the word before it names its kind).
     fn deformer_named(&mut self, p: &mut Parser, kind: &str) -> Result<usize, SceneError> {
         let at = p.here();
@@ -420,6 +490,18 @@ impl Cx {
                 }
                 f.points
             }
+            DeformKind::Rubber { .. } => {
+                let f = PointFile::read(&path).map_err(|e| err(e.to_string()))?;
+                if f.points.len() != def.basis[0].len() {
+                    return Err(err(format!(
+                        "'{rel}' holds {} handles and the rubber sheet '{}' {}",
+                        f.points.len(),
+                        def.name,
+                        def.basis[0].len()
+                    )));
+                }
+                f.points
+            }
             DeformKind::Pull { .. } => unreachable!("pulls are keyed on their own line"),
         };
         let def = &mut self.scene.deformers[d];
@@ -439,7 +521,7 @@ impl Cx {
         place: Place,
         change: bool,
     ) -> Result<(), SceneError> {
-        let (kind, _) = self.plain_word(p, "lattice, ffd or bend")?;
+        let (kind, _) = self.plain_word(p, "lattice, ffd, bend or rubber")?;
         let d = self.deformer_named(p, &kind)?;
         if change {
             self.expect_word(p, "to")?;
