@@ -208,7 +208,7 @@ fn bad_rubber_input_is_one_line_and_exit_2() {
 
 /// Our ARAP against libigl's (energy SPOKES, iterated to convergence) on one mesh: vertex
 /// positions within 1e-3 of the mesh size. Skipped with a message when libigl is missing
-/// (`pip install libigl`).
+/// (`pip install libigl`), except in CI (`WARPMORPH_REQUIRE_TOOLS`), where it is required.
 #[test]
 fn arap_agrees_with_libigl() {
     let size = 8.0;
@@ -261,13 +261,17 @@ fn arap_agrees_with_libigl() {
         .arg(&file)
         .arg("2000")
         .output();
+    let required = std::env::var_os("WARPMORPH_REQUIRE_TOOLS").is_some();
     let o = match o {
         Ok(o) if o.status.code() == Some(3) || o.status.code().is_none() => {
-            eprintln!("skipped: {}", String::from_utf8_lossy(&o.stderr).trim());
+            let why = String::from_utf8_lossy(&o.stderr).trim().to_string();
+            assert!(!required, "libigl is required here: {why}");
+            eprintln!("skipped: {why}");
             return;
         }
         Ok(o) => o,
         Err(e) => {
+            assert!(!required, "python3 cannot run: {e}");
             eprintln!("skipped: python3 cannot run ({e})");
             return;
         }
