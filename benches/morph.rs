@@ -263,7 +263,7 @@ fn scenes(c: &mut Criterion) {
         .unwrap();
     let mut g = c.benchmark_group("scene_1280x720_2t");
     g.sample_size(10).measurement_time(Duration::from_secs(6));
-    for name in ["ball", "face", "logo", "demo", "panel", "snake"] {
+    for name in ["ball", "face", "logo", "demo", "panel", "snake", "flag"] {
         let compiled = compile_file(&root.join(format!("samples/scenes/{name}.wm"))).unwrap();
         let graph = SceneGraph::build(&compiled.scene, &compiled.lines);
         let n = compiled.scene.frames;

@@ -291,7 +291,7 @@ struct Cx {
     set_places: Vec<(usize, usize, Place)>,
 }
 
-const COMMANDS: [&str; 23] = [
+const COMMANDS: [&str; 24] = [
     "canvas",
     "background",
     "frames",
@@ -315,6 +315,7 @@ const COMMANDS: [&str; 23] = [
     "bend",
     "pull",
     "rubber",
+    "simulate",
 ];
 
 fn number_name(v: f64) -> String {
@@ -626,7 +627,7 @@ impl Cx {
             "drive" => self.drive(&mut p, place)?,
             "key" => self.key(&mut p, place)?,
             "morph" => self.morph(&mut p, place)?,
-            c @ ("lattice" | "ffd" | "bend" | "pull" | "rubber") => {
+            c @ ("lattice" | "ffd" | "bend" | "pull" | "rubber" | "simulate") => {
                 self.deformer(c, &mut p, place)?
             }
             other => {

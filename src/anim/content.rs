@@ -140,6 +140,15 @@ pub enum DeformKind {
         /// Its factored sheet.
         sheet: Arc<crate::physics::Rubber>,
     },
+    /// Mass-spring dynamics (XPBD) of the object's body from a frame on; no keys.
+    Simulate {
+        /// The body mesh, in the object's own coordinates.
+        mesh: Arc<crate::physics::BodyMesh>,
+        /// The run: states computed in frame order, shared by the frames drawn.
+        run: Arc<crate::physics::SimRun>,
+        /// The frame it starts at (at rest until then).
+        from: f64,
+    },
     /// Picking and pulling; the keys are the seed's displacement (one point).
     Pull {
         /// The pick.
@@ -160,6 +169,7 @@ impl DeformKind {
             DeformKind::Bend { .. } => "bend",
             DeformKind::Pull { .. } => "pull",
             DeformKind::Rubber { .. } => "rubber",
+            DeformKind::Simulate { .. } => "simulate",
         }
     }
 }
@@ -233,6 +243,11 @@ impl SceneDeformer {
                     mesh.triangles.clone(),
                 ))
             }
+            DeformKind::Simulate { mesh, .. } => Box::new(crate::physics::Carry::new(
+                mesh.points.clone(),
+                points,
+                mesh.triangles.clone(),
+            )),
             DeformKind::Pull { at, range, power } => {
                 let by = Vec2::new(points[0].x, points[0].y);
                 Box::new(Pull::new(*at, by, *range, *power, false).map_err(|e| e.to_string())?)
@@ -242,7 +257,17 @@ impl SceneDeformer {
 
     /// The deformer at `frame`.
     pub fn map_at(&self, frame: f64) -> Result<Box<dyn Deformer>, String> {
+        if let DeformKind::Simulate { run, from, .. } = &self.kind {
+            let k = (frame - from).round().max(0.0) as usize;
+            let x = run.positions(k).map_err(|e| e.to_string())?;
+            return self.map_of(x.to_vec());
+        }
         self.map_of(self.points_at(frame))
+    }
+
+    /// Whether it changes from frame to frame.
+    pub fn varies(&self) -> bool {
+        self.blend.varies() || matches!(self.kind, DeformKind::Simulate { .. })
     }
 }
 

@@ -26,6 +26,17 @@ impl Sources {
         &self.texts[i]
     }
 
+    /// A fingerprint of every file's text (FNV-1a): what the scene is, for naming caches.
+    pub fn fingerprint(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for t in &self.texts {
+            for b in t.bytes().chain([0]) {
+                h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+        h
+    }
+
     /// The name of file `i`.
     pub fn name(&self, i: usize) -> &str {
         &self.names[i]

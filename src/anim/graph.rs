@@ -213,7 +213,7 @@ impl SceneGraph {
                                 def.basis.len()
                             ),
                             line: def.line.clone(),
-                            timed: def.blend.varies(),
+                            timed: def.varies(),
                         };
                         last = step(&mut g, last, n);
                     }

@@ -292,6 +292,20 @@ impl Scene {
         Ok(id)
     }
 
+    /// Simulations write and read their checkpoints in `dir`, named by `salt` (what the script
+    /// is) and their own names.
+    pub fn use_checkpoints(&self, dir: &std::path::Path, salt: u64) {
+        for d in &self.deformers {
+            if let super::content::DeformKind::Simulate { run, .. } = &d.kind {
+                let mut h = salt ^ 0xcbf2_9ce4_8422_2325;
+                for b in d.name.bytes() {
+                    h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+                }
+                run.use_checkpoints(dir.to_path_buf(), h);
+            }
+        }
+    }
+
     /// Adds an event to a track of object `id`.
     pub fn push(&mut self, id: usize, prop: Prop, event: Event, place: Place) {
         self.objects[id].track_mut(prop).push(event, place);

@@ -56,6 +56,11 @@ pub struct SceneArgs {
     /// Evaluate every node on every frame (to measure what the cache of static nodes saves).
     #[arg(long)]
     pub no_cache: bool,
+    /// Folder where simulations keep checkpoints (every 24 frames; created if missing): a
+    /// --slice then starts from the nearest one at or before it instead of frame 0 (the
+    /// frames are the same bytes either way).
+    #[arg(long, value_name = "DIR")]
+    pub cache: Option<PathBuf>,
     #[command(flatten)]
     pub common: Common,
 }
@@ -81,6 +86,7 @@ pub fn run(args: SceneArgs) -> anyhow::Result<ExitCode> {
         output,
         scale: args.scale,
         cache: !args.no_cache,
+        checkpoints: args.cache.clone(),
     };
     run_job(&args.common, "rendering", |r| animate(&job, r))?;
     Ok(ExitCode::SUCCESS)

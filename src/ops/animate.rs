@@ -31,6 +31,9 @@ pub struct AnimateJob {
     pub scale: f64,
     /// Evaluate static nodes once per render (off only to measure the cache).
     pub cache: bool,
+    /// Where simulations keep checkpoints (every 24 frames), so that a slice starts from the
+    /// nearest one at or before it.
+    pub checkpoints: Option<PathBuf>,
 }
 
 /// A compiled scene with its graph.
@@ -101,6 +104,9 @@ pub fn animate(job: &AnimateJob, report: &dyn Report) -> Result<Done, Error> {
         .filter(|o| matches!(o.kind, Kind::Image { .. }))
         .map(|o| o.name.as_str())
         .collect();
+    if let Some(dir) = &job.checkpoints {
+        scene.use_checkpoints(dir, s.compiled.sources.fingerprint());
+    }
     let r = Renderer::new(scene, &s.graph, job.scale, job.cache);
     match &job.output {
         SceneOutput::One { frame, path } => {

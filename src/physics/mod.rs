@@ -10,4 +10,4 @@ pub mod sim;
 pub use body::{BodyError, BodyMesh, MAX_TRIANGLES};
 pub use carry::Carry;
 pub use rubber::{Pose, Rubber, RubberError, RubberSettings};
-pub use sim::{Link, Sim, SimError, SimSettings};
+pub use sim::{Link, Sim, SimError, SimRun, SimSettings, CHECKPOINT_EVERY};

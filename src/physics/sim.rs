@@ -612,3 +612,144 @@ mod tests {
         assert!(matches!(sim.step(), Err(SimError::BlowUp { frame: 1, .. })));
     }
 }
+
+impl Sim {
+    /// The state that changes as it runs (positions, velocities, rest lengths, frame), as
+    /// bytes: a checkpoint.
+    pub fn snapshot(&self) -> Vec<u8> {
+        let mut b = Vec::with_capacity(16 + 32 * self.x.len() + 8 * self.links.len());
+        b.extend_from_slice(b"WMSIM1\0\0");
+        b.extend_from_slice(&(self.frame as u64).to_le_bytes());
+        for p in &self.x {
+            b.extend_from_slice(&p.x.to_le_bytes());
+            b.extend_from_slice(&p.y.to_le_bytes());
+        }
+        for v in &self.v {
+            b.extend_from_slice(&v.x.to_le_bytes());
+            b.extend_from_slice(&v.y.to_le_bytes());
+        }
+        for l in &self.links {
+            b.extend_from_slice(&l.rest.to_le_bytes());
+        }
+        b
+    }
+
+    /// Restores a [`Sim::snapshot`] of this simulation; false (and nothing changed) when the
+    /// bytes are not one.
+    pub fn restore(&mut self, b: &[u8]) -> bool {
+        let n = self.x.len();
+        if b.len() != 16 + 32 * n + 8 * self.links.len() || &b[..8] != b"WMSIM1\0\0" {
+            return false;
+        }
+        let f = |k: usize| f64::from_le_bytes(b[k..k + 8].try_into().expect("8 bytes"));
+        self.frame = u64::from_le_bytes(b[8..16].try_into().expect("8 bytes")) as usize;
+        let mut at = 16;
+        for p in &mut self.x {
+            *p = Point::new(f(at), f(at + 8));
+            at += 16;
+        }
+        for v in &mut self.v {
+            *v = Vec2::new(f(at), f(at + 8));
+            at += 16;
+        }
+        for l in &mut self.links {
+            l.rest = f(at);
+            at += 8;
+        }
+        true
+    }
+}
+
+/// Checkpoint spacing, in frames.
+pub const CHECKPOINT_EVERY: usize = 24;
+
+/// A simulation's states by frame, computed in order as they are asked for (each frame's
+/// state depends on the one before), shared by the threads drawing frames; with a checkpoint
+/// folder, every [`CHECKPOINT_EVERY`]th state is written there, and a run asked for a later
+/// frame starts from the nearest checkpoint at or before it. Checkpoints hold the exact state,
+/// so the states are the same bytes either way.
+#[derive(Debug)]
+pub struct SimRun {
+    start: Sim,
+    inner: std::sync::Mutex<RunState>,
+}
+
+#[derive(Debug, Default)]
+struct RunState {
+    states: Vec<Option<std::sync::Arc<Vec<Point>>>>,
+    current: Option<Sim>,
+    checkpoints: Option<(std::path::PathBuf, u64)>,
+}
+
+impl SimRun {
+    /// The run of `sim` from its rest state.
+    pub fn new(sim: Sim) -> SimRun {
+        SimRun {
+            start: sim,
+            inner: std::sync::Mutex::new(RunState::default()),
+        }
+    }
+
+    /// Writes and reads checkpoints in `dir`, named by `key` (what the simulation is).
+    pub fn use_checkpoints(&self, dir: std::path::PathBuf, key: u64) {
+        self.lock().checkpoints = Some((dir, key));
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, RunState> {
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn checkpoint_path(dir: &std::path::Path, key: u64, frame: usize) -> std::path::PathBuf {
+        dir.join(format!("sim-{key:016x}-{frame:06}.ckpt"))
+    }
+
+    /// The positions after `k` frames (0: at rest).
+    pub fn positions(&self, k: usize) -> Result<std::sync::Arc<Vec<Point>>, SimError> {
+        let mut st = self.lock();
+        if let Some(Some(p)) = st.states.get(k) {
+            return Ok(p.clone());
+        }
+        // Where to start: the run so far when it is before k, a checkpoint nearer k, or rest.
+        let mut sim = match st.current.take() {
+            Some(s) if s.frame <= k => s,
+            _ => self.start.clone(),
+        };
+        if let Some((dir, key)) = st.checkpoints.clone() {
+            let mut c = k / CHECKPOINT_EVERY * CHECKPOINT_EVERY;
+            while c > sim.frame {
+                if let Ok(bytes) = std::fs::read(Self::checkpoint_path(&dir, key, c)) {
+                    let mut s = self.start.clone();
+                    if s.restore(&bytes) && s.frame == c {
+                        sim = s;
+                        break;
+                    }
+                }
+                c -= CHECKPOINT_EVERY;
+            }
+        }
+        if st.states.len() <= k {
+            st.states.resize(k + 1, None);
+        }
+        if st.states[sim.frame].is_none() {
+            st.states[sim.frame] = Some(std::sync::Arc::new(sim.x.clone()));
+        }
+        while sim.frame < k {
+            sim.step()?;
+            let f = sim.frame;
+            st.states[f] = Some(std::sync::Arc::new(sim.x.clone()));
+            if f % CHECKPOINT_EVERY == 0 {
+                if let Some((dir, key)) = &st.checkpoints {
+                    let path = Self::checkpoint_path(dir, *key, f);
+                    if !path.exists() {
+                        // A checkpoint that cannot be written only costs a later run time.
+                        let _ = std::fs::create_dir_all(dir)
+                            .and_then(|_| crate::io::atomic::write_atomic(&path, &sim.snapshot()));
+                    }
+                }
+            }
+        }
+        let p = st.states[k].clone().expect("state k was just computed");
+        st.current = Some(sim);
+        Ok(p)
+    }
+}

@@ -352,7 +352,7 @@ fn graphviz_draws_every_sample_graph() {
         eprintln!("skipped: Graphviz's dot is not on PATH");
         return;
     }
-    for name in ["demo", "ball", "face", "logo", "panel", "snake"] {
+    for name in ["demo", "ball", "face", "logo", "panel", "snake", "flag"] {
         let script = samples().join(format!("scenes/{name}.wm"));
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_warpmorph"))
             .args(["graph", script.to_str().unwrap()])
@@ -416,4 +416,70 @@ fn a_rubber_sheet_in_a_scene_draws_what_rubber_draws() {
         e.contains("s.wm:4:14") && e.contains("holds 13 handles and the rubber sheet 'r' 11"),
         "{e}"
     );
+}
+
+/// A simulation in a scene carries state from frame to frame: a slice started from the
+/// checkpoints a full render left (`--cache`) and a slice simulated from frame 0 are both the
+/// same bytes as the full render's frames.
+#[test]
+fn simulated_slices_from_checkpoints_equal_the_full_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let script = samples().join("scenes/flag.wm");
+    let bin = env!("CARGO_BIN_EXE_warpmorph");
+    let cache = dir.path().join("cache");
+    let render = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "animate",
+            script.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--scale",
+            "0.5",
+        ];
+        args.extend(extra);
+        let o = std::process::Command::new(bin)
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let full = dir.path().join("full");
+    render(
+        &full,
+        &["--cache", cache.to_str().unwrap(), "--slice", "0..75"],
+    );
+    let ckpts: Vec<_> = std::fs::read_dir(&cache).unwrap().collect();
+    assert_eq!(
+        ckpts.len(),
+        2,
+        "checkpoints after 24 and 48 simulated frames (scene frames 34, 58)"
+    );
+    for (name, extra) in [
+        (
+            "from_checkpoint",
+            vec!["--cache", cache.to_str().unwrap(), "--slice", "68..75"],
+        ),
+        ("from_rest", vec!["--slice", "68..75"]),
+    ] {
+        let part = dir.path().join(name);
+        render(&part, &extra);
+        for k in 68..=75 {
+            let f = format!("frame_{k:04}.png");
+            let (a, b) = (
+                std::fs::read(full.join(&f)).unwrap(),
+                std::fs::read(part.join(&f)).unwrap(),
+            );
+            assert!(a == b, "{name}: {f} differs from the full render");
+        }
+    }
+    let c = warpmorph::anim::compile_file(&script).unwrap();
+    let (g, _) = renderer(&c);
+    let sim = g
+        .dot()
+        .lines()
+        .find(|l| l.contains("deformer: simulate drop"))
+        .map(String::from)
+        .unwrap();
+    assert!(sim.contains("time=\"timed\""), "{sim}");
 }

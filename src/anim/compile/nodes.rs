@@ -275,6 +275,10 @@ impl Cx {
                 })?;
                 (kind, f.points, rel)
             }
+            "simulate" => {
+                let (kind, rest) = self.simulation(object, p, file)?;
+                (kind, rest, "rest".to_string())
+            }
             "ffd" => {
                 self.expect_word(p, "frame")?;
                 let at = p.here();
@@ -361,6 +365,46 @@ impl Cx {
         Ok(())
     }
 
+    /// The body of an object in its own coordinates (an image's pixels with alpha above 0, a
+    /// shape's filled outlines), meshed at `size` (default: about `vertices` vertices) with
+    /// `chosen` points as vertices; with the size used and the body's extent.
+    fn body_mesh(
+        &self,
+        object: usize,
+        vertices: f64,
+        size: Option<f64>,
+        chosen: &[Point],
+    ) -> Result<(crate::physics::BodyMesh, f64, (f64, f64)), String> {
+        use crate::physics::BodyMesh;
+        let (mesh, size, extent) = match &self.scene.objects[object].kind {
+            Kind::Image { pixels, .. } => {
+                let (w, h) = pixels.dimensions();
+                let alpha: Option<Vec<u8>> = pixels
+                    .pixels()
+                    .any(|q| q[3] < 255)
+                    .then(|| pixels.pixels().map(|q| q[3]).collect());
+                let size = size.unwrap_or(((w as f64 * h as f64) / vertices).sqrt().max(1.0));
+                let m = BodyMesh::from_image(w, h, alpha.as_deref(), size, chosen);
+                (m, size, (w as f64, h as f64))
+            }
+            Kind::Shapes(shapes) => {
+                let polys = crate::physics::body::filled_polygons(shapes);
+                let pts: Vec<Point> = polys.iter().flatten().copied().collect();
+                let (x0, x1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, q| {
+                    (a.0.min(q.x), a.1.max(q.x))
+                });
+                let (y0, y1) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, q| {
+                    (a.0.min(q.y), a.1.max(q.y))
+                });
+                let (w, h) = ((x1 - x0).max(1.0), (y1 - y0).max(1.0));
+                let size = size.unwrap_or((w * h / vertices).sqrt().max(0.5));
+                (BodyMesh::from_polygons(&polys, size, chosen), size, (w, h))
+            }
+            Kind::Group => unreachable!("deformers are checked to act on content"),
+        };
+        Ok((mesh.map_err(|e| e.to_string())?, size, extent))
+    }
+
     /// A rubber sheet over an object's body (an image's pixels with alpha above 0, a shape's
     /// filled outlines), held by `handles`.
     fn rubber_sheet(
@@ -369,42 +413,165 @@ impl Cx {
         handles: &[Point],
         size: Option<f64>,
     ) -> Result<DeformKind, String> {
-        use crate::physics::{BodyMesh, Rubber, RubberSettings};
-        let mesh = match &self.scene.objects[object].kind {
-            Kind::Image { pixels, .. } => {
-                let (w, h) = pixels.dimensions();
-                let alpha: Option<Vec<u8>> = pixels
-                    .pixels()
-                    .any(|p| p[3] < 255)
-                    .then(|| pixels.pixels().map(|p| p[3]).collect());
-                let size = size.unwrap_or(((w as f64 * h as f64) / 10_000.0).sqrt().max(1.0));
-                BodyMesh::from_image(w, h, alpha.as_deref(), size, handles)
-            }
-            Kind::Shapes(shapes) => {
-                let polys = crate::physics::body::filled_polygons(shapes);
-                let area: f64 = polys
-                    .iter()
-                    .map(|p| {
-                        let n = p.len();
-                        (0..n)
-                            .map(|i| p[i].x * p[(i + 1) % n].y - p[(i + 1) % n].x * p[i].y)
-                            .sum::<f64>()
-                            .abs()
-                            / 2.0
-                    })
-                    .sum();
-                let size = size.unwrap_or((area / 5_000.0).sqrt().max(0.5));
-                BodyMesh::from_polygons(&polys, size, handles)
-            }
-            Kind::Group => unreachable!("deformers are checked to act on content"),
-        }
-        .map_err(|e| e.to_string())?;
+        use crate::physics::{Rubber, RubberSettings};
+        let (mesh, _, _) = self.body_mesh(object, 10_000.0, size, handles)?;
         let sheet = Rubber::new(&mesh, &mesh.chosen, RubberSettings::default())
             .map_err(|e| e.to_string())?;
         Ok(DeformKind::Rubber {
             mesh: Arc::new(mesh),
             sheet: Arc::new(sheet),
         })
+    }
+
+    /// `simulate S on NAME [gravity GX GY] [pin X Y]… [density D] [stiffness K]
+    /// [bend-stiffness K] [damping D] [friction F] [plastic Y] [ground Y] [substeps N]
+    /// [mesh-size PX] [from frame A]`: the object's body as a mass-spring system (XPBD) at the
+    /// scene's fps, at rest until frame A (default 0).
+    fn simulation(
+        &mut self,
+        object: usize,
+        p: &mut Parser,
+        file: usize,
+    ) -> Result<(DeformKind, Vec<Point>), SceneError> {
+        use crate::physics::{Sim, SimRun, SimSettings};
+        let mut s = SimSettings {
+            fps: self.scene.fps,
+            ..SimSettings::default()
+        };
+        let (mut pins, mut size, mut from) = (Vec::new(), None, 0.0);
+        let start = p.here();
+        while let Some(super::Token {
+            tok: super::Tok::Word(word),
+            ..
+        }) = p.peek().cloned()
+        {
+            let at = p.here();
+            let positive = |v: f64, what: &str| -> Result<f64, SceneError> {
+                if v > 0.0 {
+                    Ok(v)
+                } else {
+                    Err(SceneError::at(
+                        file,
+                        at.clone(),
+                        format!("{what} is positive"),
+                    ))
+                }
+            };
+            match word.as_str() {
+                "gravity" => {
+                    p.pos += 1;
+                    let g = self.point(p)?;
+                    s.gravity = Vec2::new(g.x, g.y);
+                }
+                "pin" => {
+                    p.pos += 1;
+                    pins.push((self.point(p)?, at));
+                }
+                "density" => {
+                    p.pos += 1;
+                    s.density = positive(self.num(p)?, "a density")?;
+                }
+                "stiffness" => {
+                    p.pos += 1;
+                    s.stiffness = positive(self.num(p)?, "a stiffness")?;
+                }
+                "bend-stiffness" => {
+                    p.pos += 1;
+                    s.bend_stiffness = positive(self.num(p)?, "a stiffness")?;
+                }
+                "damping" => {
+                    p.pos += 1;
+                    s.damping = self.num(p)?.max(0.0);
+                }
+                "friction" => {
+                    p.pos += 1;
+                    s.friction = self.num(p)?.max(0.0);
+                }
+                "plastic" => {
+                    p.pos += 1;
+                    s.plastic = Some(positive(self.num(p)?, "a yield")?);
+                }
+                "ground" => {
+                    p.pos += 1;
+                    s.ground = Some(self.num(p)?);
+                }
+                "substeps" => {
+                    p.pos += 1;
+                    let n = self.num(p)?;
+                    if !((1.0..=10_000.0).contains(&n) && n.fract() == 0.0) {
+                        return Err(SceneError::at(
+                            file,
+                            at,
+                            "substeps is a whole number from 1 to 10000",
+                        ));
+                    }
+                    s.substeps = n as usize;
+                }
+                "mesh-size" => {
+                    p.pos += 1;
+                    size = Some(positive(self.num(p)?, "a mesh size")?);
+                }
+                "from" => {
+                    p.pos += 1;
+                    from = self.frame(p)?;
+                }
+                _ => break,
+            }
+        }
+        s.check().map_err(|e| {
+            SceneError::at(
+                file,
+                start.start..p.here().start.max(start.end),
+                e.to_string(),
+            )
+        })?;
+        let (mesh, size, extent) = self
+            .body_mesh(object, 3_000.0, size, &[])
+            .map_err(|e| SceneError::at(file, start.clone(), e))?;
+        let mut pin_ids = Vec::new();
+        for (q, at) in pins {
+            let (k, d) = mesh
+                .points
+                .iter()
+                .enumerate()
+                .map(|(k, m)| (k, m.distance(q)))
+                .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+            if d > 2.0 * size {
+                return Err(SceneError::at(
+                    file,
+                    at,
+                    format!(
+                        "this pin has no vertex of the body within {} (two mesh sizes)",
+                        crate::fmt::Num(2.0 * size)
+                    ),
+                ));
+            }
+            pin_ids.push(k as u32);
+        }
+        let (w, h) = extent;
+        let c = mesh.points.iter().fold(Point::new(0.0, 0.0), |a, q| {
+            Point::new(
+                a.x + q.x / mesh.points.len() as f64,
+                a.y + q.y / mesh.points.len() as f64,
+            )
+        });
+        let bounds = (
+            Point::new(c.x - 50.0 * w, c.y - 50.0 * h),
+            Point::new(c.x + 50.0 * w, c.y + 50.0 * h),
+        );
+        s.radius = 0.4 * size;
+        let body = vec![0; mesh.points.len()];
+        let sim = Sim::from_mesh(&mesh, body, &pin_ids, s, bounds)
+            .map_err(|e| SceneError::at(file, start.clone(), e.to_string()))?;
+        let rest = mesh.points.clone();
+        Ok((
+            DeformKind::Simulate {
+                mesh: Arc::new(mesh),
+                run: Arc::new(SimRun::new(sim)),
+                from,
+            },
+            rest,
+        ))
     }
 
     /// A deformer by name (the word before it names its kind).
@@ -502,7 +669,13 @@ impl Cx {
                 }
                 f.points
             }
-            DeformKind::Pull { .. } => unreachable!("pulls are keyed on their own line"),
+            DeformKind::Pull { .. } | DeformKind::Simulate { .. } => {
+                return Err(err(format!(
+                    "'{}' is a {}: it is not keyed with files",
+                    def.name,
+                    def.kind.name()
+                )))
+            }
         };
         let def = &mut self.scene.deformers[d];
         def.basis.push(Arc::new(pts));
