@@ -41,9 +41,33 @@ pub struct RubberArgs {
     /// w_bend: weight of the bending term (0: none).
     #[arg(long, default_value_t = 0.0, value_name = "W")]
     pub bend: f64,
-    /// w_spring: weight of the pull back to rest (0: none).
-    #[arg(long, default_value_t = 0.0, value_name = "W")]
-    pub spring: f64,
+    /// ARAP: w_spring, weight of the pull back to rest (default 0: none). Plate: K, the
+    /// handles' springs (default 100).
+    #[arg(long, value_name = "W")]
+    pub spring: Option<f64>,
+    /// The energy: arap (as-rigid-as-possible with the optional terms above) or plate (the
+    /// lecture's functional of the displacement from the handles' rigid motion: --kappa,
+    /// --sigma, --shear-modulus, --lambda, --spring, --gravity, --edge-force, --moment).
+    #[arg(long, default_value = "arap", value_parser = ["arap", "plate"])]
+    pub model: String,
+    /// Plate: κ, the bending rigidity.
+    #[arg(long, default_value_t = 1.0)]
+    pub kappa: f64,
+    /// Plate: σ, the Poisson ratio of the bending term (-1 to 0.5; no effect on linear elements).
+    #[arg(long, default_value_t = 0.3)]
+    pub sigma: f64,
+    /// Plate: G, the shear modulus of the stretching term.
+    #[arg(long, default_value_t = 1.0)]
+    pub shear_modulus: f64,
+    /// Plate: λ, Lamé's first parameter of the stretching term.
+    #[arg(long, default_value_t = 1.0)]
+    pub lambda: f64,
+    /// Plate: a force per unit length fx,fy on the boundary.
+    #[arg(long, value_name = "FX,FY", allow_hyphen_values = true)]
+    pub edge_force: Option<String>,
+    /// Plate: a moment about the body's centroid, carried by the boundary.
+    #[arg(long, default_value_t = 0.0)]
+    pub moment: f64,
     /// Gravity gx,gy acting on the sheet (per unit area), against --stiffness.
     #[arg(long, value_name = "GX,GY", allow_hyphen_values = true)]
     pub gravity: Option<String>,
@@ -72,24 +96,34 @@ pub struct RubberArgs {
     pub common: Common,
 }
 
-/// Runs `rubber`.
-pub fn run(args: RubberArgs) -> anyhow::Result<ExitCode> {
-    let gravity = match &args.gravity {
-        None => Vec2::new(0.0, 0.0),
+fn pair(flag: &str, text: Option<&String>) -> anyhow::Result<Vec2> {
+    match text {
+        None => Ok(Vec2::new(0.0, 0.0)),
         Some(text) => {
             let v: Vec<f64> = text
                 .split(',')
                 .filter_map(|s| s.trim().parse().ok())
                 .collect();
             if v.len() != 2 || v.iter().any(|x: &f64| !x.is_finite()) {
-                bail!("--gravity {text}: expected two finite numbers gx,gy");
+                bail!("{flag} {text}: expected two finite numbers x,y");
             }
-            Vec2::new(v[0], v[1])
+            Ok(Vec2::new(v[0], v[1]))
         }
-    };
+    }
+}
+
+/// Runs `rubber`.
+pub fn run(args: RubberArgs) -> anyhow::Result<ExitCode> {
+    let gravity = pair("--gravity", args.gravity.as_ref())?;
+    let edge_force = pair("--edge-force", args.edge_force.as_ref())?;
+    let plate = args.model == "plate";
+    let spring = args.spring.unwrap_or(if plate { 100.0 } else { 0.0 });
     for (flag, v, positive) in [
         ("--bend", args.bend, false),
-        ("--spring", args.spring, false),
+        ("--spring", spring, plate),
+        ("--kappa", args.kappa, false),
+        ("--shear-modulus", args.shear_modulus, false),
+        ("--lambda", args.lambda, false),
         ("--stiffness", args.stiffness, true),
         ("--tolerance", args.draw.tolerance, true),
     ] {
@@ -118,12 +152,22 @@ pub fn run(args: RubberArgs) -> anyhow::Result<ExitCode> {
         mesh_size: args.mesh_size,
         settings: RubberSettings {
             bend: args.bend,
-            spring: args.spring,
+            spring: if plate { 0.0 } else { spring },
             gravity,
             stiffness: args.stiffness,
             iterations: args.iterations as usize,
             tolerance: 1e-6,
         },
+        plate: plate.then_some(warpmorph::physics::PlateSettings {
+            kappa: args.kappa,
+            sigma: args.sigma,
+            shear: args.shear_modulus,
+            lambda: args.lambda,
+            spring,
+            gravity,
+            edge_force,
+            moment: args.moment,
+        }),
         tolerance: args.draw.tolerance,
         filter: args.draw.filter,
         background: args.draw.background,

@@ -8,7 +8,9 @@ use crate::geom::Point;
 use crate::io::points::PointFile;
 use crate::io::sequence::Frame as SeqFrame;
 use crate::map::{Map, PlanRequest};
-use crate::physics::{BodyError, BodyMesh, Carry, Rubber, RubberSettings};
+use crate::physics::{
+    plate_pose, BodyError, BodyMesh, Carry, PlateSettings, Rubber, RubberSettings,
+};
 use crate::raster::{draw, Filter, Sampling};
 use crate::shape::deform::deform_drawing;
 use crate::shape::render::render;
@@ -27,8 +29,10 @@ pub struct RubberJob {
     pub moved: PathBuf,
     /// Target edge length of the body mesh (default: a mesh of about 10 000 vertices).
     pub mesh_size: Option<f64>,
-    /// Energy weights and iterations.
+    /// Energy weights and iterations (ARAP).
     pub settings: RubberSettings,
+    /// The lecture's plate functional instead of ARAP, with its parameters.
+    pub plate: Option<PlateSettings>,
     /// SVG: how far a deformed outline may stray from the exact deformed shape.
     pub tolerance: f64,
     /// Reconstruction filter of images.
@@ -39,6 +43,32 @@ pub struct RubberJob {
     pub output: Output,
     /// Largest input, in pixels.
     pub max_pixels: u64,
+}
+
+/// What poses the mesh: the factored ARAP sheet, or the plate functional.
+enum Poser {
+    Arap(Box<Rubber>),
+    Plate(PlateSettings),
+}
+
+impl Poser {
+    fn new(mesh: &BodyMesh, job: &RubberJob) -> Result<Poser, Error> {
+        Ok(match job.plate {
+            Some(p) => Poser::Plate(p),
+            None => Poser::Arap(Box::new(
+                Rubber::new(mesh, &mesh.chosen, job.settings)
+                    .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?,
+            )),
+        })
+    }
+
+    fn pose(&self, mesh: &BodyMesh, handles: &[Point]) -> Result<Vec<Point>, Error> {
+        match self {
+            Poser::Arap(sheet) => Ok(sheet.solve(handles).points),
+            Poser::Plate(p) => plate_pose(mesh, &mesh.chosen, handles, *p)
+                .map_err(|e| Error::from(Invalid::Combination(e.to_string()))),
+        }
+    }
 }
 
 /// Target vertex count of the default mesh.
@@ -102,17 +132,16 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
             .unwrap_or_else(|| (area / DEFAULT_VERTICES).sqrt().max(0.5));
         let mesh = BodyMesh::from_polygons(&polygons, size, &rest.points)
             .map_err(|e| body_error(e, &rest))?;
-        let sheet = Rubber::new(&mesh, &mesh.chosen, job.settings)
-            .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
+        let poser = Poser::new(&mesh, job)?;
         let name = crate::io::display_name(&job.input);
-        let carry = |t: f64| {
-            Carry::new(
+        let carry = |t: f64| -> Result<Carry, Error> {
+            Ok(Carry::new(
                 mesh.points.clone(),
-                sheet.solve(&handles_at(t)).points,
+                poser.pose(&mesh, &handles_at(t))?,
                 mesh.triangles.clone(),
-            )
+            ))
         };
-        let full = carry(1.0);
+        let full = carry(1.0)?;
         if full.flipped() > 0 && !still {
             report.warn(&Warning::FoldedTriangles {
                 count: full.flipped(),
@@ -131,7 +160,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
             let d = if t <= 0.0 || still {
                 drawing.clone()
             } else {
-                let m = if t >= 1.0 { full.clone() } else { carry(t) };
+                let m = if t >= 1.0 { full.clone() } else { carry(t)? };
                 deform_drawing(&drawing, &m, job.tolerance)
                     .map_err(|e| Error::from(e).within(name.clone()))?
             };
@@ -155,8 +184,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
         .unwrap_or_else(|| ((w as f64 * h as f64) / DEFAULT_VERTICES).sqrt().max(1.0));
     let mesh = BodyMesh::from_image(w, h, alpha.as_deref(), size, &rest.points)
         .map_err(|e| body_error(e, &rest))?;
-    let sheet = Rubber::new(&mesh, &mesh.chosen, job.settings)
-        .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
+    let poser = Poser::new(&mesh, job)?;
     let source = super::inputs::source(&img);
     let sampling = Sampling {
         filter: job.filter,
@@ -169,7 +197,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
         }
         let carry = Carry::new(
             mesh.points.clone(),
-            sheet.solve(&handles_at(t)).points,
+            poser.pose(&mesh, &handles_at(t))?,
             mesh.triangles.clone(),
         );
         let plan = carry.plan(&request)?;

@@ -4,10 +4,12 @@
 
 pub mod body;
 pub mod carry;
+pub mod plate;
 pub mod rubber;
 pub mod sim;
 
 pub use body::{BodyError, BodyMesh, MAX_TRIANGLES};
 pub use carry::Carry;
+pub use plate::{plate_pose, PlateSettings};
 pub use rubber::{Pose, Rubber, RubberError, RubberSettings};
 pub use sim::{Link, Sim, SimError, SimRun, SimSettings, CHECKPOINT_EVERY};

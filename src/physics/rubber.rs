@@ -71,6 +71,16 @@ pub enum RubberError {
         /// Its value.
         value: f64,
     },
+    /// A parameter outside its range.
+    #[error("{what} must lie in {range}, got {value}")]
+    Range {
+        /// Which.
+        what: &'static str,
+        /// Its range.
+        range: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// The system cannot be factored.
     #[error("the rubber system cannot be factored (a degenerate mesh)")]
     Singular,

@@ -421,3 +421,47 @@ fn simulations_start_at_rest_are_deterministic_and_refuse_bad_settings() {
         );
     }
 }
+
+/// `--model plate`: runs, moves the image, and refuses a Poisson ratio out of range.
+#[test]
+fn the_plate_model_pulls_and_checks_its_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let astro = root().join("samples/astronaut.png");
+    let rest = root().join("samples/astronaut-arm-rest.txt");
+    let raised = root().join("samples/astronaut-arm-raised.txt");
+    let out = dir.path().join("p.png");
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "rubber",
+            astro.to_str().unwrap(),
+            "--handles",
+            rest.to_str().unwrap(),
+            raised.to_str().unwrap(),
+            "--model",
+            "plate",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        a.extend(extra);
+        run(&a)
+    };
+    let o = args(&[
+        "--kappa",
+        "2",
+        "--shear-modulus",
+        "3",
+        "--lambda",
+        "1",
+        "--spring",
+        "500",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(load(&out) != load(&astro));
+    std::fs::remove_file(&out).unwrap();
+    let o = args(&["--sigma", "2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("sigma (a Poisson ratio) must lie in -1..0.5")
+    );
+    assert!(!out.exists());
+}

@@ -398,6 +398,7 @@ fn a_rubber_sheet_in_a_scene_draws_what_rubber_draws() {
         moved: samples().join("astronaut-arm-raised.txt"),
         mesh_size: Some(10.0),
         settings: Default::default(),
+        plate: None,
         tolerance: 0.25,
         filter: warpmorph::Filter::Bilinear,
         background: None,
