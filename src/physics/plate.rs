@@ -17,7 +17,7 @@
 //! system, factored by faer's sparse Cholesky.
 
 use super::body::BodyMesh;
-use super::rubber::{cotangent_spokes, RubberError};
+use super::rubber::{cotangent_spokes, rigid_fit, RubberError};
 use crate::geom::{Point, Vec2};
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
@@ -57,28 +57,6 @@ impl Default for PlateSettings {
             moment: 0.0,
         }
     }
-}
-
-/// The rigid motion (rotation angle, rest centroid, moved centroid) fitted to the handles.
-fn rigid_fit(rest: &[Point], moved: &[Point]) -> (f64, Point, Point) {
-    let n = rest.len().max(1) as f64;
-    let c = |v: &[Point]| {
-        let (x, y) = v.iter().fold((0.0, 0.0), |(x, y), p| (x + p.x, y + p.y));
-        Point::new(x / n, y / n)
-    };
-    let (ca, cb) = (c(rest), c(moved));
-    let (mut s, mut k) = (0.0, 0.0);
-    for (p, q) in rest.iter().zip(moved) {
-        let (e, f) = (*p - ca, *q - cb);
-        k += e.dot(f);
-        s += e.cross(f);
-    }
-    let theta = if rest.len() < 2 || (s == 0.0 && k == 0.0) {
-        0.0
-    } else {
-        s.atan2(k)
-    };
-    (theta, ca, cb)
 }
 
 /// The pose of `mesh` under the plate functional with the handle vertices `handles` (at rest at

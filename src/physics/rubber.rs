@@ -183,12 +183,10 @@ fn lumped_mass(points: &[Point], triangles: &[[u32; 3]]) -> Vec<f64> {
     m
 }
 
-/// The best rotation taking `from` onto `to` (least squares, about their centroids).
-fn rigid_rotation(from: &[Point], to: &[Point]) -> f64 {
-    let n = from.len() as f64;
-    if from.len() < 2 {
-        return 0.0;
-    }
+/// The rigid motion taking `from` onto `to` in the least-squares sense: its rotation angle and
+/// the two centroids (0 when fewer than two points fix it).
+pub(crate) fn rigid_fit(from: &[Point], to: &[Point]) -> (f64, Point, Point) {
+    let n = from.len().max(1) as f64;
     let c = |v: &[Point]| {
         let (x, y) = v.iter().fold((0.0, 0.0), |(x, y), p| (x + p.x, y + p.y));
         Point::new(x / n, y / n)
@@ -200,11 +198,12 @@ fn rigid_rotation(from: &[Point], to: &[Point]) -> f64 {
         k += e.dot(f);
         s += e.cross(f);
     }
-    if s == 0.0 && k == 0.0 {
+    let theta = if from.len() < 2 || (s == 0.0 && k == 0.0) {
         0.0
     } else {
         s.atan2(k)
-    }
+    };
+    (theta, ca, cb)
 }
 
 fn rotate(v: Vec2, (s, c): (f64, f64)) -> Vec2 {
@@ -402,7 +401,7 @@ impl Rubber {
             .iter()
             .map(|&h| self.rest[h as usize])
             .collect();
-        let theta = rigid_rotation(&rest_h, at);
+        let (theta, _, _) = rigid_fit(&rest_h, at);
         let mut rot = vec![theta.sin_cos(); n];
         let mut energy = f64::INFINITY;
         let mut iterations = 0;
