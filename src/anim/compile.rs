@@ -867,6 +867,14 @@ impl Cx {
         Ok(f)
     }
 
+    /// `from frame A to frame B`.
+    fn frames_from_to(&mut self, p: &mut Parser) -> Result<(f64, f64), SceneError> {
+        self.expect_word(p, "from")?;
+        let a = self.frame(p)?;
+        self.expect_word(p, "to")?;
+        Ok((a, self.frame(p)?))
+    }
+
     fn style(&mut self, p: &mut Parser) -> Result<Option<Style>, SceneError> {
         let (mut fill, mut stroke, mut width) = (None, None, None);
         loop {
@@ -1185,10 +1193,7 @@ impl Cx {
         } else {
             return Err(p.error("expected to, by or by-factor"));
         };
-        self.expect_word(p, "from")?;
-        let a = self.frame(p)?;
-        self.expect_word(p, "to")?;
-        let b = self.frame(p)?;
+        let (a, b) = self.frames_from_to(p)?;
         let ease = self.optional_ease(p)?;
         self.end(p)?;
         self.scene
@@ -1205,10 +1210,7 @@ impl Cx {
         let pts: Vec<Point> = subs.iter().flat_map(|s| s.flatten(0.05)).collect();
         let path = MotionPath::new(pts)
             .ok_or_else(|| SceneError::at(place.0, at, "this path has no length"))?;
-        self.expect_word(p, "from")?;
-        let a = self.frame(p)?;
-        self.expect_word(p, "to")?;
-        let b = self.frame(p)?;
+        let (a, b) = self.frames_from_to(p)?;
         let (mut orient, mut ease) = (false, Ease::Linear);
         loop {
             if self.maybe_word(p, "orient") {
@@ -1257,11 +1259,8 @@ impl Cx {
         while exprs.len() < 4 {
             exprs.push(Expr::Num(0.0));
         }
-        let range = if self.maybe_word(p, "from") {
-            let a = self.frame(p)?;
-            self.expect_word(p, "to")?;
-            let b = self.frame(p)?;
-            Some((a, b))
+        let range = if matches!(p.peek(), Some(Token { tok: Tok::Word(w), .. }) if w == "from") {
+            Some(self.frames_from_to(p)?)
         } else {
             None
         };

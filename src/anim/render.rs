@@ -505,12 +505,9 @@ fn composite(dst: &mut Pixmap, src: &Pixmap, x: i32, y: i32) {
 /// Items drawn in order onto `pm`: shapes by the shape renderer, raster pixels composited,
 /// layers with an opacity drawn apart and composited as one (as the shape renderer does).
 fn paint_items(items: &[Arc<Item>], pm: &mut Pixmap) {
-    let (w, h) = (pm.width() as f32, pm.height() as f32);
     for it in items {
         match &**it {
-            Item::Shapes(shapes) => {
-                crate::shape::render::draw_onto(&Drawing::new(w, h, shapes.clone()), pm)
-            }
+            Item::Shapes(shapes) => crate::shape::render::draw_shapes_onto(shapes, pm),
             Item::Raster { pixels, x, y } => composite(pm, pixels, *x, *y),
             Item::Layer(op, inner) if *op >= 1.0 => paint_items(inner, pm),
             Item::Layer(op, inner) => {

@@ -110,24 +110,18 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
     } else {
         let img = load_image(&job.input, job.max_pixels)?;
         let (w, h) = img.image.dimensions();
-        let poly = if img.has_alpha {
-            let alpha: Vec<u8> = img.image.pixels().map(|p| p[3]).collect();
-            let size = job
-                .mesh_size
-                .unwrap_or(((w as f64 * h as f64) / DEFAULT_VERTICES).sqrt().max(1.0));
-            // The alpha region's outlines come from the body mesher itself.
-            let m = BodyMesh::from_image(w, h, Some(&alpha), size, &[])
-                .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
-            vec![boundary_of(&m)]
-        } else {
-            let (x1, y1) = (w as f64 - 1.0, h as f64 - 1.0);
-            vec![vec![vec![
-                Point::new(0.0, 0.0),
-                Point::new(x1.max(1e-3), 0.0),
-                Point::new(x1.max(1e-3), y1.max(1e-3)),
-                Point::new(0.0, y1.max(1e-3)),
-            ]]]
-        };
+        let alpha: Option<Vec<u8>> = img
+            .has_alpha
+            .then(|| img.image.pixels().map(|p| p[3]).collect());
+        let size = job
+            .mesh_size
+            .unwrap_or(((w as f64 * h as f64) / DEFAULT_VERTICES).sqrt().max(1.0));
+        let poly = vec![crate::physics::body::image_polygons(
+            w,
+            h,
+            alpha.as_deref(),
+            size,
+        )];
         (Content::Image(img), w, h, poly)
     };
     let area: f64 = polygons
@@ -249,43 +243,4 @@ fn polygon_area(p: &[Point]) -> f64 {
         .map(|i| p[i].x * p[(i + 1) % n].y - p[(i + 1) % n].x * p[i].y)
         .sum::<f64>()
         / 2.0
-}
-
-/// The boundary loops of a mesh (edges used by one triangle), as polygons.
-fn boundary_of(m: &BodyMesh) -> Vec<Vec<Point>> {
-    let mut count: std::collections::BTreeMap<(u32, u32), (u32, u32)> = Default::default();
-    for t in &m.triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let e = count.entry((a.min(b), a.max(b))).or_insert((0, 0));
-            e.0 += 1;
-            e.1 = if a < b { 0 } else { 1 };
-        }
-    }
-    let mut next: std::collections::BTreeMap<u32, u32> = Default::default();
-    for (&(a, b), &(n, dir)) in &count {
-        if n == 1 {
-            if dir == 0 {
-                next.insert(a, b);
-            } else {
-                next.insert(b, a);
-            }
-        }
-    }
-    let mut loops = Vec::new();
-    while let Some((&start, _)) = next.iter().next() {
-        let mut lp = vec![m.points[start as usize]];
-        let mut at = next.remove(&start).expect("a boundary edge");
-        while at != start {
-            lp.push(m.points[at as usize]);
-            match next.remove(&at) {
-                Some(n) => at = n,
-                None => break,
-            }
-        }
-        if lp.len() >= 3 {
-            loops.push(lp);
-        }
-    }
-    loops
 }

@@ -210,16 +210,7 @@ impl BodyMesh {
         size: f64,
         chosen: &[Point],
     ) -> Result<BodyMesh, BodyError> {
-        let (w, h) = (width as f64 - 1.0, height as f64 - 1.0);
-        let polygons = match alpha {
-            None => vec![vec![
-                Point::new(0.0, 0.0),
-                Point::new(w.max(1e-3), 0.0),
-                Point::new(w.max(1e-3), h.max(1e-3)),
-                Point::new(0.0, h.max(1e-3)),
-            ]],
-            Some(a) => alpha_outlines(width, height, a, (size / 2.0).clamp(1.0, 64.0)),
-        };
+        let polygons = image_polygons(width, height, alpha, size);
         BodyMesh::from_polygons(&polygons, size, chosen)
     }
 
@@ -255,6 +246,22 @@ impl BodyMesh {
         e.sort_unstable();
         e.dedup();
         e
+    }
+}
+
+/// The outlines of an image's body for a mesh of `size`: the frame through the corner pixel
+/// centres when `alpha` is `None` (opaque), else the region of pixels with alpha above 0
+/// traced on cells of half the mesh size.
+pub fn image_polygons(width: u32, height: u32, alpha: Option<&[u8]>, size: f64) -> Vec<Vec<Point>> {
+    let (w, h) = (width as f64 - 1.0, height as f64 - 1.0);
+    match alpha {
+        None => vec![vec![
+            Point::new(0.0, 0.0),
+            Point::new(w.max(1e-3), 0.0),
+            Point::new(w.max(1e-3), h.max(1e-3)),
+            Point::new(0.0, h.max(1e-3)),
+        ]],
+        Some(a) => alpha_outlines(width, height, a, (size / 2.0).clamp(1.0, 64.0)),
     }
 }
 

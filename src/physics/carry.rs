@@ -12,6 +12,13 @@ pub struct Carry {
     rest: Vec<Point>,
     moved: Vec<Point>,
     triangles: Vec<[u32; 3]>,
+    /// Rest triangles bucketed on a grid, for locating points (built on the first point: an
+    /// image drawn through the mesh never needs it).
+    grid: std::sync::OnceLock<Grid>,
+}
+
+#[derive(Clone, Debug)]
+struct Grid {
     origin: Point,
     cell: f64,
     dims: (usize, usize),
@@ -32,11 +39,46 @@ fn barycentric(t: [Point; 3], p: Point) -> Option<[f64; 3]> {
 impl Carry {
     /// The map taking `rest` (the mesh's vertices at rest) to `moved`.
     pub fn new(rest: Vec<Point>, moved: Vec<Point>, triangles: Vec<[u32; 3]>) -> Carry {
+        Carry {
+            rest,
+            moved,
+            triangles,
+            grid: std::sync::OnceLock::new(),
+        }
+    }
+
+    fn grid(&self) -> &Grid {
+        self.grid
+            .get_or_init(|| Grid::new(&self.rest, &self.triangles))
+    }
+
+    fn through(&self, k: usize, l: [f64; 3]) -> Point {
+        let d = self.triangles[k].map(|v| self.moved[v as usize]);
+        Point::new(
+            l[0] * d[0].x + l[1] * d[1].x + l[2] * d[2].x,
+            l[0] * d[0].y + l[1] * d[1].y + l[2] * d[2].y,
+        )
+    }
+
+    /// How many deformed triangles turn over.
+    pub fn flipped(&self) -> usize {
+        self.triangles
+            .iter()
+            .filter(|t| {
+                let [a, b, c] = t.map(|i| self.moved[i as usize]);
+                (b - a).cross(c - a) <= 0.0
+            })
+            .count()
+    }
+}
+
+impl Grid {
+    fn new(rest: &[Point], triangles: &[[u32; 3]]) -> Grid {
         let (mut lo, mut hi) = (
             Point::new(f64::INFINITY, f64::INFINITY),
             Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
         );
-        for p in &rest {
+        for p in rest {
             (lo.x, lo.y, hi.x, hi.y) = (lo.x.min(p.x), lo.y.min(p.y), hi.x.max(p.x), hi.y.max(p.y));
         }
         let n = triangles.len().max(1) as f64;
@@ -64,34 +106,12 @@ impl Carry {
                 }
             }
         }
-        Carry {
-            rest,
-            moved,
-            triangles,
+        Grid {
             origin: lo,
             cell,
             dims,
             buckets,
         }
-    }
-
-    fn through(&self, k: usize, l: [f64; 3]) -> Point {
-        let d = self.triangles[k].map(|v| self.moved[v as usize]);
-        Point::new(
-            l[0] * d[0].x + l[1] * d[1].x + l[2] * d[2].x,
-            l[0] * d[0].y + l[1] * d[1].y + l[2] * d[2].y,
-        )
-    }
-
-    /// How many deformed triangles turn over.
-    pub fn flipped(&self) -> usize {
-        self.triangles
-            .iter()
-            .filter(|t| {
-                let [a, b, c] = t.map(|i| self.moved[i as usize]);
-                (b - a).cross(c - a) <= 0.0
-            })
-            .count()
     }
 }
 
@@ -117,9 +137,10 @@ impl Map for Carry {
         if !p.is_finite() {
             return None;
         }
-        let (dx, dy) = self.dims;
-        let fi = ((p.x - self.origin.x) / self.cell).floor();
-        let fj = ((p.y - self.origin.y) / self.cell).floor();
+        let g = self.grid();
+        let (dx, dy) = g.dims;
+        let fi = ((p.x - g.origin.x) / g.cell).floor();
+        let fj = ((p.y - g.origin.y) / g.cell).floor();
         let ci = fi.clamp(0.0, (dx - 1) as f64) as isize;
         let cj = fj.clamp(0.0, (dy - 1) as f64) as isize;
         // Rings of buckets around the point's, until a triangle holds it or the nearest is
@@ -140,7 +161,7 @@ impl Map for Carry {
                     if i < 0 || j < 0 || i as usize >= dx || j as usize >= dy {
                         continue;
                     }
-                    for &k in &self.buckets[j as usize * dx + i as usize] {
+                    for &k in &g.buckets[j as usize * dx + i as usize] {
                         let t = self.triangles[k as usize].map(|v| self.rest[v as usize]);
                         let Some(l) = barycentric(t, p) else { continue };
                         let worst = l.iter().copied().fold(f64::INFINITY, f64::min);

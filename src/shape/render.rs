@@ -259,10 +259,16 @@ pub fn render(d: &Drawing, background: Option<Rgba>) -> RgbaImage {
     to_image(&pm)
 }
 
-/// Draws the drawing's shapes onto `pm` (of the drawing's canvas size) over what it holds,
-/// layer by layer, as [`render`] does.
-pub fn draw_onto(d: &Drawing, pm: &mut Pixmap) {
-    draw(d, pm)
+/// Draws shapes that are in no layer onto `pm` over what it holds, in order, as [`render`]
+/// draws them.
+pub fn draw_shapes_onto(shapes: &[Shape], pm: &mut Pixmap) {
+    for s in shapes {
+        debug_assert!(
+            s.layer.is_none(),
+            "a shape of a layer needs its drawing's layers"
+        );
+        draw_shape(s, pm);
+    }
 }
 
 /// Composites a premultiplied canvas-sized `layer` over `pm` with `opacity`, as a group with

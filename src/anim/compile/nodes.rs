@@ -157,10 +157,7 @@ impl Cx {
         } else {
             Correspond::Points { a: ca, b: cb }
         };
-        self.expect_word(p, "from")?;
-        let a = self.frame(p)?;
-        self.expect_word(p, "to")?;
-        let b = self.frame(p)?;
+        let (a, b) = self.frames_from_to(p)?;
         let (mut method, mut warp_ease, mut dissolve_ease, mut resize) =
             (None, Ease::Linear, Ease::Linear, Resize::No);
         loop {
@@ -325,10 +322,7 @@ impl Cx {
                 if power <= 0.0 {
                     return Err(SceneError::at(file, power_at, "a pull's power is positive"));
                 }
-                self.expect_word(p, "from")?;
-                let a = self.frame(p)?;
-                self.expect_word(p, "to")?;
-                let b = self.frame(p)?;
+                let (a, b) = self.frames_from_to(p)?;
                 let ease = self.optional_ease(p)?;
                 pull_keys = Some((by, a, b, ease));
                 (
@@ -701,10 +695,7 @@ impl Cx {
         }
         let (j, _) = self.deformer_set(d, p)?;
         if change {
-            self.expect_word(p, "from")?;
-            let a = self.frame(p)?;
-            self.expect_word(p, "to")?;
-            let b = self.frame(p)?;
+            let (a, b) = self.frames_from_to(p)?;
             let ease = self.optional_ease(p)?;
             self.end(p)?;
             self.scene.deformers[d].blend.change(j, a, b, ease, place);
