@@ -1,12 +1,16 @@
 //! Position error of the drawn TPS / MLS fields against the exact map, on the sample morph's
 //! midpoint (512²), measured on the drawn mesh's triangles (edge midpoints and centroids) and at
 //! every pixel, for the default adaptive sampling and for regular steps:
-//! `cargo bench --bench field_error` (a measurement, not a timing).
+//! `cargo bench --bench field_error` (a measurement, not a timing). Then the same for the
+//! feature-line field (the sample lines' midpoint, and 20 random lines at 1024²), and the table
+//! that chose the line weights' defaults.
 use warpmorph::geom::Point;
+use warpmorph::io::lines::{LineFile, Segment};
 use warpmorph::io::points::PointFile;
 use warpmorph::map::{interpolation_error, pixel_errors};
 use warpmorph::mesh::border_points;
 use warpmorph::warp::adaptive::{adaptive_plans, FIELD_TOLERANCE};
+use warpmorph::warp::lines::{line_plans, lines_at, LineField, LineParams};
 use warpmorph::warp::mls::MlsKind;
 use warpmorph::warp::scattered::{field_plan, Scattered, ScatteredMap};
 
@@ -55,6 +59,106 @@ fn main() {
                 e[e.len() * 99 / 100],
                 e.iter().sum::<f64>() / e.len() as f64
             );
+        }
+    }
+    lines(&root);
+}
+
+/// Max and 99.9 % per-pixel error of the adaptive plan of a line field.
+fn line_error(field: &LineField, size: (u32, u32)) -> (usize, f64, f64) {
+    let plan = line_plans(&[field], size).remove(0);
+    let mut e: Vec<f64> = pixel_errors(
+        (size.0 as usize, size.1 as usize),
+        &plan.dst,
+        &plan.src,
+        &plan.triangles,
+        |p| field.eval(p),
+    )
+    .into_iter()
+    .flatten()
+    .collect();
+    e.sort_by(f64::total_cmp);
+    (plan.dst.len(), e[e.len() - 1], e[e.len() * 999 / 1000])
+}
+
+fn lines(root: &std::path::Path) {
+    let read = |n: &str| LineFile::read(&root.join(n)).unwrap().segments;
+    let (a, b) = (read("astronaut.lines"), read("cat.lines"));
+    let mid = lines_at(&a, &b, 0.5);
+    let f = LineField::new(&mid, &a, LineParams::default());
+    let (n, max, p999) = line_error(&f, (512, 512));
+    println!("lines sample midpoint 512²: {n} nodes; pixels max {max:.3}, 99.9% {p999:.3}");
+    // 20 random lines at 1024², each end moved up to ±15 px (a fixed LCG: the same lines each run).
+    let mut seed = 0x2545F4914F6CDD1Du64;
+    let mut rnd = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut from = Vec::new();
+    let mut to = Vec::new();
+    for _ in 0..20 {
+        let p = Point::new(rnd() * 1023.0, rnd() * 1023.0);
+        let (ang, len) = (rnd() * std::f64::consts::TAU, 40.0 + rnd() * 160.0);
+        let q = Point::new(p.x + ang.cos() * len, p.y + ang.sin() * len);
+        let mut j = || Point::new((rnd() - 0.5) * 30.0, (rnd() - 0.5) * 30.0);
+        let (dp, dq) = (j(), j());
+        from.push(Segment::new(p, q));
+        to.push(Segment::new(
+            Point::new(p.x + dp.x, p.y + dp.y),
+            Point::new(q.x + dq.x, q.y + dq.y),
+        ));
+    }
+    let f = LineField::new(&to, &from, LineParams::default());
+    let (n, max, p999) = line_error(&f, (1024, 1024));
+    println!("lines 20 random 1024²: {n} nodes; pixels max {max:.3}, 99.9% {p999:.3}");
+    // The defaults: held-out features (the sample points no line passes through) carried by
+    // the field from the cat to the astronaut, and the share of pixels where the field folds.
+    let pts = |n: &str| PointFile::read(&root.join(n)).unwrap().points;
+    let (pa, pb) = (pts("astronaut.txt"), pts("cat.txt"));
+    let ends: Vec<Point> = a.iter().flat_map(|s| [s.p, s.q]).collect();
+    let held: Vec<usize> = (0..pa.len()).filter(|&i| !ends.contains(&pa[i])).collect();
+    println!(
+        "line weights on the sample (cat -> astronaut, {} held-out features):",
+        held.len()
+    );
+    for a_ in [0.1, 1.0, 3.0, 10.0, 30.0] {
+        for b_ in [1.0, 1.25, 1.5, 2.0] {
+            for p_ in [0.0, 0.5, 1.0] {
+                let f = LineField::new(
+                    &b,
+                    &a,
+                    LineParams {
+                        a: a_,
+                        b: b_,
+                        p: p_,
+                        paper_v: false,
+                    },
+                );
+                let err = held
+                    .iter()
+                    .map(|&i| f.eval(pb[i]).distance(pa[i]))
+                    .sum::<f64>()
+                    / held.len() as f64;
+                let mut folds = 0usize;
+                for y in (0..512).step_by(2) {
+                    for x in (0..512).step_by(2) {
+                        let c = Point::new(x as f64, y as f64);
+                        let (o, dx, dy) = (
+                            f.eval(c),
+                            f.eval(Point::new(c.x + 0.5, c.y)),
+                            f.eval(Point::new(c.x, c.y + 0.5)),
+                        );
+                        let det = (dx.x - o.x) * (dy.y - o.y) - (dx.y - o.y) * (dy.x - o.x);
+                        folds += (det <= 0.0) as usize;
+                    }
+                }
+                println!(
+                    "  a {a_:>4} b {b_:.1} p {p_:.1}: held-out error {err:6.2} px, folded {:.2} %",
+                    folds as f64 / (256.0 * 256.0) * 100.0
+                );
+            }
         }
     }
 }

@@ -141,6 +141,57 @@ fn dense_warps(c: &mut Criterion) {
         });
     }
 
+    // 20 feature-line pairs (Beier–Neely), each end moved up to ±15 px.
+    let lines_from: Vec<warpmorph::io::lines::Segment> = (0..20)
+        .map(|_| {
+            let p = Point::new(60.0 + rnd() * 900.0, 60.0 + rnd() * 900.0);
+            let a = rnd() * std::f64::consts::TAU;
+            let l = 40.0 + rnd() * 160.0;
+            warpmorph::io::lines::Segment::new(p, Point::new(p.x + a.cos() * l, p.y + a.sin() * l))
+        })
+        .collect();
+    let lines_to: Vec<warpmorph::io::lines::Segment> = lines_from
+        .iter()
+        .map(|s| {
+            let mut j =
+                |p: Point| Point::new(p.x + (rnd() - 0.5) * 30.0, p.y + (rnd() - 0.5) * 30.0);
+            warpmorph::io::lines::Segment::new(j(s.p), j(s.q))
+        })
+        .collect();
+    g.bench_function("lines_20_adaptive", |b| {
+        b.iter(|| {
+            pool.install(|| {
+                let warp = warpmorph::warp::lines::LinesWarp::new(
+                    lines_from.clone(),
+                    lines_to.clone(),
+                    Default::default(),
+                )
+                .unwrap();
+                warp_into(&warp, &settings)
+            })
+        })
+    });
+    // Optical flow both ways (what `morph --auto` computes first).
+    let moved_img = {
+        let m = warpmorph::warp::lines::LinesWarp::new(
+            lines_from.clone(),
+            lines_to.clone(),
+            Default::default(),
+        )
+        .unwrap();
+        warp_into(&m, &settings)
+    };
+    g.bench_function("flow_both_ways", |b| {
+        b.iter(|| {
+            pool.install(|| {
+                let s = warpmorph::flow::FlowSettings::default();
+                let f = warpmorph::flow::optical_flow(&img, &moved_img, &s).unwrap();
+                let g = warpmorph::flow::optical_flow(&moved_img, &img, &s).unwrap();
+                (f, g)
+            })
+        })
+    });
+
     // The sample morph's midpoint field (astronaut points -> half way to the cat's), 1024².
     let (_, pa) = scaled("astronaut", size);
     let (_, pb) = scaled("cat", size);

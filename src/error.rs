@@ -11,6 +11,12 @@ pub enum Error {
     /// A point file.
     #[error(transparent)]
     Points(#[from] crate::io::points::PointsError),
+    /// A line file.
+    #[error(transparent)]
+    Lines(#[from] crate::io::lines::LinesError),
+    /// Feature lines that do not make a warp.
+    #[error(transparent)]
+    LinesWarp(#[from] crate::warp::lines::LinesWarpError),
     /// A control-grid file.
     #[error(transparent)]
     Grid(#[from] crate::io::grid::GridError),

@@ -33,6 +33,7 @@ pub mod deform;
 pub mod diff;
 pub mod ease;
 pub mod error;
+pub mod flow;
 pub(crate) mod fmt;
 pub mod geom;
 pub(crate) mod guard;

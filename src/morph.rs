@@ -5,10 +5,13 @@
 //! through one triangulation (of the mean points) shared by every frame.
 
 use crate::ease::Ease;
+use crate::flow::Flow;
 use crate::geom::Point;
+use crate::io::lines::Segment;
 use crate::map::{ImageMesh, Plan, Timed};
 use crate::mesh::{border_points, Mesh, SetError};
 use crate::raster::{draw_blend, draw_layer, BlendSpace, DestMesh, Layer, Sampling, Source};
+use crate::warp::lines::{line_plans, lines_at, LineField, LineParams};
 use crate::warp::scattered::{Scattered, ScatteredMap};
 use image::RgbaImage;
 use rayon::prelude::*;
@@ -31,6 +34,86 @@ pub enum MorphMap {
         /// Node spacing of the drawn fields (1 = exact at every pixel).
         step: Option<usize>,
     },
+    /// Dense optical flow both ways (no points): A is carried forward by b(t)·F(A→B) and B
+    /// back by (1 - b(t))·F(B→A), each by a fine mesh over its image, and where only one side
+    /// sees a pixel (forward-backward consistency) that side is favoured.
+    Flow(Box<FlowMorph>),
+    /// Beier–Neely feature lines: `a[i]` in A is `b[i]` in B; in between, the lines move by
+    /// their midpoints, lengths and angles.
+    Lines {
+        /// Lines in A.
+        a: Vec<Segment>,
+        /// The same lines in B.
+        b: Vec<Segment>,
+        /// The weights.
+        params: LineParams,
+    },
+}
+
+/// The fields of a flow morph.
+#[derive(Clone, Debug)]
+pub struct FlowMorph {
+    /// A to B.
+    pub forward: Flow,
+    /// B to A.
+    pub backward: Flow,
+    /// Per pixel of A: whether its flow is consistent with the way back (else occluded).
+    pub seen_a: Vec<bool>,
+    /// Per pixel of B, the same.
+    pub seen_b: Vec<bool>,
+    /// Node spacing of the carrying meshes, pixels.
+    pub step: usize,
+}
+
+impl FlowMorph {
+    /// The morph fields of two flows (A to B and back).
+    pub fn new(forward: Flow, backward: Flow, step: usize) -> FlowMorph {
+        let seen_a = forward.consistent(&backward);
+        let seen_b = backward.consistent(&forward);
+        FlowMorph {
+            forward,
+            backward,
+            seen_a,
+            seen_b,
+            step: step.max(1),
+        }
+    }
+
+    /// The share of pixels of A and of B whose flow fails the consistency check.
+    pub fn inconsistent(&self) -> f64 {
+        let bad = self
+            .seen_a
+            .iter()
+            .chain(&self.seen_b)
+            .filter(|s| !**s)
+            .count();
+        bad as f64 / (self.seen_a.len() + self.seen_b.len()).max(1) as f64
+    }
+
+    /// A mesh over the image of `flow` whose nodes are moved by `k`·flow: the mesh (its nodes
+    /// the source positions) and the moved nodes.
+    fn carried(flow: &Flow, k: f64, step: usize) -> (ImageMesh, Vec<Point>) {
+        let mesh = ImageMesh::new(flow.w, flow.h, step);
+        let dst = mesh
+            .points
+            .iter()
+            .map(|p| {
+                let (u, v) = flow.sample(p.x as f32, p.y as f32);
+                Point::new(p.x + k * u as f64, p.y + k * v as f64)
+            })
+            .collect();
+        (mesh, dst)
+    }
+}
+
+/// A picture of which pixels are seen: opaque white where seen, opaque black where not.
+fn seen_picture(seen: &[bool], w: u32, h: u32) -> RgbaImage {
+    let mut img = RgbaImage::new(w, h);
+    for (p, s) in img.pixels_mut().zip(seen) {
+        let v = if *s { 255 } else { 0 };
+        *p = image::Rgba([v, v, v, 255]);
+    }
+    img
 }
 
 /// How a morph is rendered.
@@ -178,14 +261,39 @@ impl Morph {
                 };
                 self.layers(mesh, &m.points_a, &m.points_b, d, out);
             }
-            MorphMap::Scattered { a, b, method, step } => {
-                // The ends are the inputs themselves (the fitted identity would only come close).
-                if bt == 0.0 && d == 0.0 {
-                    out.copy_from_slice(self.a.image());
+            MorphMap::Flow(fm) => {
+                if self.copy_end(bt, d, out) {
                     return;
                 }
-                if bt == 1.0 && d == 1.0 {
-                    out.copy_from_slice(self.b.image());
+                self.flow_frame(fm, bt, d, out);
+            }
+            MorphMap::Lines { a, b, params } => {
+                if self.copy_end(bt, d, out) {
+                    return;
+                }
+                let dst = lines_at(a, b, bt);
+                let fa = (d < 1.0).then(|| LineField::new(&dst, a, *params));
+                let fb = (d > 0.0).then(|| LineField::new(&dst, b, *params));
+                let fields: Vec<&LineField> =
+                    [fa.as_ref(), fb.as_ref()].into_iter().flatten().collect();
+                let mut plans = line_plans(&fields, out.dimensions()).into_iter();
+                let sa = fa
+                    .map(|_| plans.next().expect("A's plan"))
+                    .unwrap_or_default();
+                let sb = fb
+                    .map(|_| plans.next().expect("B's plan"))
+                    .unwrap_or_default();
+                let shared = if sa.dst.is_empty() { &sb } else { &sa };
+                let mesh = DestMesh {
+                    dst: &shared.dst,
+                    triangles: &shared.triangles,
+                    lattice: None,
+                };
+                self.layers(mesh, &sa.src, &sb.src, d, out);
+            }
+            MorphMap::Scattered { a, b, method, step } => {
+                // The ends are the inputs themselves (the fitted identity would only come close).
+                if self.copy_end(bt, d, out) {
                     return;
                 }
                 let dst: Vec<Point> = a.iter().zip(b).map(|(p, q)| p.lerp(*q, bt)).collect();
@@ -251,6 +359,105 @@ impl Morph {
                 self.layers(mesh, &sa, &sb, d, out);
             }
         }
+    }
+
+    /// At an end (nothing moved and nothing mixed, or everything), the input itself copied
+    /// into `out`: whether it was.
+    fn copy_end(&self, bt: f64, d: f32, out: &mut RgbaImage) -> bool {
+        if bt == 0.0 && d == 0.0 {
+            out.copy_from_slice(self.a.image());
+        } else if bt == 1.0 && d == 1.0 {
+            out.copy_from_slice(self.b.image());
+        } else {
+            return false;
+        }
+        true
+    }
+
+    /// A flow morph's frame: each side carried by its mesh, with its seen-mask carried the same
+    /// way, mixed with weights (1 - d)·(ε + seen_a) and d·(ε + seen_b) where both cover.
+    fn flow_frame(&self, fm: &FlowMorph, bt: f64, d: f32, out: &mut RgbaImage) {
+        let (w, h) = out.dimensions();
+        let s = &self.settings;
+        let side = |flow: &Flow, k: f64, source: &Source, seen: &[bool]| {
+            let (mesh, dst) = FlowMorph::carried(flow, k, fm.step);
+            let dm = DestMesh {
+                dst: &dst,
+                triangles: &mesh.triangles,
+                lattice: None,
+            };
+            let layer = |src: &Source| {
+                let mut img = RgbaImage::new(w, h);
+                let l = Layer {
+                    source: src,
+                    src: &mesh.points,
+                };
+                draw_layer(l, dm, s.sampling, &mut img);
+                img
+            };
+            let seen_src = Source::owned(seen_picture(seen, w, h));
+            (layer(source), layer(&seen_src))
+        };
+        let blank = || (RgbaImage::new(w, h), RgbaImage::new(w, h));
+        let (ia, va) = if d < 1.0 {
+            side(&fm.forward, bt, &self.a, &fm.seen_a)
+        } else {
+            blank()
+        };
+        let (ib, vb) = if d > 0.0 {
+            side(&fm.backward, 1.0 - bt, &self.b, &fm.seen_b)
+        } else {
+            blank()
+        };
+        let linear = s.blend == BlendSpace::Linear;
+        let to_lin = |c: u8| {
+            let v = c as f32 / 255.0;
+            if linear {
+                crate::raster::srgb_to_linear(v)
+            } else {
+                v
+            }
+        };
+        let from_lin = |v: f32| {
+            let v = if linear {
+                crate::raster::linear_to_srgb(v)
+            } else {
+                v
+            };
+            (v * 255.0).round().clamp(0.0, 255.0) as u8
+        };
+        let row_len = 4 * w as usize;
+        out.par_chunks_mut(row_len)
+            .enumerate()
+            .for_each(|(y, row)| {
+                let at = |img: &RgbaImage, x: usize| {
+                    let k = y * row_len + 4 * x;
+                    let r = &img.as_raw()[k..k + 4];
+                    [r[0], r[1], r[2], r[3]]
+                };
+                for (x, px) in row.chunks_exact_mut(4).enumerate() {
+                    let (pa, pb) = (at(&ia, x), at(&ib, x));
+                    let (sa, sb) = (at(&va, x), at(&vb, x));
+                    // Coverage from the seen-masks' alpha, visibility from their grey.
+                    let wa = (1.0 - d) * (sa[3] as f32 / 255.0) * (0.05 + sa[0] as f32 / 255.0);
+                    let wb = d * (sb[3] as f32 / 255.0) * (0.05 + sb[0] as f32 / 255.0);
+                    let total = wa + wb;
+                    if total <= 0.0 {
+                        // Neither side reaches this pixel: the nearer one in time.
+                        px.copy_from_slice(if d < 0.5 { &pa } else { &pb });
+                        continue;
+                    }
+                    let (fa, fb) = (wa / total, wb / total);
+                    let alpha = fa * pa[3] as f32 + fb * pb[3] as f32;
+                    for c in 0..3 {
+                        // Mixed premultiplied.
+                        let m =
+                            fa * to_lin(pa[c]) * pa[3] as f32 + fb * to_lin(pb[c]) * pb[3] as f32;
+                        px[c] = if alpha > 0.0 { from_lin(m / alpha) } else { 0 };
+                    }
+                    px[3] = alpha.round().clamp(0.0, 255.0) as u8;
+                }
+            });
     }
 
     /// Draws A through `src_a` and B through `src_b` (each only where its weight is not 0).

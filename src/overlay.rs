@@ -153,11 +153,7 @@ pub fn draw_overlay(
     labels: Labels,
 ) -> (RgbaImage, usize) {
     let (w, h) = image.dimensions();
-    let mut pm = Pixmap::new(w, h).expect("non-empty image");
-    for (dst, src) in pm.pixels_mut().iter_mut().zip(image.pixels()) {
-        let c = tiny_skia::ColorU8::from_rgba(src[0], src[1], src[2], src[3]);
-        *dst = c.premultiply();
-    }
+    let mut pm = pixmap_of(image);
     let scale = (w.min(h) as f32 / 512.0).max(0.5);
     let mesh_paint = |tris: &[[u32; 3]], color: Color, width: f32, pm: &mut Pixmap| {
         let mut pb = PathBuilder::new();
@@ -226,6 +222,84 @@ pub fn draw_overlay(
         to_image(&pm),
         if labels == Labels::Off { 0 } else { unnumbered },
     )
+}
+
+/// Draws feature lines over `image`: each segment from its start (a dot) to its end (an
+/// arrowhead), numbered at its midpoint as `labels` says; returns the picture and how many
+/// lines were left unnumbered.
+pub fn draw_lines(
+    image: &RgbaImage,
+    segments: &[crate::io::lines::Segment],
+    labels: Labels,
+) -> (RgbaImage, usize) {
+    let (w, h) = image.dimensions();
+    let mut pm = pixmap_of(image);
+    let scale = (w.min(h) as f32 / 512.0).max(0.5);
+    let mut pb = PathBuilder::new();
+    for s in segments {
+        let (a, b) = (to_svg_units(s.p), to_svg_units(s.q));
+        pb.move_to(a.0, a.1);
+        pb.line_to(b.0, b.1);
+        // The arrowhead: two strokes back from the end at ±25°.
+        let (dx, dy) = (a.0 - b.0, a.1 - b.1);
+        let len = (dx * dx + dy * dy).sqrt().max(1e-6);
+        let head = (7.0 * scale).min(len / 2.0);
+        for ang in [0.44f32, -0.44] {
+            let (c, sn) = (ang.cos(), ang.sin());
+            let (ux, uy) = ((dx * c - dy * sn) / len, (dx * sn + dy * c) / len);
+            pb.move_to(b.0, b.1);
+            pb.line_to(b.0 + ux * head, b.1 + uy * head);
+        }
+    }
+    if let Some(path) = pb.finish() {
+        for (color, width) in [
+            (Color::from_rgba8(0, 0, 0, 140), 3.2),
+            (Color::from_rgba8(255, 120, 220, 255), 1.6),
+        ] {
+            let stroke = Stroke {
+                width: width * scale,
+                line_cap: tiny_skia::LineCap::Round,
+                ..Stroke::default()
+            };
+            pm.stroke_path(&path, &paint(color), &stroke, Transform::identity(), None);
+        }
+    }
+    for s in segments {
+        let (x, y) = to_svg_units(s.p);
+        if let Some(dot) = PathBuilder::from_circle(x, y, 2.5 * scale) {
+            pm.fill_path(
+                &dot,
+                &paint(Color::from_rgba8(255, 220, 0, 255)),
+                FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
+        }
+    }
+    let mids: Vec<(f32, f32)> = segments
+        .iter()
+        .map(|s| to_svg_units(s.p.midpoint(s.q)))
+        .collect();
+    let places = place_labels(&mids, mids.len(), labels, (w, h), scale);
+    for (i, place) in places.iter().enumerate() {
+        if let Some((x, y)) = place {
+            label(&mut pm, &(i + 1).to_string(), *x, *y, scale);
+        }
+    }
+    let unnumbered = places.iter().filter(|p| p.is_none()).count();
+    (
+        to_image(&pm),
+        if labels == Labels::Off { 0 } else { unnumbered },
+    )
+}
+
+/// The image as a premultiplied pixmap to draw on.
+fn pixmap_of(image: &RgbaImage) -> Pixmap {
+    let mut pm = Pixmap::new(image.width(), image.height()).expect("non-empty image");
+    for (dst, src) in pm.pixels_mut().iter_mut().zip(image.pixels()) {
+        *dst = tiny_skia::ColorU8::from_rgba(src[0], src[1], src[2], src[3]).premultiply();
+    }
+    pm
 }
 
 /// Writes `text` (digits) with its top-left at (x, y), white on a dark box.

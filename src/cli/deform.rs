@@ -247,7 +247,11 @@ fn specs(args: &DeformArgs, m: &clap::ArgMatches) -> anyhow::Result<Vec<Deformer
 pub fn run(args: DeformArgs, matches: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
     let deformers = specs(&args, matches)?;
     if args.from.is_some() || args.from_grid.is_some() {
-        args.method.warn_unused(args.from_grid.is_some());
+        args.method.warn_unused(if args.from_grid.is_some() {
+            warpmorph::ops::Inputs::Grids
+        } else {
+            warpmorph::ops::Inputs::Points
+        });
     } else if args.method.method.is_some() {
         super::warn_flags("--method applies to a warp of --from/--to or --from-grid/--to-grid; it is ignored here");
     }

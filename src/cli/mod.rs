@@ -4,6 +4,7 @@
 
 pub mod deform;
 pub mod diff;
+pub mod flow;
 pub mod grid;
 pub mod morph;
 pub mod overlay;
@@ -52,6 +53,7 @@ pub enum Command {
     Deform(deform::DeformArgs),
     Rubber(rubber::RubberArgs),
     Simulate(simulate::SimulateArgs),
+    Flow(flow::FlowArgs),
     Tween(tween::TweenArgs),
     Align(tween::AlignArgs),
     Animate(scene::SceneArgs),
@@ -116,6 +118,8 @@ pub enum MethodName {
     MlsSimilarity,
     /// Moving least squares, local rotations (as rigid as possible).
     MlsRigid,
+    /// Beier–Neely feature lines (line files: --from-lines/--to-lines, --lines-a/--lines-b).
+    Lines,
 }
 
 impl From<MethodName> for Method {
@@ -127,6 +131,7 @@ impl From<MethodName> for Method {
             MethodName::MlsAffine => Method::MlsAffine,
             MethodName::MlsSimilarity => Method::MlsSimilarity,
             MethodName::MlsRigid => Method::MlsRigid,
+            MethodName::Lines => Method::Lines,
         }
     }
 }
@@ -160,6 +165,36 @@ pub struct MethodArgs {
     /// bends). README has the error table of regular steps.
     #[arg(long, value_name = "PX", value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub grid_step: Option<u32>,
+    /// Feature-line weight a (> 0) in w = (length^p / (a + dist))^b: how closely pixels next to
+    /// a line follow it.
+    #[arg(
+        long,
+        default_value_t = 30.0,
+        value_name = "PX",
+        allow_negative_numbers = true
+    )]
+    pub line_a: f64,
+    /// Feature-line weight b (>= 0): how fast a line's pull falls off with distance.
+    #[arg(
+        long,
+        default_value_t = 2.0,
+        value_name = "B",
+        allow_negative_numbers = true
+    )]
+    pub line_b: f64,
+    /// Feature-line weight p (>= 0): how much more a longer line weighs.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "P",
+        allow_negative_numbers = true
+    )]
+    pub line_p: f64,
+    /// Keep the distance across a line in pixels as Beier and Neely's paper does (one line then
+    /// scales the image along itself only), instead of scaling it with the line's length (one
+    /// line moved by a similarity moves the image by that similarity).
+    #[arg(long)]
+    pub line_paper_v: bool,
 }
 
 impl MethodArgs {
@@ -170,8 +205,8 @@ impl MethodArgs {
 
     /// Warns of the options that the method (resolved as the job will resolve it) does not
     /// use.
-    pub fn warn_unused(&self, grids: bool) {
-        let Ok(m) = Method::resolve(self.method(), grids) else {
+    pub fn warn_unused(&self, inputs: warpmorph::ops::Inputs) {
+        let Ok(m) = Method::resolve(self.method(), inputs) else {
             return;
         };
         let mls = matches!(
@@ -184,8 +219,14 @@ impl MethodArgs {
         if self.alpha != 1.0 && !mls {
             warn_flags("--alpha applies to the mls methods only; it is ignored here");
         }
-        if self.grid_step.is_some() && !(mls || m == Method::Tps) {
-            warn_flags("--grid-step applies to --method tps and mls; it is ignored here");
+        if self.grid_step.is_some() && !(mls || m == Method::Tps || m == Method::Lines) {
+            warn_flags("--grid-step applies to --method tps, mls and lines; it is ignored here");
+        }
+        let defaults = warpmorph::warp::lines::LineParams::default();
+        if m != Method::Lines
+            && (self.line_a != defaults.a || self.line_b != defaults.b || self.line_p != defaults.p)
+        {
+            warn_flags("--line-a, --line-b and --line-p apply to --method lines only; they are ignored here");
         }
     }
 
@@ -195,6 +236,12 @@ impl MethodArgs {
             smooth: self.smooth,
             alpha: self.alpha,
             step: self.grid_step.map(|s| s as usize),
+            lines: warpmorph::warp::lines::LineParams {
+                a: self.line_a,
+                b: self.line_b,
+                p: self.line_p,
+                paper_v: self.line_paper_v,
+            },
         }
     }
 }
@@ -327,6 +374,7 @@ impl AnimateArgs {
 pub fn correspond(
     points: (&Option<PathBuf>, &Option<PathBuf>),
     grids: (&Option<PathBuf>, &Option<PathBuf>),
+    lines: (&Option<PathBuf>, &Option<PathBuf>),
 ) -> anyhow::Result<warpmorph::ops::Correspond> {
     use warpmorph::ops::Correspond;
     Ok(match (grids, points) {
@@ -334,11 +382,15 @@ pub fn correspond(
             a: a.clone(),
             b: b.clone(),
         },
+        _ if lines.0.is_some() && lines.1.is_some() => Correspond::Lines {
+            a: lines.0.clone().expect("checked"),
+            b: lines.1.clone().expect("checked"),
+        },
         (_, (Some(a), Some(b))) => Correspond::Points {
             a: a.clone(),
             b: b.clone(),
         },
-        _ => anyhow::bail!("give two point files, or two grid files"),
+        _ => anyhow::bail!("give two point files, two grid files or two line files"),
     })
 }
 
@@ -500,6 +552,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
         ),
         Command::Rubber(a) => rubber::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Flow(a) => flow::run(a),
         Command::Tween(a) => tween::run(a),
         Command::Align(a) => tween::run_align(a),
         Command::Animate(a) => scene::run(a),

@@ -18,7 +18,7 @@ use warpmorph::{BlendSpace, Ease, MorphSettings};
 #[derive(Args, Debug)]
 #[command(
     allow_negative_numbers = true,
-    after_help = "Examples:\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt \\\n      --frames 30 --out frames/\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt \\\n      --at 0.5 -o mid.png\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt \\\n      --frames 300 --slice 100..199 --out part/"
+    after_help = "Examples:\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt \\\n      --frames 30 --out frames/\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt \\\n      --at 0.5 -o mid.png\n  warpmorph morph a.png b.png --points-a a.txt --points-b b.txt \\\n      --frames 300 --slice 100..199 --out part/\n  warpmorph morph a.png b.png --method lines --lines-a a.lines \\\n      --lines-b b.lines --frames 30 --out frames/\n  warpmorph morph a.png b.png --auto --frames 30 --out frames/"
 )]
 pub struct MorphArgs {
     /// Image A (t = 0).
@@ -26,11 +26,23 @@ pub struct MorphArgs {
     /// Image B (t = 1), of A's size unless --resize.
     pub b: PathBuf,
     /// Feature points in A.
-    #[arg(long, value_name = "FILE", required_unless_present_any = ["grid_a", "grid_b"])]
+    #[arg(long, value_name = "FILE", required_unless_present_any = ["grid_a", "grid_b", "lines_a", "lines_b", "auto"])]
     pub points_a: Option<PathBuf>,
     /// The same features in B, in the same order.
-    #[arg(long, value_name = "FILE", required_unless_present_any = ["grid_a", "grid_b"])]
+    #[arg(long, value_name = "FILE", required_unless_present_any = ["grid_a", "grid_b", "lines_a", "lines_b", "auto"])]
     pub points_b: Option<PathBuf>,
+    /// No points: find the correspondence by dense optical flow both ways (A is carried along
+    /// the flow A→B, B back along B→A, occlusions found by forward-backward consistency). For
+    /// the same subject moved or bent between the two images; different subjects are warned
+    /// about (points or lines serve them better).
+    #[arg(long, conflicts_with_all = ["points_a", "points_b", "grid_a", "grid_b", "lines_a", "lines_b", "method"])]
+    pub auto: bool,
+    /// Feature lines in A, `x1 y1 x2 y2` a line (method lines, Beier–Neely).
+    #[arg(long, value_name = "FILE", requires = "lines_b", conflicts_with_all = ["points_a", "points_b", "grid_a", "grid_b"])]
+    pub lines_a: Option<PathBuf>,
+    /// The same lines in B, in the same order.
+    #[arg(long, value_name = "FILE", requires = "lines_a")]
+    pub lines_b: Option<PathBuf>,
     /// Control grid over A (method mesh).
     #[arg(long, value_name = "FILE", requires = "grid_b", conflicts_with_all = ["points_a", "points_b"])]
     pub grid_a: Option<PathBuf>,
@@ -101,10 +113,15 @@ pub enum ResizeArg {
 
 /// Runs `warpmorph morph`.
 pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
-    let correspond = super::correspond(
-        (&args.points_a, &args.points_b),
-        (&args.grid_a, &args.grid_b),
-    )?;
+    let correspond = if args.auto {
+        warpmorph::ops::Correspond::Flow
+    } else {
+        super::correspond(
+            (&args.points_a, &args.points_b),
+            (&args.grid_a, &args.grid_b),
+            (&args.lines_a, &args.lines_b),
+        )?
+    };
     let output = match (args.at, &args.output) {
         (Some(t), Some(path)) => Output::Image {
             path: path.clone(),
@@ -145,7 +162,7 @@ pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
         output,
         max_pixels: args.common.max_pixels,
     };
-    args.method.warn_unused(args.grid_a.is_some());
+    args.method.warn_unused(job.correspond.inputs());
     run_job(&args.common, "morphing", |r| morph(&job, r))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -16,14 +16,18 @@ use warpmorph::overlay::Labels;
 #[derive(Args, Debug)]
 #[command(
     allow_negative_numbers = true,
-    after_help = "Example:\n  warpmorph overlay a.png --points a.txt --points-b b.txt -o mesh.png"
+    after_help = "Examples:\n  warpmorph overlay a.png --points a.txt --points-b b.txt -o mesh.png\n  warpmorph overlay a.png --lines a.lines -o lines.png"
 )]
 pub struct OverlayArgs {
     /// The image.
     pub image: PathBuf,
     /// Its points.
+    #[arg(long, value_name = "FILE", required_unless_present = "lines")]
+    pub points: Option<PathBuf>,
+    /// Its feature lines (`x1 y1 x2 y2` a line): each drawn from a dot at its start to an
+    /// arrowhead at its end, numbered at its middle.
     #[arg(long, value_name = "FILE")]
-    pub points: PathBuf,
+    pub lines: Option<PathBuf>,
     /// The corresponding points of the other image of a morph.
     #[arg(long, value_name = "FILE")]
     pub points_b: Option<PathBuf>,
@@ -57,6 +61,7 @@ pub fn run(args: OverlayArgs) -> anyhow::Result<ExitCode> {
     let job = OverlayJob {
         image: args.image.clone(),
         points: args.points.clone(),
+        lines: args.lines.clone(),
         points_b: args.points_b.clone(),
         border: !args.no_border,
         labels: match args.labels {

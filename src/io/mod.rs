@@ -4,6 +4,7 @@
 pub mod atomic;
 pub mod grid;
 pub mod image;
+pub mod lines;
 pub mod points;
 pub mod sequence;
 

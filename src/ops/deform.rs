@@ -195,12 +195,25 @@ fn build_chain(
                 options,
                 border,
             } => {
-                let method = Method::resolve(*method, correspond.is_grids())?;
+                let method = Method::resolve(*method, correspond.inputs())?;
                 let scattered = method.scattered(options)?;
                 match correspond {
                     Correspond::Grids { a, b } => {
                         let (ga, gb) = read_grids(a, b, |p| p, &super::Silent)?;
                         chain.push(Box::new(SplineWarp::new(ga.grid, gb.grid)?));
+                    }
+                    Correspond::Flow => return Err(Invalid::Combination(
+                        "optical flow is a morph option; a deformer needs points, grids or lines"
+                            .into(),
+                    )
+                    .into()),
+                    Correspond::Lines { a, b } => {
+                        let (la, lb) = crate::io::lines::LineFile::read_pair(a, b)?;
+                        chain.push(Box::new(crate::warp::lines::LinesWarp::new(
+                            la.segments,
+                            lb.segments,
+                            options.lines,
+                        )?));
                     }
                     Correspond::Points { a, b } => {
                         let mut c = read_points(a, b)?;

@@ -23,12 +23,31 @@ pub enum Correspond {
         /// The same grid over the second.
         b: PathBuf,
     },
+    /// No files: dense optical flow both ways finds the correspondence (morphs only).
+    Flow,
+    /// Two line files: the same feature lines in the same order.
+    Lines {
+        /// Lines in the first image.
+        a: PathBuf,
+        /// The same lines in the second.
+        b: PathBuf,
+    },
 }
 
 impl Correspond {
     /// Whether the correspondence is a pair of grids.
     pub fn is_grids(&self) -> bool {
         matches!(self, Correspond::Grids { .. })
+    }
+
+    /// The kind of files.
+    pub fn inputs(&self) -> super::Inputs {
+        match self {
+            Correspond::Points { .. } => super::Inputs::Points,
+            Correspond::Grids { .. } => super::Inputs::Grids,
+            Correspond::Lines { .. } => super::Inputs::Lines,
+            Correspond::Flow => super::Inputs::Flow,
+        }
     }
 }
 

@@ -6,6 +6,7 @@
 mod animate;
 mod deform;
 mod diff;
+pub mod flow;
 mod grid;
 mod inputs;
 mod morph;
@@ -68,6 +69,19 @@ impl Report for Collect {
     }
 }
 
+/// What kind of correspondence files a job was given.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Inputs {
+    /// Two point files.
+    Points,
+    /// Two control-grid files.
+    Grids,
+    /// Two line files.
+    Lines,
+    /// None: optical flow.
+    Flow,
+}
+
 /// How correspondences move the pixels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
@@ -83,6 +97,8 @@ pub enum Method {
     MlsSimilarity,
     /// Moving least squares, local rotations (as rigid as possible).
     MlsRigid,
+    /// Beier–Neely feature lines (line files, not points).
+    Lines,
 }
 
 /// The settings of the smooth-field methods.
@@ -94,6 +110,8 @@ pub struct MethodOptions {
     pub alpha: f64,
     /// Node spacing of the drawn field, in pixels (default per method).
     pub step: Option<usize>,
+    /// The weights of feature lines.
+    pub lines: crate::warp::lines::LineParams,
 }
 
 impl Default for MethodOptions {
@@ -102,19 +120,21 @@ impl Default for MethodOptions {
             smooth: 0.0,
             alpha: 1.0,
             step: None,
+            lines: crate::warp::lines::LineParams::default(),
         }
     }
 }
 
 impl Method {
     /// Every method's name, as the command line and scene scripts write it.
-    pub const NAMES: [&'static str; 6] = [
+    pub const NAMES: [&'static str; 7] = [
         "triangles",
         "mesh",
         "tps",
         "mls-affine",
         "mls-similarity",
         "mls-rigid",
+        "lines",
     ];
 
     /// The method named `s` (one of [`Method::NAMES`]).
@@ -126,23 +146,43 @@ impl Method {
             Method::MlsAffine,
             Method::MlsSimilarity,
             Method::MlsRigid,
+            Method::Lines,
         ];
         Method::NAMES.iter().position(|n| *n == s).map(|i| all[i])
     }
 
     /// The method to use: the one asked for (checked against the inputs), else triangles for
     /// points and mesh for grids. This one resolver serves every operation.
-    pub fn resolve(asked: Option<Method>, grids: bool) -> Result<Method, Invalid> {
-        let m = asked.unwrap_or(if grids {
-            Method::Mesh
-        } else {
-            Method::Triangles
+    pub fn resolve(asked: Option<Method>, inputs: Inputs) -> Result<Method, Invalid> {
+        if inputs == Inputs::Flow {
+            return match asked {
+                None => Ok(Method::Triangles),
+                Some(_) => Err(Invalid::Method(
+                    "--auto finds its own correspondence by optical flow; --method does not apply",
+                )),
+            };
+        }
+        let m = asked.unwrap_or(match inputs {
+            Inputs::Flow => Method::Triangles,
+            Inputs::Grids => Method::Mesh,
+            Inputs::Lines => Method::Lines,
+            Inputs::Points => Method::Triangles,
         });
-        if grids != (m == Method::Mesh) {
-            return Err(Invalid::Method(if grids {
-                "grid files go with the mesh method; the other methods read point files"
-            } else {
-                "the mesh method reads control grids: give two grid files (see `warpmorph grid`)"
+        let wants = match m {
+            Method::Mesh => Inputs::Grids,
+            Method::Lines => Inputs::Lines,
+            _ => Inputs::Points,
+        };
+        if wants != inputs {
+            return Err(Invalid::Method(match (inputs, wants) {
+                (Inputs::Grids, _) => {
+                    "grid files go with the mesh method; the other methods read point files"
+                }
+                (Inputs::Lines, _) => "line files go with --method lines",
+                (_, Inputs::Grids) => {
+                    "the mesh method reads control grids: give two grid files (see `warpmorph grid`)"
+                }
+                _ => "--method lines reads line files: give two line files (x1 y1 x2 y2 a line)",
             }));
         }
         Ok(m)
@@ -169,7 +209,7 @@ impl Method {
             Method::MlsAffine => Some(mls(MlsKind::Affine)),
             Method::MlsSimilarity => Some(mls(MlsKind::Similarity)),
             Method::MlsRigid => Some(mls(MlsKind::Rigid)),
-            Method::Triangles | Method::Mesh => None,
+            Method::Triangles | Method::Mesh | Method::Lines => None,
         })
     }
 }

@@ -39,7 +39,7 @@ pub struct MorphJob {
 impl MorphJob {
     /// Reads the inputs and makes the morph, with whether its frames need alpha.
     pub fn prepare(&self, report: &dyn Report) -> Result<(Morph, bool), Error> {
-        let method = Method::resolve(self.method, self.correspond.is_grids())?;
+        let method = Method::resolve(self.method, self.correspond.inputs())?;
         let scattered = method.scattered(&self.options)?;
         let pair = load_pair(&self.a, &self.b, self.resize, self.max_pixels, report)?;
         let size = pair.a.image.dimensions();
@@ -54,6 +54,48 @@ impl MorphJob {
                 (
                     MorphMap::Mesh(sampled_mesh(&ga.grid, &gb.grid, sub)),
                     covers,
+                )
+            }
+            Correspond::Flow => {
+                let (w, h) = size;
+                if w < 8 || h < 8 {
+                    return Err(Invalid::Combination(format!(
+                        "{}: the images are {w}x{h}; a morph by optical flow (--auto) needs at least 8x8 pixels",
+                        self.a.display()
+                    ))
+                    .into());
+                }
+                let settings = crate::flow::FlowSettings::default();
+                let fa = crate::flow::optical_flow(&pair.a.image, &pair.b.image, &settings)
+                    .map_err(|e| Invalid::Combination(e.to_string()))?;
+                let fb = crate::flow::optical_flow(&pair.b.image, &pair.a.image, &settings)
+                    .map_err(|e| Invalid::Combination(e.to_string()))?;
+                let fm = crate::morph::FlowMorph::new(fa, fb, 2);
+                let bad = fm.inconsistent();
+                if bad > 0.3 {
+                    report.warn(&Warning::Note(format!(
+                        "{:.0} % of the pixels fail the optical flow's forward-backward check: {} and {} look like different subjects; a morph by points (--points-a/--points-b) or lines (--lines-a/--lines-b) serves better",
+                        bad * 100.0,
+                        self.a.display(),
+                        self.b.display()
+                    )));
+                }
+                (MorphMap::Flow(Box::new(fm)), true)
+            }
+            Correspond::Lines { a, b } => {
+                let (la, mut lb) = crate::io::lines::LineFile::read_pair(a, b)?;
+                for s in &mut lb.segments {
+                    s.p = pair.scale_b(s.p);
+                    s.q = pair.scale_b(s.q);
+                }
+                crate::warp::lines::check_lines(&la.segments, &lb.segments, &self.options.lines)?;
+                (
+                    MorphMap::Lines {
+                        a: la.segments,
+                        b: lb.segments,
+                        params: self.options.lines,
+                    },
+                    true,
                 )
             }
             Correspond::Points { a, b } => {

@@ -4,7 +4,7 @@ use super::inputs::load_image;
 use super::warp::read_points;
 use super::{Done, Report};
 use crate::error::{Error, Warning};
-use crate::overlay::{draw_overlay, Labels};
+use crate::overlay::{draw_lines, draw_overlay, Labels};
 use std::path::PathBuf;
 
 /// A picture of an image's points and mesh.
@@ -12,8 +12,10 @@ use std::path::PathBuf;
 pub struct OverlayJob {
     /// The image.
     pub image: PathBuf,
-    /// Its points.
-    pub points: PathBuf,
+    /// Its points (or none, with `lines`).
+    pub points: Option<PathBuf>,
+    /// Its feature lines, drawn over the points' picture.
+    pub lines: Option<PathBuf>,
     /// The corresponding points of the morph's other image: then the mesh drawn is the morph's
     /// (Delaunay of the mean of both sets, at this image's positions) and fold-overs are red.
     pub points_b: Option<PathBuf>,
@@ -30,8 +32,37 @@ pub struct OverlayJob {
 /// Runs an overlay job.
 pub fn overlay(job: &OverlayJob, report: &dyn Report) -> Result<Done, Error> {
     let img = load_image(&job.image, job.max_pixels)?;
+    let lines = match &job.lines {
+        Some(l) => Some(crate::io::lines::LineFile::read(l)?),
+        None => None,
+    };
+    let mut out = match &job.points {
+        Some(points) => points_overlay(job, points, &img, report)?,
+        None => img.image.clone(),
+    };
+    if let Some(l) = lines {
+        let (drawn, unnumbered) = draw_lines(&out, &l.segments, job.labels);
+        if unnumbered > 0 {
+            report.warn(&Warning::Note(format!(
+                "{unnumbered} of {} lines are too crowded for their numbers and are drawn without (--labels on numbers them all)",
+                l.segments.len()
+            )));
+        }
+        out = drawn;
+    }
+    crate::io::image::save_png(&job.output, &out, img.has_alpha)?;
+    Ok(Done { frames: 1 })
+}
+
+/// The points and mesh drawn over the image.
+fn points_overlay(
+    job: &OverlayJob,
+    points: &std::path::Path,
+    img: &super::Loaded,
+    report: &dyn Report,
+) -> Result<image::RgbaImage, Error> {
     let size = img.image.dimensions();
-    let mut c = read_points(&job.points, job.points_b.as_ref().unwrap_or(&job.points))?;
+    let mut c = read_points(points, job.points_b.as_deref().unwrap_or(points))?;
     let (w, h) = (size.0 as f64 - 0.5, size.1 as f64 - 0.5);
     let outside = c.a[..c.user_points()]
         .iter()
@@ -72,6 +103,5 @@ pub fn overlay(job: &OverlayJob, report: &dyn Report) -> Result<Done, Error> {
             "{unnumbered} of {labelled} points are too crowded for their numbers and are drawn without (--labels on numbers them all)"
         )));
     }
-    crate::io::image::save_png(&job.output, &out, img.has_alpha)?;
-    Ok(Done { frames: 1 })
+    Ok(out)
 }

@@ -4,7 +4,7 @@
 use super::inputs::load_image;
 use super::{Correspond, Done, Method, MethodOptions, Output, Report};
 use crate::deform::Deformer;
-use crate::error::{Error, Warning};
+use crate::error::{Error, Invalid, Warning};
 use crate::io::grid::GridFile;
 use crate::io::points::PointFile;
 use crate::mesh::Correspondence;
@@ -85,7 +85,7 @@ pub(crate) fn read_points(
 
 impl WarpJob {
     pub(crate) fn build(&self, size: (u32, u32), report: &dyn Report) -> Result<Built, Error> {
-        let method = Method::resolve(self.method, self.correspond.is_grids())?;
+        let method = Method::resolve(self.method, self.correspond.inputs())?;
         let scattered = method.scattered(&self.options)?;
         let settings = WarpSettings {
             sampling: self.sampling,
@@ -100,6 +100,25 @@ impl WarpJob {
                 Built {
                     map: Box::new(SplineWarp::new(ga.grid, gb.grid)?),
                     covers,
+                    settings,
+                }
+            }
+            Correspond::Flow => {
+                return Err(Invalid::Combination(
+                    "--auto (optical flow) is a morph option: a warp needs points, grids or lines"
+                        .into(),
+                )
+                .into())
+            }
+            Correspond::Lines { a, b } => {
+                let (la, lb) = crate::io::lines::LineFile::read_pair(a, b)?;
+                Built {
+                    map: Box::new(crate::warp::lines::LinesWarp::new(
+                        la.segments,
+                        lb.segments,
+                        self.options.lines,
+                    )?),
+                    covers: true,
                     settings,
                 }
             }

@@ -39,7 +39,23 @@ struct Leaf {
     values: [Values; 4],
 }
 
-fn eval_all(maps: &[&ScatteredMap], p: Point) -> Values {
+/// A dense field from destination to source positions, drawn by an adaptive mesh.
+pub trait Field: Sync {
+    /// Where the destination point `p` reads in the source.
+    fn eval(&self, p: Point) -> Point;
+}
+
+impl Field for ScatteredMap {
+    fn eval(&self, p: Point) -> Point {
+        ScatteredMap::eval(self, p)
+    }
+}
+
+/// Whether a field may bend sharply in or near a box `[x0, x1] x [y0, y1]` (within the box's
+/// own size of it): there a cell's children are always measured.
+pub type SharpNear<'a> = &'a (dyn Fn([f64; 4]) -> bool + Sync);
+
+fn eval_all(maps: &[&dyn Field], p: Point) -> Values {
     let mut v = [p; MAX_FIELDS];
     for (slot, m) in v.iter_mut().zip(maps) {
         *slot = m.eval(p);
@@ -48,8 +64,10 @@ fn eval_all(maps: &[&ScatteredMap], p: Point) -> Values {
 }
 
 struct Refiner<'a> {
-    maps: &'a [&'a ScatteredMap],
-    centres: &'a [Point],
+    maps: &'a [&'a dyn Field],
+    sharp: SharpNear<'a>,
+    /// Whether the fields have kinks where `sharp` says (check quarter points there).
+    kinks: bool,
     /// Squared limit on the error.
     limit2: f64,
     /// The root tile's corner and the values at its pixel centres evaluated so far, row by row
@@ -113,11 +131,35 @@ impl Refiner<'_> {
                     break;
                 }
             }
+            // Fields with kinks (feature lines): a kink crossing the cell can hide between the
+            // midpoints, so cells at a kink are also checked at their quarter points.
+            if self.kinks && worst <= self.limit2 && (self.sharp)([fx0, fy0, fx1, fy1]) {
+                for (s, t) in [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)] {
+                    let p = Point::new(fx0 + s * (fx1 - fx0), fy0 + t * (fy1 - fy0));
+                    let exact = eval_all(self.maps, p);
+                    for (k, e) in exact.iter().enumerate().take(self.maps.len()) {
+                        // Linear on the cell's triangles (0, 1, 2) and (0, 2, 3).
+                        let (c0, c1, c2, c3) = (c[0][k], c[1][k], c[2][k], c[3][k]);
+                        let drawn = if s >= t {
+                            Point::new(
+                                c0.x * (1.0 - s) + c1.x * (s - t) + c2.x * t,
+                                c0.y * (1.0 - s) + c1.y * (s - t) + c2.y * t,
+                            )
+                        } else {
+                            Point::new(
+                                c0.x * (1.0 - t) + c2.x * s + c3.x * (t - s),
+                                c0.y * (1.0 - t) + c2.y * s + c3.y * (t - s),
+                            )
+                        };
+                        let (dx, dy) = (e.x - drawn.x, e.y - drawn.y);
+                        let err = dx * dx + dy * dy;
+                        worst = worst.max(if err.is_finite() { err } else { f64::INFINITY });
+                    }
+                }
+            }
             if worst > self.limit2 {
                 let (hx, hy) = (fx1 - fx0, fy1 - fy0);
-                let near = self.centres.iter().any(|c| {
-                    c.x >= fx0 - hx && c.x <= fx1 + hx && c.y >= fy0 - hy && c.y <= fy1 + hy
-                });
+                let near = (self.sharp)([fx0 - hx, fy0 - hy, fx1 + hx, fy1 + hy]);
                 let trust = !near && worst <= TRUST * TRUST * self.limit2;
                 let (sx, sy) = ((x0 + x1) / 2, (y0 + y1) / 2);
                 let xs: &[(u32, u32)] = if x1 - x0 > 1 {
@@ -156,6 +198,25 @@ pub fn adaptive_plans(
     target: (u32, u32),
     tolerance: f64,
 ) -> Vec<Plan> {
+    let fields: Vec<&dyn Field> = maps.iter().map(|m| *m as &dyn Field).collect();
+    let near = |[x0, y0, x1, y1]: [f64; 4]| {
+        centres
+            .iter()
+            .any(|c| c.x >= x0 && c.x <= x1 && c.y >= y0 && c.y <= y1)
+    };
+    adaptive_field_plans(&fields, &near, false, target, tolerance)
+}
+
+/// [`adaptive_plans`] of any fields, `sharp` saying where they may bend sharply, `kinks`
+/// whether they have kinks there (their gradient jumps, as a feature-line field's does along
+/// each line).
+pub fn adaptive_field_plans(
+    maps: &[&dyn Field],
+    sharp: SharpNear,
+    kinks: bool,
+    target: (u32, u32),
+    tolerance: f64,
+) -> Vec<Plan> {
     assert!(
         maps.len() <= MAX_FIELDS,
         "at most {MAX_FIELDS} fields on one mesh"
@@ -165,7 +226,7 @@ pub fn adaptive_plans(
         // A one-pixel-wide image: nodes at every pixel.
         return maps
             .iter()
-            .map(|m| super::scattered::field_plan(m, target, 1))
+            .map(|m| super::scattered::field_plan(*m, target, 1))
             .collect();
     }
     let limit = tolerance.max(1e-6) * MARGIN;
@@ -182,7 +243,8 @@ pub fn adaptive_plans(
         .map(|&(x0, y0, x1, y1)| {
             let mut r = Refiner {
                 maps,
-                centres,
+                sharp,
+                kinks,
                 limit2: limit * limit,
                 origin: (x0, y0),
                 cache: vec![None; ((ROOT + 1) * (ROOT + 1)) as usize],

@@ -3,6 +3,7 @@
 
 pub mod adaptive;
 mod lanes;
+pub mod lines;
 pub mod mls;
 pub mod piecewise;
 pub mod scattered;

@@ -144,7 +144,7 @@ impl ScatteredWarp {
 
 /// The plan of a field fitted from destination to source: a regular mesh of nodes `step`
 /// pixels apart over the target, each reading where `inverse` sends it.
-pub fn field_plan(inverse: &ScatteredMap, target: (u32, u32), step: usize) -> Plan {
+pub fn field_plan(inverse: &dyn super::adaptive::Field, target: (u32, u32), step: usize) -> Plan {
     let mesh = ImageMesh::new(target.0 as usize, target.1 as usize, step.max(1));
     let src = mesh.points.par_iter().map(|&p| inverse.eval(p)).collect();
     Plan {

@@ -1264,7 +1264,11 @@ fn options_that_do_nothing_are_warned_of() {
         ),
         (
             &["--grid-step", "3"][..],
-            "--grid-step applies to --method tps and mls",
+            "--grid-step applies to --method tps, mls and lines",
+        ),
+        (
+            &["--line-b", "1.5"][..],
+            "--line-a, --line-b and --line-p apply to --method lines only",
         ),
     ] {
         let r = warp(extra);

@@ -1,0 +1,57 @@
+//! `flow`: the dense optical flow from A to B, as a picture and as a Middlebury `.flo` file.
+
+use super::inputs::load_pair;
+use super::{Done, Report, Resize};
+use crate::error::{Error, Invalid};
+use crate::flow::{optical_flow, FlowSettings};
+use std::path::PathBuf;
+
+/// An optical-flow job.
+#[derive(Clone, Debug)]
+pub struct FlowJob {
+    /// The first image.
+    pub a: PathBuf,
+    /// The second.
+    pub b: PathBuf,
+    /// What is done with a B of another size.
+    pub resize: Resize,
+    /// The colour-wheel picture (PNG).
+    pub output: Option<PathBuf>,
+    /// The raw field (`.flo`).
+    pub raw: Option<PathBuf>,
+    /// The search's settings.
+    pub settings: FlowSettings,
+    /// Largest input image, in pixels.
+    pub max_pixels: u64,
+}
+
+/// Runs a flow job.
+pub fn flow(job: &FlowJob, report: &dyn Report) -> Result<Done, Error> {
+    if job.output.is_none() && job.raw.is_none() {
+        return Err(Invalid::Combination("give -o FILE.png and/or --raw FILE.flo".into()).into());
+    }
+    for p in job.output.iter().chain(&job.raw) {
+        crate::io::atomic::check_writable(p).map_err(|e| {
+            crate::io::image::ImageIoError::Write {
+                file: p.display().to_string(),
+                reason: crate::io::io_reason(&e),
+            }
+        })?;
+    }
+    let pair = load_pair(&job.a, &job.b, job.resize, job.max_pixels, report)?;
+    let f = optical_flow(&pair.a.image, &pair.b.image, &job.settings).map_err(|e| {
+        Invalid::Combination(format!("{} and {}: {e}", job.a.display(), job.b.display()))
+    })?;
+    if let Some(raw) = &job.raw {
+        crate::io::atomic::write_atomic(raw, &f.flo_bytes()).map_err(|e| {
+            crate::io::image::ImageIoError::Write {
+                file: raw.display().to_string(),
+                reason: crate::io::io_reason(&e),
+            }
+        })?;
+    }
+    if let Some(out) = &job.output {
+        crate::io::image::save_png(out, &f.picture(None), false)?;
+    }
+    Ok(Done { frames: 1 })
+}
