@@ -167,6 +167,36 @@ fn morph_frames_are_the_morphs_frames_and_its_ends_the_inputs() {
     assert!(m.contains("time=\"timed\"") && m.contains("s.wm:4"), "{m}");
 }
 
+/// A morph node by feature lines draws the line morph's frames.
+#[test]
+fn morph_by_lines_is_the_line_morph() {
+    let c = compile(
+        "canvas 512 512\nframes 5\nimage p \"../astronaut.png\"\n\
+         morph p to \"../cat.png\" lines \"../astronaut.lines\" \"../cat.lines\" from frame 0 to frame 4\n",
+    );
+    let job = MorphJob {
+        a: samples().join("astronaut.png"),
+        b: samples().join("cat.png"),
+        correspond: Correspond::Lines {
+            a: samples().join("astronaut.lines"),
+            b: samples().join("cat.lines"),
+        },
+        method: None,
+        options: Default::default(),
+        border: true,
+        resize: Default::default(),
+        settings: Default::default(),
+        output: Output::image("x.png"),
+        max_pixels: warpmorph::io::image::DEFAULT_MAX_PIXELS,
+    };
+    let (morph, _) = job.prepare(&warpmorph::ops::Silent).unwrap();
+    assert!(
+        frame(&c, 2) == morph.at(0.5),
+        "frame 2 is the line morph at 0.5"
+    );
+    assert!(frame(&c, 4) == load(&samples().join("cat.png")));
+}
+
 fn deform_image(spec: DeformerSpec) -> image::RgbaImage {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("d.png");

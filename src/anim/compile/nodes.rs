@@ -136,26 +136,28 @@ impl Cx {
     }
 
     /// `morph NAME to "b.png" points "a.txt" "b.txt" from frame A to frame B [method M]
-    /// [warp-ease E] [dissolve-ease E] [resize stretch|fit|fill]` (or `grids "a" "b"`).
+    /// [warp-ease E] [dissolve-ease E] [resize stretch|fit|fill]` (or `grids "a" "b"`, or `lines "a" "b"`).
     pub(super) fn morph(&mut self, p: &mut Parser, place: Place) -> Result<(), SceneError> {
         let file = place.0;
         let id = self.object_of(p, "image", "morphs belong to image objects")?;
         self.expect_word(p, "to")?;
         let (target_rel, _) = self.string(p)?;
-        let grids = if self.maybe_word(p, "grids") {
-            true
+        let kind = if self.maybe_word(p, "grids") {
+            "grids"
+        } else if self.maybe_word(p, "lines") {
+            "lines"
         } else {
             self.expect_word(p, "points")?;
-            false
+            "points"
         };
         let (a_rel, _) = self.string(p)?;
         let (b_rel, _) = self.string(p)?;
         let dir = self.dirs[file].clone();
         let (ca, cb) = (dir.join(a_rel), dir.join(b_rel));
-        let correspond = if grids {
-            Correspond::Grids { a: ca, b: cb }
-        } else {
-            Correspond::Points { a: ca, b: cb }
+        let correspond = match kind {
+            "grids" => Correspond::Grids { a: ca, b: cb },
+            "lines" => Correspond::Lines { a: ca, b: cb },
+            _ => Correspond::Points { a: ca, b: cb },
         };
         let (a, b) = self.frames_from_to(p)?;
         let (mut method, mut warp_ease, mut dissolve_ease, mut resize) =
