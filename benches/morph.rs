@@ -192,6 +192,14 @@ fn dense_warps(c: &mut Criterion) {
         })
     });
 
+    g.bench_function("suggest", |b| {
+        b.iter(|| {
+            pool.install(|| {
+                warpmorph::suggest::suggest(&img, &moved_img, &Default::default()).unwrap()
+            })
+        })
+    });
+
     // The sample morph's midpoint field (astronaut points -> half way to the cat's), 1024².
     let (_, pa) = scaled("astronaut", size);
     let (_, pb) = scaled("cat", size);

@@ -46,6 +46,7 @@ pub mod overlay;
 pub mod physics;
 pub mod raster;
 pub mod shape;
+pub mod suggest;
 #[cfg(test)]
 mod testutil;
 pub mod warp;

@@ -293,6 +293,76 @@ pub fn draw_lines(
     )
 }
 
+/// Two images side by side (A left, B right, tops aligned) with each pair of points joined by
+/// a line and numbered on both sides, one colour per pair.
+pub fn draw_pairs(a: &RgbaImage, b: &RgbaImage, pa: &[Point], pb: &[Point]) -> RgbaImage {
+    let (w, h) = (a.width() + b.width(), a.height().max(b.height()));
+    let mut canvas = RgbaImage::from_pixel(w, h, image::Rgba([40, 40, 40, 255]));
+    image::imageops::overlay(&mut canvas, a, 0, 0);
+    image::imageops::overlay(&mut canvas, b, a.width() as i64, 0);
+    let mut pm = pixmap_of(&canvas);
+    let scale = (a.width().min(a.height()) as f32 / 512.0).max(0.5);
+    let shift = a.width() as f64;
+    let hue = |i: usize| {
+        // Golden-angle hues, fully saturated.
+        let hh = (i as f32 * 137.508) % 360.0 / 60.0;
+        let x = 1.0 - (hh % 2.0 - 1.0).abs();
+        let (r, g, bb) = match hh as u32 {
+            0 => (1.0, x, 0.0),
+            1 => (x, 1.0, 0.0),
+            2 => (0.0, 1.0, x),
+            3 => (0.0, x, 1.0),
+            4 => (x, 0.0, 1.0),
+            _ => (1.0, 0.0, x),
+        };
+        Color::from_rgba(r, g, bb, 0.9).expect("in range")
+    };
+    for (i, (p, q)) in pa.iter().zip(pb).enumerate() {
+        let (x0, y0) = to_svg_units(*p);
+        let (x1, y1) = to_svg_units(Point::new(q.x + shift, q.y));
+        let mut pb_ = PathBuilder::new();
+        pb_.move_to(x0, y0);
+        pb_.line_to(x1, y1);
+        if let Some(path) = pb_.finish() {
+            let stroke = Stroke {
+                width: scale,
+                ..Stroke::default()
+            };
+            pm.stroke_path(&path, &paint(hue(i)), &stroke, Transform::identity(), None);
+        }
+        for (x, y) in [(x0, y0), (x1, y1)] {
+            if let Some(dot) = PathBuilder::from_circle(x, y, 3.0 * scale) {
+                pm.fill_path(
+                    &dot,
+                    &paint(hue(i)),
+                    FillRule::Winding,
+                    Transform::identity(),
+                    None,
+                );
+            }
+        }
+    }
+    for (i, p) in pa.iter().enumerate() {
+        let (x, y) = to_svg_units(*p);
+        label(
+            &mut pm,
+            &(i + 1).to_string(),
+            x + 4.0 * scale,
+            y + 3.0 * scale,
+            scale,
+        );
+        let (x, y) = to_svg_units(Point::new(pb[i].x + shift, pb[i].y));
+        label(
+            &mut pm,
+            &(i + 1).to_string(),
+            x + 4.0 * scale,
+            y + 3.0 * scale,
+            scale,
+        );
+    }
+    to_image(&pm)
+}
+
 /// The image as a premultiplied pixmap to draw on.
 fn pixmap_of(image: &RgbaImage) -> Pixmap {
     let mut pm = Pixmap::new(image.width(), image.height()).expect("non-empty image");

@@ -11,6 +11,7 @@ pub mod overlay;
 pub mod rubber;
 pub mod scene;
 pub mod simulate;
+pub mod suggest;
 pub mod tween;
 pub mod warp;
 
@@ -54,6 +55,7 @@ pub enum Command {
     Rubber(rubber::RubberArgs),
     Simulate(simulate::SimulateArgs),
     Flow(flow::FlowArgs),
+    Suggest(suggest::SuggestArgs),
     Tween(tween::TweenArgs),
     Align(tween::AlignArgs),
     Animate(scene::SceneArgs),
@@ -553,6 +555,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
         Command::Rubber(a) => rubber::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Flow(a) => flow::run(a),
+        Command::Suggest(a) => suggest::run(a),
         Command::Tween(a) => tween::run(a),
         Command::Align(a) => tween::run_align(a),
         Command::Animate(a) => scene::run(a),

@@ -13,6 +13,7 @@ mod morph;
 mod overlay;
 mod rubber;
 mod simulate;
+pub mod suggest;
 mod tween;
 mod warp;
 

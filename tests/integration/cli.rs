@@ -494,7 +494,7 @@ fn readme_fences_are_balanced_and_name_real_subcommands() {
     let text = std::fs::read_to_string(crate::common::root().join("README.md")).unwrap();
     let subs = [
         "morph", "warp", "diff", "overlay", "grid", "deform", "rubber", "simulate", "flow",
-        "tween", "align", "animate", "graph", "check",
+        "suggest", "tween", "align", "animate", "graph", "check",
     ];
     let mut inside = false;
     for (n, line) in text.lines().enumerate() {

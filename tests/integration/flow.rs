@@ -216,3 +216,98 @@ fn auto_morph_ends_are_the_inputs_and_different_subjects_are_warned_about() {
     ]);
     assert_bad(&r, &["tiny.png", "at least 8x8"], &o2);
 }
+
+/// `suggest` on the synthetic pairs: at least 40 pairs, at least 5 in every quarter, at least
+/// 90 % within 1.5 px of the true correspondence, no fold; the astronaut and the cat are
+/// refused with nothing written.
+#[test]
+fn suggested_pairs_are_many_spread_accurate_and_unfolded() {
+    let a = image::open(sample("astronaut.png")).unwrap().to_rgba8();
+    let c = 255.5;
+    let rot = |p: Point| {
+        let (s, co) = 5f64.to_radians().sin_cos();
+        let (x, y) = (p.x - c, p.y - c);
+        (co * x - s * y + c - p.x, s * x + co * y + c - p.y)
+    };
+    let scale = |p: Point| (0.05 * (p.x - c), 0.05 * (p.y - c));
+    let bump = |p: Point| {
+        let g = 12.0
+            * (-((p.x - 230.0).powi(2) + (p.y - 280.0).powi(2)) / (2.0 * 85.0f64.powi(2))).exp();
+        (0.8 * g, 0.6 * g)
+    };
+    let shift = |_: Point| (7.0, 0.0);
+    let cases: [(&str, &Motion<'_>); 4] = [
+        ("rotation 5°", &rot),
+        ("scale 1.05", &scale),
+        ("bump 12 px", &bump),
+        ("shift 7 px", &shift),
+    ];
+    for (name, disp) in cases {
+        let b = moved(&a, disp);
+        let pairs = warpmorph::suggest::suggest(&a, &b, &Default::default()).unwrap();
+        let n = pairs.a.len();
+        assert!(n >= 40, "{name}: {n} pairs");
+        let mut quarters = [0usize; 4];
+        let mut close = 0usize;
+        for (p, q) in pairs.a.iter().zip(&pairs.b) {
+            quarters[(p.x >= 256.0) as usize + 2 * (p.y >= 256.0) as usize] += 1;
+            let (u, v) = disp(*p);
+            close += (Point::new(p.x + u, p.y + v).distance(*q) <= 1.5) as usize;
+        }
+        assert!(
+            quarters.iter().all(|&k| k >= 5),
+            "{name}: quarters {quarters:?}"
+        );
+        assert!(close * 10 >= n * 9, "{name}: {close} of {n} within 1.5 px");
+        let mut pa = pairs.a.clone();
+        let mut pb = pairs.b.clone();
+        pa.extend(warpmorph::mesh::border_points(512, 512));
+        pb.extend(warpmorph::mesh::border_points(512, 512));
+        let mesh = warpmorph::mesh::Mesh::for_morph(pa, pb).unwrap();
+        assert!(mesh.fold_overs().is_empty(), "{name}: the mesh folds");
+    }
+    // Different subjects: refused, no files.
+    let dir = tmp();
+    let (oa, ob) = (dir.path().join("a.txt"), dir.path().join("b.txt"));
+    let r = run(&[
+        "suggest",
+        s(&sample("astronaut.png")),
+        s(&sample("cat.png")),
+        "-o",
+        s(&oa),
+        s(&ob),
+    ]);
+    assert_bad(&r, &["share too little to match"], &oa);
+    assert!(!ob.exists());
+    // And a pair that matches writes both files, which morph reads as they are.
+    let pb = dir.path().join("b.png");
+    moved(&a, rot).save(&pb).unwrap();
+    let pic = dir.path().join("pairs.png");
+    let r = run(&[
+        "suggest",
+        s(&sample("astronaut.png")),
+        s(&pb),
+        "-o",
+        s(&oa),
+        s(&ob),
+        "--overlay",
+        s(&pic),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(image::image_dimensions(&pic).unwrap(), (1024, 512));
+    let mid = dir.path().join("mid.png");
+    let r = run(&[
+        "morph",
+        s(&sample("astronaut.png")),
+        s(&pb),
+        "--points-a",
+        s(&oa),
+        "--points-b",
+        s(&ob),
+        "--at",
+        "0.5",
+        "-o",
+        s(&mid),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+}
