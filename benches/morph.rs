@@ -185,9 +185,7 @@ fn dense_warps(c: &mut Criterion) {
         b.iter(|| {
             pool.install(|| {
                 let s = warpmorph::flow::FlowSettings::default();
-                let f = warpmorph::flow::optical_flow(&img, &moved_img, &s).unwrap();
-                let g = warpmorph::flow::optical_flow(&moved_img, &img, &s).unwrap();
-                (f, g)
+                warpmorph::flow::optical_flow_both(&img, &moved_img, &s).unwrap()
             })
         })
     });

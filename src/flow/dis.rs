@@ -43,32 +43,83 @@ impl Default for FlowSettings {
     }
 }
 
+/// An image's pyramid for the search: smoothed levels, each half the last, with gradients.
+pub struct Pyramid {
+    levels: Vec<Level>,
+}
+
+/// One level: the image and its gradients.
+struct Level {
+    img: Plane,
+    gx: Plane,
+    gy: Plane,
+}
+
+impl Pyramid {
+    /// Levels down to about 16 px (or twice the patch) on the short side.
+    pub fn new(p: &Plane, s: &FlowSettings) -> Pyramid {
+        let mut imgs = vec![p.blur()];
+        while imgs
+            .last()
+            .is_some_and(|p| p.w.min(p.h) / 2 >= (2 * s.patch).max(16))
+        {
+            let next = imgs.last().expect("one").halve();
+            imgs.push(next);
+        }
+        let levels = imgs
+            .into_par_iter()
+            .map(|img| {
+                let (gx, gy) = img.gradients();
+                Level { img, gx, gy }
+            })
+            .collect();
+        Pyramid { levels }
+    }
+}
+
 /// The flow from `a` to `b` (a pixel x of A is at x + flow(x) in B).
 pub fn dis_flow(a: &Plane, b: &Plane, s: &FlowSettings) -> Flow {
-    // Levels down to about 16 px (or the patch size) on the short side.
-    let mut pa = vec![a.blur()];
-    let mut pb = vec![b.blur()];
-    while pa
-        .last()
-        .is_some_and(|p| p.w.min(p.h) / 2 >= (2 * s.patch).max(16))
-    {
-        let (na, nb) = (pa.last().unwrap().halve(), pb.last().unwrap().halve());
-        pa.push(na);
-        pb.push(nb);
-    }
-    let mut flow = Flow::zero(pa.last().unwrap().w, pa.last().unwrap().h);
+    dis_flow_pyramids(&Pyramid::new(a, s), &Pyramid::new(b, s), s)
+}
+
+/// The flows both ways, the pyramids built once.
+pub fn dis_flow_both(a: &Plane, b: &Plane, s: &FlowSettings) -> (Flow, Flow) {
+    let (pa, pb) = rayon::join(|| Pyramid::new(a, s), || Pyramid::new(b, s));
+    (
+        dis_flow_pyramids(&pa, &pb, s),
+        dis_flow_pyramids(&pb, &pa, s),
+    )
+}
+
+/// The flow from the image of `pa` to that of `pb` (of one size, one level count).
+fn dis_flow_pyramids(pa: &Pyramid, pb: &Pyramid, s: &FlowSettings) -> Flow {
+    let (pa, pb) = (&pa.levels, &pb.levels);
+    let mut flow = Flow::zero(pa.last().unwrap().img.w, pa.last().unwrap().img.h);
     for level in (0..pa.len()).rev() {
         let (i0, i1) = (&pa[level], &pb[level]);
-        if flow.w != i0.w || flow.h != i0.h {
-            flow = flow.upsample(i0.w, i0.h);
+        if flow.w != i0.img.w || flow.h != i0.img.h {
+            flow = flow.upsample(i0.img.w, i0.img.h);
         }
-        flow = search(i0, i1, &flow, s);
-        let outer = if level == 0 {
-            s.refine_finest
+        // At full resolution the patches are spaced 1.5 times wider (the refinement that
+        // follows fills in; measured: no loss of accuracy, a third less time).
+        let stride = if level == 0 {
+            s.stride * 3 / 2
         } else {
-            s.refine
+            s.stride
         };
-        refine(i0, i1, &mut flow, s, outer);
+        flow = search(i0, i1, &flow, s, stride);
+        let outer = match level {
+            0 => s.refine_finest,
+            1 => s.refine.min(3),
+            _ => s.refine,
+        };
+        // The finest level costs most (its arrays leave the cache): fewer sweeps there.
+        let (inner, sweeps) = match level {
+            0 => (1, 2),
+            1 => (2, 3),
+            _ => (2, 6),
+        };
+        refine(i0, i1, &mut flow, s, (outer, inner, sweeps));
     }
     flow
 }
@@ -93,16 +144,17 @@ fn corners(n: usize, patch: usize, stride: usize) -> Vec<usize> {
 }
 
 /// Inverse search of every patch, then densification.
-fn search(i0: &Plane, i1: &Plane, init: &Flow, s: &FlowSettings) -> Flow {
+fn search(l0: &Level, l1: &Level, init: &Flow, s: &FlowSettings, stride: usize) -> Flow {
+    let (i0, i1) = (&l0.img, &l1.img);
     let p = s.patch.min(i0.w).min(i0.h);
-    let (gx, gy) = i0.gradients();
-    let xs = corners(i0.w, p, s.stride);
-    let ys = corners(i0.h, p, s.stride);
+    let (gx, gy) = (&l0.gx, &l0.gy);
+    let xs = corners(i0.w, p, stride);
+    let ys = corners(i0.h, p, stride);
     let n = (p * p) as f32;
     let patches: Vec<Patch> = ys
         .par_iter()
         .flat_map_iter(|&y| {
-            let (gx, gy, xs) = (&gx, &gy, &xs);
+            let xs = &xs;
             xs.iter().map(move |&x| {
                 // Template, its mean and its centred gradients.
                 let mut t = Vec::with_capacity(p * p);
@@ -136,13 +188,10 @@ fn search(i0: &Plane, i1: &Plane, init: &Flow, s: &FlowSettings) -> Flow {
                     // than it started (flat patches wander otherwise).
                     let mut best = (f32::INFINITY, u, v);
                     for _ in 0..=s.iterations {
-                        let mut m1 = 0.0f32;
-                        for (k, w) in warped.iter_mut().enumerate() {
-                            let (xx, yy) = ((x + k % p) as f32, (y + k / p) as f32);
-                            *w = i1.sample(xx + u, yy + v);
-                            m1 += *w;
+                        for (r, row) in warped.chunks_exact_mut(p).enumerate() {
+                            i1.sample_row(x as f32 + u, (y + r) as f32 + v, row);
                         }
-                        let m1 = m1 / n;
+                        let m1 = warped.iter().sum::<f32>() / n;
                         let (mut b1, mut b2, mut ssd) = (0.0f32, 0.0f32, 0.0f32);
                         for k in 0..p * p {
                             let e = (warped[k] - m1) - (t[k] - mt);
@@ -181,14 +230,15 @@ fn search(i0: &Plane, i1: &Plane, init: &Flow, s: &FlowSettings) -> Flow {
             let mut su = vec![0.0f32; i0.w];
             let mut sv = vec![0.0f32; i0.w];
             let mut sw = vec![0.0f32; i0.w];
+            let mut warped = vec![0.0f32; p];
             for (r, &py) in ys.iter().enumerate() {
                 if yy < py || yy >= py + p {
                     continue;
                 }
                 for pt in &patches[r * cols..(r + 1) * cols] {
-                    for xx in pt.x..pt.x + p {
-                        let e =
-                            i1.sample(xx as f32 + pt.u, yy as f32 + pt.v) - i0.data[yy * i0.w + xx];
+                    i1.sample_row(pt.x as f32 + pt.u, yy as f32 + pt.v, &mut warped);
+                    for (k, xx) in (pt.x..pt.x + p).enumerate() {
+                        let e = warped[k] - i0.data[yy * i0.w + xx];
                         let w = 1.0 / e.abs().max(1.0);
                         su[xx] += w * pt.u;
                         sv[xx] += w * pt.v;
@@ -215,13 +265,20 @@ fn search(i0: &Plane, i1: &Plane, init: &Flow, s: &FlowSettings) -> Flow {
 /// Variational refinement of `flow` in place: minimises
 /// δ·Ψ((I1(x + w) - I0(x))²) + α·Ψ(|∇w|²), Ψ(s²) = sqrt(s² + ε²), linearised about the
 /// current flow, by lagged-weight SOR (red-black, so the same bytes on any thread count).
-fn refine(i0: &Plane, i1: &Plane, flow: &mut Flow, s: &FlowSettings, outer: usize) {
+fn refine(
+    l0: &Level,
+    l1: &Level,
+    flow: &mut Flow,
+    s: &FlowSettings,
+    (outer, inner, sweeps): (usize, usize, usize),
+) {
+    let (i0, i1) = (&l0.img, &l1.img);
     let (w, h) = (i0.w, i0.h);
     if w < 3 || h < 3 || outer == 0 {
         return;
     }
-    let (g1x, g1y) = i1.gradients();
-    let (g0x, g0y) = i0.gradients();
+    let (g1x, g1y) = (&l1.gx, &l1.gy);
+    let (g0x, g0y) = (&l0.gx, &l0.gy);
     let n = w * h;
     let (mut ix, mut iy, mut iz) = (vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]);
     // Per pixel: the data term's normal equations (a11, a12, a22, b1, b2) and the smoothness
@@ -237,12 +294,13 @@ fn refine(i0: &Plane, i1: &Plane, flow: &mut Flow, s: &FlowSettings, outer: usiz
             for x in 0..w {
                 let i = y * w + x;
                 let (px, py) = (x as f32 + u0[i], y as f32 + v0[i]);
-                ix[i] = 0.5 * (g1x.sample(px, py) + g0x.data[i]);
-                iy[i] = 0.5 * (g1y.sample(px, py) + g0y.data[i]);
-                iz[i] = i1.sample(px, py) - i0.data[i];
+                let [sx, sy, sz] = Plane::sample3([g1x, g1y, i1], px, py);
+                ix[i] = 0.5 * (sx + g0x.data[i]);
+                iy[i] = 0.5 * (sy + g0y.data[i]);
+                iz[i] = sz - i0.data[i];
             }
         }
-        for _inner in 0..2 {
+        for _inner in 0..inner {
             // Lagged weights from the current estimate.
             for y in 0..h {
                 for x in 0..w {
@@ -283,26 +341,34 @@ fn refine(i0: &Plane, i1: &Plane, flow: &mut Flow, s: &FlowSettings, outer: usiz
                     0.0
                 };
             }
-            for _sweep in 0..3 {
-                for colour in 0..2 {
-                    sor_sweep(flow, &terms, (&right, &down), (w, h), colour);
+            for _sweep in 0..sweeps {
+                // Red on row y, then black on row y - 1, whose neighbours are all red and
+                // already updated: the same updates as a red pass then a black pass, in one
+                // pass over memory.
+                for y in 0..=h {
+                    if y < h {
+                        sor_row(flow, &terms, (&right, &down), (w, h), (y, 0));
+                    }
+                    if y > 0 {
+                        sor_row(flow, &terms, (&right, &down), (w, h), (y - 1, 1));
+                    }
                 }
             }
         }
     }
 }
 
-/// One red-black SOR half sweep over the pixels with (x + y) % 2 == `colour`.
-fn sor_sweep(
+/// Red-black SOR on row `y`'s pixels with (x + y) % 2 == `colour`.
+fn sor_row(
     flow: &mut Flow,
     terms: &[[f32; 5]],
     (right, down): (&[f32], &[f32]),
     (w, h): (usize, usize),
-    colour: usize,
+    (y, colour): (usize, usize),
 ) {
     const OMEGA: f32 = 1.6;
     let (fu, fv) = (&mut flow.u, &mut flow.v);
-    for y in 0..h {
+    {
         let start = (y + colour) % 2;
         for x in (start..w).step_by(2) {
             let i = y * w + x;

@@ -4,7 +4,7 @@
 mod dis;
 mod plane;
 
-pub use dis::{dis_flow, FlowSettings};
+pub use dis::{dis_flow, dis_flow_both, FlowSettings, Pyramid};
 pub use plane::Plane;
 
 use image::RgbaImage;
@@ -168,6 +168,24 @@ pub fn optical_flow(a: &RgbaImage, b: &RgbaImage, s: &FlowSettings) -> Result<Fl
         return Err(FlowError::TooSmall(a.dimensions()));
     }
     Ok(dis_flow(&Plane::luma(a), &Plane::luma(b), s))
+}
+
+/// The flows from `a` to `b` and from `b` to `a`, each image's pyramid built once.
+pub fn optical_flow_both(
+    a: &RgbaImage,
+    b: &RgbaImage,
+    s: &FlowSettings,
+) -> Result<(Flow, Flow), FlowError> {
+    if a.dimensions() != b.dimensions() {
+        return Err(FlowError::Sizes {
+            a: a.dimensions(),
+            b: b.dimensions(),
+        });
+    }
+    if a.width() < 8 || a.height() < 8 {
+        return Err(FlowError::TooSmall(a.dimensions()));
+    }
+    Ok(dis_flow_both(&Plane::luma(a), &Plane::luma(b), s))
 }
 
 /// The Middlebury colour wheel (Baker et al.): 55 hues from red through yellow, green, cyan,

@@ -63,6 +63,56 @@ impl Plane {
         top + (bot - top) * fy
     }
 
+    /// Bilinear samples of three planes of this one's size at one point (the weights computed
+    /// once).
+    #[inline]
+    pub fn sample3(planes: [&Plane; 3], x: f32, y: f32) -> [f32; 3] {
+        let p0 = planes[0];
+        let xm = (p0.w - 1) as f32;
+        let ym = (p0.h - 1) as f32;
+        let (x, y) = (x.clamp(0.0, xm), y.clamp(0.0, ym));
+        let (xi, yi) = (x as usize, y as usize);
+        let (fx, fy) = (x - xi as f32, y - yi as f32);
+        let x1 = (xi + 1).min(p0.w - 1);
+        let y1 = (yi + 1).min(p0.h - 1);
+        let (i00, i01, i10, i11) = (
+            yi * p0.w + xi,
+            yi * p0.w + x1,
+            y1 * p0.w + xi,
+            y1 * p0.w + x1,
+        );
+        planes.map(|p| {
+            let d = &p.data;
+            let top = d[i00] + (d[i01] - d[i00]) * fx;
+            let bot = d[i10] + (d[i11] - d[i10]) * fx;
+            top + (bot - top) * fy
+        })
+    }
+
+    /// Samples `out.len()` points (x + k, y), k = 0, 1, …: bilinear as [`Plane::sample`], the
+    /// weights shared along the row when the whole row lies inside the plane.
+    #[inline]
+    pub fn sample_row(&self, x: f32, y: f32, out: &mut [f32]) {
+        let n = out.len();
+        let inside =
+            x >= 0.0 && y >= 0.0 && x + (n as f32) < (self.w - 1) as f32 && y < (self.h - 1) as f32;
+        if !inside {
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = self.sample(x + k as f32, y);
+            }
+            return;
+        }
+        let (xi, yi) = (x as usize, y as usize);
+        let (fx, fy) = (x - xi as f32, y - yi as f32);
+        let r0 = &self.data[yi * self.w + xi..yi * self.w + xi + n + 1];
+        let r1 = &self.data[(yi + 1) * self.w + xi..(yi + 1) * self.w + xi + n + 1];
+        for (k, o) in out.iter_mut().enumerate() {
+            let top = r0[k] + (r0[k + 1] - r0[k]) * fx;
+            let bot = r1[k] + (r1[k + 1] - r1[k]) * fx;
+            *o = top + (bot - top) * fy;
+        }
+    }
+
     /// Half the size (rounded up): each pixel the mean of a 2x2 block (edge pixels repeated).
     pub fn halve(&self) -> Plane {
         let (w, h) = (self.w.div_ceil(2), self.h.div_ceil(2));

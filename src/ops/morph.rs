@@ -66,10 +66,9 @@ impl MorphJob {
                     .into());
                 }
                 let settings = crate::flow::FlowSettings::default();
-                let fa = crate::flow::optical_flow(&pair.a.image, &pair.b.image, &settings)
-                    .map_err(|e| Invalid::Combination(e.to_string()))?;
-                let fb = crate::flow::optical_flow(&pair.b.image, &pair.a.image, &settings)
-                    .map_err(|e| Invalid::Combination(e.to_string()))?;
+                let (fa, fb) =
+                    crate::flow::optical_flow_both(&pair.a.image, &pair.b.image, &settings)
+                        .map_err(|e| Invalid::Combination(e.to_string()))?;
                 let fm = crate::morph::FlowMorph::new(fa, fb, 2);
                 let bad = fm.inconsistent();
                 if bad > 0.3 {
