@@ -167,6 +167,27 @@ fn auto_morph_ends_are_the_inputs_and_different_subjects_are_warned_about() {
             .to_rgba8()
     };
     assert!(f(0) == a && f(2) == b);
+    // A slice on another thread count: the same bytes as the full render's frame.
+    let part = dir.path().join("part");
+    let r = run(&[
+        "morph",
+        s(&sample("astronaut.png")),
+        s(&pb),
+        "--auto",
+        "--frames",
+        "3",
+        "--slice",
+        "1..1",
+        "--out",
+        s(&part),
+        "--threads",
+        "1",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(
+        std::fs::read(part.join("frame_0001.png")).unwrap(),
+        std::fs::read(out.join("frame_0001.png")).unwrap()
+    );
     // The middle frame is sharp: close to the half-way move (not a ghosted double image).
     let half = moved(&a, |p| (2.0 + 0.005 * p.y, 1.0));
     let mid = f(1);
@@ -295,6 +316,28 @@ fn suggested_pairs_are_many_spread_accurate_and_unfolded() {
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(image::image_dimensions(&pic).unwrap(), (1024, 512));
+    // The same files on one thread.
+    let (oa1, ob1) = (dir.path().join("a1.txt"), dir.path().join("b1.txt"));
+    let r1 = run(&[
+        "suggest",
+        s(&sample("astronaut.png")),
+        s(&pb),
+        "-o",
+        s(&oa1),
+        s(&ob1),
+        "--threads",
+        "1",
+    ]);
+    assert!(r1.status.success());
+    // (The header names the other file; the points must be the same bytes.)
+    let body = |p: &std::path::Path| {
+        let t = std::fs::read_to_string(p).unwrap();
+        t.split_once('\n').unwrap().1.to_string()
+    };
+    assert!(
+        body(&oa) == body(&oa1) && body(&ob) == body(&ob1),
+        "points depend on the thread count"
+    );
     let mid = dir.path().join("mid.png");
     let r = run(&[
         "morph",
