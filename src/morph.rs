@@ -106,6 +106,36 @@ impl FlowMorph {
     }
 }
 
+/// A morph through several key images at increasing times (first 0, last 1): segment i morphs
+/// key i into key i + 1 with its own settings (eases). At a key's time the frame is that key,
+/// byte for byte, when its segments end on the inputs as a two-image morph does.
+pub struct KeyMorph {
+    segments: Vec<Morph>,
+    times: Vec<f64>,
+}
+
+impl KeyMorph {
+    /// The morph of `segments` (segment i from key i to key i + 1) with key `times`.
+    pub fn new(segments: Vec<Morph>, times: Vec<f64>) -> KeyMorph {
+        assert!(
+            times.len() == segments.len() + 1 && times.len() >= 2,
+            "one time per key, two keys at least"
+        );
+        KeyMorph { segments, times }
+    }
+
+    /// The frame at time `t` in [0, 1].
+    pub fn at(&self, t: f64) -> RgbaImage {
+        let (i, u) = crate::ops::keys::locate(&self.times, t);
+        self.segments[i].at(u)
+    }
+
+    /// Width and height of the frames.
+    pub fn size(&self) -> (u32, u32) {
+        self.segments[0].size()
+    }
+}
+
 /// A picture of which pixels are seen: opaque white where seen, opaque black where not.
 fn seen_picture(seen: &[bool], w: u32, h: u32) -> RgbaImage {
     let mut img = RgbaImage::new(w, h);

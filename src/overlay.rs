@@ -7,7 +7,7 @@ use image::RgbaImage;
 use tiny_skia::{Color, FillRule, PathBuilder, Pixmap, Rect, Stroke, Transform};
 
 /// 3x5 bitmap digits, one row per 3 bits, top row first.
-const DIGITS: [[u8; 5]; 10] = [
+pub(crate) const DIGITS: [[u8; 5]; 10] = [
     [0b111, 0b101, 0b101, 0b101, 0b111],
     [0b010, 0b110, 0b010, 0b010, 0b111],
     [0b111, 0b001, 0b111, 0b100, 0b111],

@@ -260,7 +260,10 @@ pub fn run(args: DeformArgs, matches: &clap::ArgMatches) -> anyhow::Result<ExitC
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
     if !svg_input {
+        let flattened = args.sequence.frames.animated.video.is_some()
+            || args.sequence.frames.animated.sheet.is_some();
         if args.draw.background.is_some()
+            && !flattened
             && !args.output.as_ref().is_some_and(|p| {
                 p.extension().is_some_and(|e| {
                     e.eq_ignore_ascii_case("jpg") || e.eq_ignore_ascii_case("jpeg")
@@ -268,7 +271,7 @@ pub fn run(args: DeformArgs, matches: &clap::ArgMatches) -> anyhow::Result<ExitC
             })
         {
             super::warn_flags(
-                "--background applies to SVG input (and JPEG output); it is ignored here",
+                "--background applies to SVG input (and JPEG, --video and --sheet output); it is ignored here",
             );
         }
         if args.draw.tolerance != 0.25 {

@@ -3,13 +3,16 @@
 //! file format lives here.
 
 pub mod deform;
+pub mod demo;
 pub mod diff;
+pub mod encode;
 pub mod flow;
 pub mod grid;
 pub mod morph;
 pub mod overlay;
 pub mod rubber;
 pub mod scene;
+pub mod shell;
 pub mod simulate;
 pub mod suggest;
 pub mod tween;
@@ -20,6 +23,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use warpmorph::io::animated::gif::{GifOptions, GifPalette};
+use warpmorph::io::animated::sheet::SheetSpec;
+use warpmorph::io::animated::video::VideoSpec;
+use warpmorph::io::animated::Outputs;
 use warpmorph::io::sequence::Sequence;
 use warpmorph::ops::{Method, MethodOptions, Report};
 use warpmorph::Warning;
@@ -61,6 +68,10 @@ pub enum Command {
     Animate(scene::SceneArgs),
     Graph(scene::GraphArgs),
     Check(scene::CheckArgs),
+    Encode(encode::EncodeArgs),
+    Demo(demo::DemoArgs),
+    Completions(shell::CompletionsArgs),
+    Man(shell::ManArgs),
 }
 
 /// Options every rendering command shares.
@@ -270,16 +281,18 @@ pub fn parse_slice(s: &str) -> Result<std::ops::RangeInclusive<usize>, String> {
 pub struct SequenceArgs {
     #[command(flatten)]
     pub frames: SliceArgs,
-    /// Frame rate of the GIF.
+    /// Frame rate of the GIF, APNG and video.
     #[arg(long, default_value_t = 25.0, value_name = "FPS")]
     pub fps: f64,
 }
 
-/// Which frames of a sequence are written, and what else: a slice, a clean folder, a GIF.
+/// Which frames of a sequence are written, and what else: a slice, a clean folder, a GIF, the
+/// other animated outputs.
 #[derive(Args, Debug, Clone)]
 pub struct SliceArgs {
     /// Render only frames A..B of the sequence (inclusive), named and made exactly as in a
-    /// full render (so slices rendered apart join into the whole).
+    /// full render (so slices rendered apart join into the whole); animated outputs hold the
+    /// slice.
     #[arg(long, value_name = "A..B", value_parser = parse_slice)]
     pub slice: Option<std::ops::RangeInclusive<usize>>,
     /// Remove the folder's frame_* files before writing (not with --slice).
@@ -288,15 +301,103 @@ pub struct SliceArgs {
     /// Also write an animated GIF of the frames written.
     #[arg(long, value_name = "FILE")]
     pub gif: Option<PathBuf>,
+    #[command(flatten)]
+    pub animated: AnimatedArgs,
+}
+
+/// `--gif-palette` values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GifPaletteArg {
+    /// Each frame its own 256 colours.
+    Frame,
+    /// One palette for the whole GIF (learnt from 8 evenly spaced frames): no flicker.
+    Global,
+}
+
+/// The animated outputs besides the GIF, and how the GIF is made.
+#[derive(Args, Debug, Clone)]
+pub struct AnimatedArgs {
+    /// Also write an animated PNG (lossless, plays in browsers).
+    #[arg(long, value_name = "FILE")]
+    pub apng: Option<PathBuf>,
+    /// Also write a video through an installed ffmpeg, the codec by extension: .mp4 (H.264,
+    /// yuv420p, BT.709; odd sizes padded to even) or .webm (VP9). Alpha is flattened onto the
+    /// background colour.
+    #[arg(long, value_name = "FILE")]
+    pub video: Option<PathBuf>,
+    /// Constant rate factor of the video (lower: better, larger; default 18 for H.264, 31 for
+    /// VP9).
+    #[arg(long, value_name = "N", requires = "video")]
+    pub crf: Option<u8>,
+    /// x264 preset of an .mp4 video (ultrafast … veryslow).
+    #[arg(long, value_name = "NAME", default_value = "veryfast")]
+    pub preset: String,
+    /// Also write a contact sheet: evenly spaced frames with their numbers, in a grid (PNG).
+    #[arg(long, value_name = "FILE")]
+    pub sheet: Option<PathBuf>,
+    /// Thumbnails per row of the sheet.
+    #[arg(long, value_name = "N", default_value_t = 4, value_parser = clap::value_parser!(u16).range(1..))]
+    pub sheet_cols: u16,
+    /// Frames on the sheet (evenly spaced, both ends included).
+    #[arg(long, value_name = "N", default_value_t = 16, value_parser = clap::value_parser!(u16).range(1..))]
+    pub sheet_count: u16,
+    /// Widest the sheet gets, in pixels (thumbnails shrink to fit, never grow).
+    #[arg(long, value_name = "PX", default_value_t = 2048, value_parser = clap::value_parser!(u32).range(16..))]
+    pub sheet_width: u32,
+    /// Write no PNG frames, only the animated outputs (--gif, --apng, --video, --sheet).
+    #[arg(long)]
+    pub no_frames: bool,
+    /// GIF colours: one palette per frame, or one global palette.
+    #[arg(long, value_enum, default_value = "frame", value_name = "HOW")]
+    pub gif_palette: GifPaletteArg,
+    /// Dither the GIF (Floyd–Steinberg): smoother gradients, noisier flat areas.
+    #[arg(long)]
+    pub gif_dither: bool,
+}
+
+impl AnimatedArgs {
+    /// The animated outputs, with `gif`, flattened onto white (commands with a background
+    /// colour set their own).
+    pub fn outputs(&self, gif: Option<PathBuf>) -> Outputs {
+        Outputs {
+            gif,
+            gif_options: GifOptions {
+                palette: match self.gif_palette {
+                    GifPaletteArg::Frame => GifPalette::Frame,
+                    GifPaletteArg::Global => GifPalette::Global,
+                },
+                dither: self.gif_dither,
+            },
+            apng: self.apng.clone(),
+            video: self.video.as_ref().map(|p| VideoSpec {
+                path: p.clone(),
+                crf: self.crf,
+                preset: self.preset.clone(),
+            }),
+            sheet: self.sheet.as_ref().map(|p| SheetSpec {
+                path: p.clone(),
+                cols: self.sheet_cols as usize,
+                count: self.sheet_count as usize,
+                max_width: self.sheet_width,
+            }),
+            matte: [255, 255, 255],
+        }
+    }
+
+    /// Puts the outputs and --no-frames on a sequence.
+    pub fn apply(&self, seq: &mut Sequence, gif: Option<PathBuf>) {
+        *seq.outputs = self.outputs(gif);
+        seq.frames_on_disk = !self.no_frames;
+    }
 }
 
 impl SliceArgs {
-    /// The sequence of `count` frames into `dir` at `fps` (the GIF's rate).
+    /// The sequence of `count` frames into `dir` at `fps` (the animated outputs' rate).
     pub fn sequence(&self, count: usize, dir: PathBuf, svg: bool, fps: f64) -> Sequence {
         let mut s = Sequence::new(count, dir, false);
         s.slice = self.slice.clone();
         s.clean = self.clean;
-        s.gif = self.gif.clone();
+        self.animated.apply(&mut s, self.gif.clone());
         s.fps = fps;
         s.svg = svg;
         s
@@ -363,10 +464,14 @@ impl AnimateArgs {
                 quality,
                 background,
             },
-            (None, Some(n), Some(dir)) => Output::Frames {
-                sequence: sequence.sequence(n as usize, dir.clone(), svg),
-                ease: self.ease,
-            },
+            (None, Some(n), Some(dir)) => {
+                let mut sequence = sequence.sequence(n as usize, dir.clone(), svg);
+                sequence.outputs.matte = background;
+                Output::Frames {
+                    sequence,
+                    ease: self.ease,
+                }
+            }
             _ => anyhow::bail!("give -o FILE, or --frames N with --out DIR"),
         })
     }
@@ -399,6 +504,11 @@ pub fn correspond(
 /// A `#rrggbb` colour option as straight RGBA in [0, 1].
 pub fn parse_colour(text: &str) -> Result<[f32; 4], String> {
     warpmorph::shape::parse_colour(text)
+}
+
+/// What alpha is flattened onto in videos and sheets: the background colour, else white.
+pub fn matte(background: Option<[f32; 4]>) -> [u8; 3] {
+    background.map(colour_bytes).unwrap_or([255, 255, 255])
 }
 
 /// The same colour as RGB8 bytes.
@@ -561,5 +671,9 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
         Command::Animate(a) => scene::run(a),
         Command::Graph(a) => scene::run_graph(a),
         Command::Check(a) => scene::run_check(a),
+        Command::Encode(a) => encode::run(a),
+        Command::Demo(a) => demo::run(a),
+        Command::Completions(a) => shell::run_completions(a),
+        Command::Man(a) => shell::run_man(a),
     }
 }

@@ -50,6 +50,8 @@ pub struct SceneArgs {
     /// Also write an animated GIF of the frames written (at the scene's fps).
     #[arg(long, value_name = "FILE", conflicts_with = "at")]
     pub gif: Option<PathBuf>,
+    #[command(flatten)]
+    pub animated: super::AnimatedArgs,
     /// Also write each frame as SVG (scenes without images).
     #[arg(long, conflicts_with = "at")]
     pub svg: bool,
@@ -76,7 +78,7 @@ pub fn run(args: SceneArgs) -> anyhow::Result<ExitCode> {
             let mut s = Sequence::new(0, args.out.clone(), false);
             s.slice = args.slice.clone();
             s.clean = args.clean;
-            s.gif = args.gif.clone();
+            args.animated.apply(&mut s, args.gif.clone());
             s.svg = args.svg;
             SceneOutput::Frames(s)
         }

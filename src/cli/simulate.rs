@@ -131,12 +131,13 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    let sequence = args.frames_out.sequence(
+    let mut sequence = args.frames_out.sequence(
         args.frames as usize,
         args.out.clone(),
         args.draw.svg,
         args.fps,
     );
+    sequence.outputs.matte = super::matte(args.draw.background);
     let job = SimulateJob {
         input: args.input.clone(),
         pins,

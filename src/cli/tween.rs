@@ -77,7 +77,7 @@ pub struct TweenArgs {
 }
 
 /// Splits a comma-separated list, keeping commas inside parentheses (cubic-bezier(...)).
-fn split_top_level(s: &str) -> Vec<String> {
+pub fn split_top_level(s: &str) -> Vec<String> {
     let (mut out, mut cur, mut depth) = (Vec::new(), String::new(), 0i32);
     for ch in s.chars() {
         match ch {
@@ -124,7 +124,11 @@ pub fn run(args: TweenArgs) -> anyhow::Result<ExitCode> {
         path: args.path.clone().map(|d| (d, !args.no_orient)),
         path_ids: args.path_ids.clone(),
         background: args.background,
-        sequence: args.sequence.sequence(2, args.out.clone(), args.svg),
+        sequence: {
+            let mut s = args.sequence.sequence(2, args.out.clone(), args.svg);
+            s.outputs.matte = super::matte(args.background);
+            s
+        },
         max_pixels: args.common.max_pixels,
     };
     run_job(&args.common, "tweening", |r| tween(&job, r))?;

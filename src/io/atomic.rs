@@ -182,6 +182,61 @@ impl Drop for Output {
     }
 }
 
+/// A hidden temporary file beside a target, for another program to write into (ffmpeg): its
+/// path is registered like every temporary, [`Reserved::commit`] renames it over the target,
+/// and dropped without a commit it is removed. Only regular files (new or existing) can be
+/// reserved: another program's output cannot go to a stream this way.
+#[derive(Debug)]
+pub struct Reserved {
+    temp: Option<PathBuf>,
+    target: PathBuf,
+}
+
+impl Reserved {
+    /// Reserves a temporary sibling of `path`.
+    pub fn new(path: &Path) -> std::io::Result<Reserved> {
+        match resolve(path)? {
+            Target::File(p) => {
+                let (f, temp) = temporary(&p)?;
+                drop(f);
+                Ok(Reserved {
+                    temp: Some(temp),
+                    target: p,
+                })
+            }
+            _ => Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "it must be a regular file (not standard output or a device)",
+            )),
+        }
+    }
+
+    /// The temporary file's path.
+    pub fn path(&self) -> &Path {
+        self.temp.as_deref().expect("reserved until committed")
+    }
+
+    /// Puts the file in place.
+    pub fn commit(mut self) -> std::io::Result<()> {
+        let temp = self.temp.take().expect("reserved until committed");
+        let r = std::fs::rename(&temp, &self.target);
+        unregister(&temp);
+        if r.is_err() {
+            let _ = std::fs::remove_file(&temp);
+        }
+        r
+    }
+}
+
+impl Drop for Reserved {
+    fn drop(&mut self) {
+        if let Some(t) = self.temp.take() {
+            let _ = std::fs::remove_file(&t);
+            unregister(&t);
+        }
+    }
+}
+
 /// A new hidden file beside `target`, created with the mode a plain create of `target` gives
 /// (0666 under the umask, or the mode of the file it replaces).
 fn temporary(target: &Path) -> std::io::Result<(File, PathBuf)> {

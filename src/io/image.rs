@@ -246,11 +246,7 @@ pub fn encode(img: &RgbaImage, enc: Encoding) -> Result<Vec<u8>, image::ImageErr
                     image::ExtendedColorType::Rgba8,
                 )?;
             } else {
-                let rgb: Vec<u8> = img
-                    .as_raw()
-                    .chunks_exact(4)
-                    .flat_map(|p| [p[0], p[1], p[2]])
-                    .collect();
+                let rgb = rgb_bytes(img);
                 e.write_image(
                     &rgb,
                     img.width(),
@@ -297,6 +293,14 @@ pub fn save(path: &Path, img: &RgbaImage, enc: Encoding) -> Result<(), ImageIoEr
     o.write_all(&bytes)
         .map_err(|e| write_err(super::io_reason(&e)))?;
     o.commit().map_err(|e| write_err(super::io_reason(&e)))
+}
+
+/// The RGB bytes of an image, its alpha dropped.
+pub fn rgb_bytes(img: &RgbaImage) -> Vec<u8> {
+    img.as_raw()
+        .chunks_exact(4)
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect()
 }
 
 /// [`save`] as PNG.

@@ -1,6 +1,7 @@
 //! Files: parsers and writers only. Point and grid files, images (decoded with limits), frame
 //! sequences written atomically, GIF. Depends on nothing of the crate but [`crate::geom`].
 
+pub mod animated;
 pub mod atomic;
 pub mod grid;
 pub mod image;

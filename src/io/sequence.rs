@@ -1,14 +1,16 @@
 //! The one writer of frame sequences: numbered PNG frames (with optional SVG side-cars) written
-//! atomically into a folder, optionally an animated GIF of the same frames. Every command that
-//! writes frames goes through it, so they all share the names, `--slice`, `--clean`, the checks
-//! before the first frame, and streaming: frames are rendered a few at a time in parallel and
-//! dropped once written, so memory does not grow with the number of frames.
+//! atomically into a folder, and the animated outputs of the same frames (GIF, APNG, video,
+//! contact sheet: [`super::animated`]), or only those. Every command that writes frames goes
+//! through it, so they all share the names, `--slice`, `--clean`, the checks before the first
+//! frame, and streaming: frames are rendered a few at a time in parallel and dropped once
+//! written and encoded, so memory does not grow with the number of frames: at most
+//! 2 × threads frames being made, plus two queued and one being encoded per animated output.
 
-use super::atomic::{check_writable, write_atomic, Output};
+use super::animated::{gif::GifPalette, gif::Palette, Animated, Outputs};
+use super::atomic::{check_writable, write_atomic};
 use super::image::{encode, Encoding, ImageIoError};
 use image::RgbaImage;
 use rayon::prelude::*;
-use std::io::Write;
 use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 
@@ -50,9 +52,11 @@ pub struct Sequence {
     pub encoding: Encoding,
     /// Also write `frame_k.svg` beside each PNG (when frames carry SVG).
     pub svg: bool,
-    /// An animated GIF of the frames written, if wanted.
-    pub gif: Option<PathBuf>,
-    /// Frames per second (the GIF's frame delay).
+    /// Write the PNG frames (else only the animated outputs).
+    pub frames_on_disk: bool,
+    /// Animated outputs of the frames written (GIF, APNG, video, sheet).
+    pub outputs: Box<Outputs>,
+    /// Frames per second of the animated outputs.
     pub fps: f64,
     /// Remove the folder's `frame_*` files before writing (not with a slice).
     pub clean: bool,
@@ -68,7 +72,8 @@ impl Sequence {
             dir: dir.into(),
             encoding: Encoding::png(alpha),
             svg: false,
-            gif: None,
+            frames_on_disk: true,
+            outputs: Box::default(),
             fps: 25.0,
             clean: false,
         }
@@ -125,6 +130,9 @@ pub enum SequenceError {
     /// The frame rate is not a positive number.
     #[error("the frame rate must be a positive number, got {0}")]
     Fps(f64),
+    /// No frames and no animated output: nothing would be written.
+    #[error("--no-frames leaves nothing to write: add --gif, --apng, --video or --sheet")]
+    Nothing,
 }
 
 /// What a written sequence left worth telling.
@@ -176,10 +184,13 @@ pub fn prepare<E: From<ImageIoError> + From<SequenceError>>(seq: &Sequence) -> R
     if !(seq.fps.is_finite() && seq.fps > 0.0) {
         return Err(SequenceError::Fps(seq.fps).into());
     }
-    check_folder(&seq.dir)?;
-    if let Some(g) = &seq.gif {
-        check_writable(g).map_err(|e| io_err(g, &e))?;
+    if !seq.frames_on_disk && !seq.outputs.any() {
+        return Err(SequenceError::Nothing.into());
     }
+    if seq.frames_on_disk {
+        check_folder(&seq.dir)?;
+    }
+    seq.outputs.check()?;
     Ok(())
 }
 
@@ -224,6 +235,17 @@ fn frame_number(name: &str) -> Option<usize> {
         .flatten()
 }
 
+/// The numbered PNG frames (`frame_k.png`) in `dir`, by number.
+pub fn frames_in(dir: &Path) -> Vec<(usize, PathBuf)> {
+    let mut v: Vec<(usize, PathBuf)> = scan_frames(dir)
+        .into_iter()
+        .filter(|(n, _)| n.ends_with(".png"))
+        .map(|(n, k)| (k, dir.join(n)))
+        .collect();
+    v.sort();
+    v
+}
+
 fn scan_frames(dir: &Path) -> Vec<(String, usize)> {
     let Ok(rd) = std::fs::read_dir(dir) else {
         return Vec::new();
@@ -248,51 +270,65 @@ where
     E: From<ImageIoError> + From<SequenceError> + Send,
 {
     prepare::<E>(seq)?;
-    std::fs::create_dir_all(&seq.dir).map_err(|e| io_err(&seq.dir, &e))?;
-    if seq.clean {
-        for (name, _) in scan_frames(&seq.dir) {
-            let p = seq.dir.join(&name);
-            std::fs::remove_file(&p).map_err(|e| io_err(&p, &e))?;
+    if seq.frames_on_disk {
+        std::fs::create_dir_all(&seq.dir).map_err(|e| io_err(&seq.dir, &e))?;
+        if seq.clean {
+            for (name, _) in scan_frames(&seq.dir) {
+                let p = seq.dir.join(&name);
+                std::fs::remove_file(&p).map_err(|e| io_err(&p, &e))?;
+            }
         }
     }
-    let mut gif = match &seq.gif {
-        Some(p) => Some(GifSink::new(p, seq.fps)?),
-        None => None,
-    };
-    let chunk = (2 * rayon::current_num_threads()).max(2);
     let range = seq.frames();
     let (first, last) = (*range.start(), *range.end());
+    let palette = match (&seq.outputs.gif, seq.outputs.gif_options.palette) {
+        (Some(_), GifPalette::Global) => Some(global_palette(seq, &render, first, last)?),
+        _ => None,
+    };
+    let mut animated = Animated::open(
+        &seq.outputs,
+        seq.fps,
+        seq.encoding.alpha,
+        (first, last),
+        palette,
+    )?;
+    let chunk = (2 * rayon::current_num_threads()).max(2);
     let done = std::sync::atomic::AtomicUsize::new(0);
     let mut start = first;
     while start <= last {
         let end = (start + chunk - 1).min(last);
-        let results: Vec<Result<Option<GifFrame>, E>> = (start..=end)
+        let pieces: Vec<Result<_, E>> = (start..=end)
             .into_par_iter()
             .map(|k| {
                 let frame = render(k)?;
-                let path = seq.dir.join(frame_name(k, seq.count));
-                let bytes = encode(&frame.image, seq.encoding).map_err(|e| write_err(&path, e))?;
-                write_atomic(&path, &bytes).map_err(|e| io_err(&path, &e))?;
-                if seq.svg {
-                    if let Some(text) = &frame.svg {
-                        let p = path.with_extension("svg");
-                        write_atomic(&p, text.as_bytes()).map_err(|e| io_err(&p, &e))?;
+                if seq.frames_on_disk {
+                    let path = seq.dir.join(frame_name(k, seq.count));
+                    let bytes =
+                        encode(&frame.image, seq.encoding).map_err(|e| write_err(&path, e))?;
+                    write_atomic(&path, &bytes).map_err(|e| io_err(&path, &e))?;
+                    if seq.svg {
+                        if let Some(text) = &frame.svg {
+                            let p = path.with_extension("svg");
+                            write_atomic(&p, text.as_bytes()).map_err(|e| io_err(&p, &e))?;
+                        }
                     }
                 }
-                let g = gif.as_ref().map(|g| g.quantize(frame.image));
+                let piece = animated.piece(k, frame.image);
                 progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-                Ok(g)
+                Ok(piece)
             })
             .collect();
-        for r in results {
-            if let (Some(sink), Some(frame)) = (gif.as_mut(), r?) {
-                sink.push(frame)?;
-            }
+        for p in pieces {
+            animated.push(p?)?;
         }
         start = end + 1;
     }
-    if let Some(sink) = gif {
-        sink.finish()?;
+    animated.finish()?;
+    if !seq.frames_on_disk {
+        return Ok(Written {
+            frames: last - first + 1,
+            ..Written::default()
+        });
     }
     let mut stale: Vec<(String, usize)> = scan_frames(&seq.dir)
         .into_iter()
@@ -306,67 +342,34 @@ where
     })
 }
 
-/// A frame quantised for GIF.
-pub struct GifFrame(gif::Frame<'static>);
+/// Frames a global GIF palette learns from, at most (evenly spaced over the frames written).
+const PALETTE_FRAMES: usize = 8;
 
-/// An animated GIF written frame by frame into a temporary file, put in place at the end.
-pub struct GifSink {
-    path: PathBuf,
-    delay: u16,
-    encoder: Option<gif::Encoder<Output>>,
-}
-
-impl GifSink {
-    /// Starts a GIF at `path` playing at `fps` frames per second, looping forever.
-    pub fn new(path: &Path, fps: f64) -> Result<GifSink, ImageIoError> {
-        Ok(GifSink {
-            path: path.to_path_buf(),
-            delay: (100.0 / fps).round().clamp(1.0, 65535.0) as u16,
-            encoder: None,
-        })
+/// The global palette of a GIF, learnt from a few evenly spaced frames (rendered for it; the
+/// render is deterministic, so they come out the same again when written).
+fn global_palette<E>(
+    seq: &Sequence,
+    render: &(impl Fn(usize) -> Result<Frame, E> + Sync),
+    first: usize,
+    last: usize,
+) -> Result<Palette, E>
+where
+    E: Send,
+{
+    let n = last - first + 1;
+    let m = PALETTE_FRAMES.min(n);
+    let ks: Vec<usize> = (0..m)
+        .map(|j| first + if m == 1 { 0 } else { j * (n - 1) / (m - 1) })
+        .collect();
+    let frames: Vec<Result<RgbaImage, E>> = ks
+        .into_par_iter()
+        .map(|k| render(k).map(|f| f.image))
+        .collect();
+    let mut pixels = Vec::new();
+    for f in frames {
+        pixels.extend_from_slice(f?.as_raw());
     }
-
-    /// Quantises one frame to a 256-colour palette (can run in parallel).
-    pub fn quantize(&self, img: RgbaImage) -> GifFrame {
-        let (w, h) = (
-            img.width().min(65535) as u16,
-            img.height().min(65535) as u16,
-        );
-        let mut raw = img.into_raw();
-        let mut f = gif::Frame::from_rgba_speed(w, h, &mut raw, 10);
-        f.delay = self.delay;
-        f.dispose = gif::DisposalMethod::Background;
-        GifFrame(f)
-    }
-
-    /// Appends a frame.
-    pub fn push(&mut self, frame: GifFrame) -> Result<(), ImageIoError> {
-        let path = self.path.clone();
-        if self.encoder.is_none() {
-            let out = Output::create(&path).map_err(|e| io_err(&path, &e))?;
-            let mut enc = gif::Encoder::new(out, frame.0.width, frame.0.height, &[])
-                .map_err(|e| write_err(&path, e))?;
-            enc.set_repeat(gif::Repeat::Infinite)
-                .map_err(|e| write_err(&path, e))?;
-            self.encoder = Some(enc);
-        }
-        self.encoder
-            .as_mut()
-            .expect("created above")
-            .write_frame(&frame.0)
-            .map_err(|e| write_err(&path, e))
-    }
-
-    /// Finishes the file and puts it in place.
-    pub fn finish(self) -> Result<(), ImageIoError> {
-        let path = self.path;
-        let Some(enc) = self.encoder else {
-            return Err(write_err(&path, "no frames"));
-        };
-        let mut out = enc.into_inner().map_err(|e| write_err(&path, e))?;
-        out.flush().map_err(|e| io_err(&path, &e))?;
-        out.commit().map_err(|e| io_err(&path, &e))
-    }
+    Ok(Palette::learn(&pixels, seq.encoding.alpha))
 }
 
 #[cfg(test)]

@@ -154,9 +154,19 @@ impl Correspondence {
 
     /// Adds border points (in [`BORDER_NAMES`] order) to both sets; one that a user point
     /// already occupies in either set is left out.
-    pub fn with_border_points(mut self, points: [Point; 8]) -> Correspondence {
+    pub fn with_border_points(self, points: [Point; 8]) -> Correspondence {
+        self.with_border_where(points, |_| true)
+    }
+
+    /// Adds the border points that `keep` accepts and neither set already holds (a
+    /// multi-key morph keeps the same ones in every segment).
+    pub fn with_border_where(
+        mut self,
+        points: [Point; 8],
+        keep: impl Fn(Point) -> bool,
+    ) -> Correspondence {
         for (p, name) in points.into_iter().zip(BORDER_NAMES) {
-            if self.a.contains(&p) || self.b.contains(&p) {
+            if self.a.contains(&p) || self.b.contains(&p) || !keep(p) {
                 continue;
             }
             self.a.push(p);

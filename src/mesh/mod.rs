@@ -169,6 +169,29 @@ impl Mesh {
         })
     }
 
+    /// The triangles shared by the segments of a multi-key morph: Delaunay of the mean of all
+    /// the sets (one topology over every segment). Each set must be triangulable itself; the
+    /// error's set is [`PointSet::Mean`] when only the mean fails.
+    pub fn key_triangles(sets: &[Vec<Point>]) -> Result<Vec<[u32; 3]>, (usize, MeshError)> {
+        let n = sets.first().map_or(0, Vec::len);
+        for (i, s) in sets.iter().enumerate() {
+            if s.len() != n {
+                return Err((i, MeshError::CountMismatch { a: n, b: s.len() }));
+            }
+            delaunay(s).map_err(|e| (i, e))?;
+        }
+        let k = sets.len() as f64;
+        let mean: Vec<Point> = (0..n)
+            .map(|j| {
+                let (x, y) = sets
+                    .iter()
+                    .fold((0.0, 0.0), |(x, y), s| (x + s[j].x, y + s[j].y));
+                Point::new(x / k, y / k)
+            })
+            .collect();
+        delaunay(&mean).map_err(|e| (sets.len(), e))
+    }
+
     /// The warp mesh: Delaunay of the destination set `b`, which is what gets rasterised.
     /// Errors name the set that failed: A (source) or B (destination).
     pub fn for_warp(a: Vec<Point>, b: Vec<Point>) -> Result<Mesh, SetError> {

@@ -5,10 +5,14 @@
 
 mod animate;
 mod deform;
+mod demo;
 mod diff;
+mod encode;
 pub mod flow;
 mod grid;
 mod inputs;
+mod keymorph;
+pub mod keys;
 mod morph;
 mod overlay;
 mod rubber;
@@ -22,9 +26,12 @@ pub use animate::{
     SceneSummary,
 };
 pub use deform::{deform, DeformJob, DeformerSpec, FfdSpec};
+pub use demo::{demo, DemoPart};
 pub use diff::{diff, Compared, DiffJob};
+pub use encode::{encode, EncodeJob};
 pub use grid::write_grid;
 pub use inputs::{load_pair, resize_premultiplied, Correspond, Loaded, Pair, Resize};
+pub use keymorph::{key_morph, KeyMorphJob};
 pub use morph::{morph, MorphJob};
 pub use overlay::{overlay, OverlayJob};
 pub use rubber::{rubber, RubberJob};

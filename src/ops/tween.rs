@@ -74,50 +74,13 @@ fn motion_path(d: &str) -> Result<MotionPath, Invalid> {
 impl TweenJob {
     /// The number of frames and the time of each key.
     fn timing(&self) -> Result<(usize, Vec<f64>), Invalid> {
-        let k = self.keys.len();
-        let n = match (&self.key_frames, self.frames) {
-            (_, Some(n)) => n,
-            (Some(f), None) => f.last().map_or(2, |&l| l.saturating_add(1)),
-            (None, None) => 30,
-        };
-        if n < 2 {
-            return Err(Invalid::Combination(format!(
-                "a tween needs at least 2 frames, got {n}"
-            )));
-        }
-        let frames: Vec<usize> = match &self.key_frames {
-            Some(f) => {
-                if f.len() != k {
-                    return Err(Invalid::Combination(format!(
-                        "{} key frames given for {k} keys",
-                        f.len()
-                    )));
-                }
-                if f[0] != 0 || f[f.len() - 1] != n - 1 || f.windows(2).any(|w| w[0] >= w[1]) {
-                    return Err(Invalid::Combination(format!(
-                        "key frames {}: they must increase from 0 to the last frame ({})",
-                        f.iter()
-                            .map(|x| x.to_string())
-                            .collect::<Vec<_>>()
-                            .join(","),
-                        n - 1
-                    )));
-                }
-                f.clone()
-            }
-            None => {
-                if n < k {
-                    return Err(Invalid::Combination(format!(
-                        "{k} keys need at least {k} frames, got {n}"
-                    )));
-                }
-                (0..k)
-                    .map(|i| ((i * (n - 1)) as f64 / (k - 1) as f64).round() as usize)
-                    .collect()
-            }
-        };
-        let times = frames.iter().map(|&f| f as f64 / (n - 1) as f64).collect();
-        Ok((n, times))
+        let (n, frames) = super::keys::key_frames(
+            self.keys.len(),
+            self.frames,
+            self.key_frames.as_deref(),
+            "a tween",
+        )?;
+        Ok((n, super::keys::key_times(n, &frames)))
     }
 }
 

@@ -493,8 +493,25 @@ fn without_border_points_the_ends_are_the_inputs_where_the_mesh_covers() {
 fn readme_fences_are_balanced_and_name_real_subcommands() {
     let text = std::fs::read_to_string(crate::common::root().join("README.md")).unwrap();
     let subs = [
-        "morph", "warp", "diff", "overlay", "grid", "deform", "rubber", "simulate", "flow",
-        "suggest", "tween", "align", "animate", "graph", "check",
+        "morph",
+        "warp",
+        "diff",
+        "overlay",
+        "grid",
+        "deform",
+        "rubber",
+        "simulate",
+        "flow",
+        "suggest",
+        "tween",
+        "align",
+        "animate",
+        "graph",
+        "check",
+        "encode",
+        "demo",
+        "completions",
+        "man",
     ];
     let mut inside = false;
     for (n, line) in text.lines().enumerate() {

@@ -11,6 +11,7 @@ mod golden;
 mod identity;
 mod lines;
 mod morph;
+mod outputs;
 mod robust;
 mod rubber;
 mod scene;

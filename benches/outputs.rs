@@ -1,0 +1,150 @@
+//! Animated outputs on the sample morph at 1024², 60 frames, on every core:
+//!
+//! - the wall time of a video written while the frames are rendered (`morph --video F
+//!   --no-frames`), against the larger of rendering alone and ffmpeg encoding the same frames
+//!   alone (target: at most 1.2x);
+//! - encoding per frame: PNG (as the frames are written), GIF (quantise + LZW), APNG.
+//!
+//! `cargo bench --bench outputs` (needs ffmpeg on PATH for the video rows). Each figure is the
+//! median of 3 runs.
+
+use image::imageops::FilterType;
+use image::RgbaImage;
+use rayon::prelude::*;
+use std::path::Path;
+use std::time::Instant;
+use warpmorph::io::animated::{gif, video::VideoSpec, Animated, Outputs};
+use warpmorph::io::image::{encode_png, load};
+use warpmorph::io::points::PointFile;
+use warpmorph::io::sequence::{write, Sequence};
+use warpmorph::mesh::{border_points, Mesh};
+use warpmorph::{Morph, MorphMap, MorphSettings, Timed};
+
+const SIZE: u32 = 1024;
+const FRAMES: usize = 60;
+
+fn scaled(name: &str) -> (RgbaImage, Vec<warpmorph::geom::Point>) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples");
+    let img = load(&root.join(format!("{name}.png"))).unwrap().image;
+    let mut pts = PointFile::read(&root.join(format!("{name}.txt"))).unwrap();
+    pts.rescale(img.dimensions(), (SIZE, SIZE));
+    let img = image::imageops::resize(&img, SIZE, SIZE, FilterType::Triangle);
+    let mut p = pts.points;
+    p.extend(border_points(SIZE, SIZE));
+    (img, p)
+}
+
+fn median(mut f: impl FnMut() -> f64) -> f64 {
+    let mut v: Vec<f64> = (0..3).map(|_| f()).collect();
+    v.sort_by(f64::total_cmp);
+    v[1]
+}
+
+fn timed(f: impl FnOnce()) -> f64 {
+    let t = Instant::now();
+    f();
+    t.elapsed().as_secs_f64()
+}
+
+/// Feeds the frames (already rendered) to the outputs and finishes them.
+fn encode_all(outputs: &Outputs, frames: &[RgbaImage]) {
+    let mut out = Animated::open(outputs, 25.0, false, (0, frames.len() - 1), None).unwrap();
+    for (k, f) in frames.iter().enumerate() {
+        let p = out.piece(k, f.clone());
+        out.push(p).unwrap();
+    }
+    out.finish().unwrap();
+}
+
+fn main() {
+    let (a, pa) = scaled("astronaut");
+    let (b, pb) = scaled("cat");
+    let mesh = Mesh::for_morph(pa, pb).unwrap();
+    let m = Morph::new(a, b, MorphMap::Mesh(mesh), MorphSettings::default()).unwrap();
+    let t = |k: usize| k as f64 / (FRAMES - 1) as f64;
+    let threads = rayon::current_num_threads();
+    println!("sample morph {SIZE}², {FRAMES} frames, {threads} threads (median of 3)");
+
+    // Rendering alone, in the writer's chunks of 2 x threads frames.
+    let render = median(|| {
+        timed(|| {
+            for chunk in (0..FRAMES).collect::<Vec<_>>().chunks(2 * threads) {
+                let v: Vec<RgbaImage> = chunk.par_iter().map(|&k| m.at(t(k))).collect();
+                std::hint::black_box(v);
+            }
+        })
+    });
+    println!("render alone:               {:7.3} s", render);
+    let frames: Vec<RgbaImage> = (0..FRAMES).into_par_iter().map(|k| m.at(t(k))).collect();
+    let dir = tempfile::tempdir().unwrap();
+
+    let have_ffmpeg = std::process::Command::new("ffmpeg")
+        .arg("-version")
+        .output()
+        .is_ok();
+    if have_ffmpeg {
+        let mp4 = dir.path().join("v.mp4");
+        let outputs = Outputs {
+            video: Some(VideoSpec::new(&mp4)),
+            matte: [255, 255, 255],
+            ..Outputs::default()
+        };
+        // ffmpeg alone: the frames already in memory, fed as fast as it takes them.
+        let encode = median(|| timed(|| encode_all(&outputs, &frames)));
+        println!("ffmpeg alone (x264 veryfast):{:7.3} s", encode);
+        // Both: the sequence writer rendering while ffmpeg encodes.
+        let mut seq = Sequence::new(FRAMES, dir.path().join("unused"), false);
+        seq.frames_on_disk = false;
+        *seq.outputs = outputs.clone();
+        let both = median(|| {
+            timed(|| {
+                write::<warpmorph::Error>(&seq, |k| Ok(m.at(seq.time(k)).into()), &|_| {}).unwrap();
+            })
+        });
+        println!(
+            "--video --no-frames:        {:7.3} s = {:.2}x the larger of the two (target <= 1.2x)",
+            both,
+            both / render.max(encode)
+        );
+    } else {
+        println!("ffmpeg is missing: the video rows are skipped (apt-get install ffmpeg)");
+    }
+
+    // Encoding per frame.
+    let per = |secs: f64| 1000.0 * secs / FRAMES as f64;
+    let png = median(|| {
+        timed(|| {
+            for f in &frames {
+                std::hint::black_box(encode_png(f, false).unwrap());
+            }
+        })
+    });
+    let gif_frame = median(|| {
+        timed(|| {
+            for (k, f) in frames.iter().enumerate() {
+                std::hint::black_box(gif::quantize(f, k, 25.0, None, false, false));
+            }
+        })
+    });
+    let gif_dither = median(|| {
+        timed(|| {
+            for (k, f) in frames.iter().enumerate() {
+                std::hint::black_box(gif::quantize(f, k, 25.0, None, false, true));
+            }
+        })
+    });
+    let apng = median(|| {
+        let outputs = Outputs {
+            apng: Some(dir.path().join("a.png")),
+            ..Outputs::default()
+        };
+        timed(|| encode_all(&outputs, &frames))
+    });
+    println!(
+        "per frame, one thread each (ms): PNG {:.1}, GIF {:.1} (dithered {:.1}), APNG {:.1}",
+        per(png),
+        per(gif_frame),
+        per(gif_dither),
+        per(apng)
+    );
+}
