@@ -116,6 +116,13 @@ fn err(path: &Path, reason: impl std::fmt::Display) -> ImageIoError {
 /// settings are sane, ffmpeg runs and has the codec's encoder.
 pub fn check(spec: &VideoSpec) -> Result<Codec, ImageIoError> {
     let path = &spec.path;
+    if path.as_os_str() == "-" {
+        return Err(ImageIoError::Write {
+            file: "standard output".into(),
+            reason: "a video is written by ffmpeg into a file of its own; name a .mp4 or .webm file"
+                .into(),
+        });
+    }
     let codec = Codec::of(path).ok_or_else(|| {
         err(
             path,
@@ -167,7 +174,9 @@ pub fn check(spec: &VideoSpec) -> Result<Codec, ImageIoError> {
             ),
         ));
     }
-    crate::io::atomic::check_writable(path).map_err(|e| err(path, crate::io::io_reason(&e)))?;
+    // ffmpeg writes a file of its own beside the target: the target must be a file that can be
+    // replaced (not standard output or a device), in a folder that takes new files.
+    Reserved::new(path).map_err(|e| err(path, crate::io::io_reason(&e)))?;
     Ok(codec)
 }
 
