@@ -32,6 +32,7 @@ pub mod anim;
 pub mod deform;
 pub mod diff;
 pub mod ease;
+pub mod edit;
 pub mod error;
 pub mod flow;
 pub(crate) mod fmt;

@@ -5,6 +5,7 @@
 pub mod deform;
 pub mod demo;
 pub mod diff;
+pub mod edit;
 pub mod encode;
 pub mod flow;
 pub mod grid;
@@ -69,6 +70,7 @@ pub enum Command {
     Graph(scene::GraphArgs),
     Check(scene::CheckArgs),
     Encode(encode::EncodeArgs),
+    Edit(edit::EditArgs),
     Demo(demo::DemoArgs),
     Completions(shell::CompletionsArgs),
     Man(shell::ManArgs),
@@ -672,6 +674,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
         Command::Graph(a) => scene::run_graph(a),
         Command::Check(a) => scene::run_check(a),
         Command::Encode(a) => encode::run(a),
+        Command::Edit(a) => edit::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Completions(a) => shell::run_completions(a),
         Command::Man(a) => shell::run_man(a),

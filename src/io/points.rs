@@ -193,10 +193,149 @@ pub fn points_text(points: &[Point]) -> String {
         .collect()
 }
 
+/// One point of an edited file: its index among the original file's points (`None` for a new
+/// one) and where it is now.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Edited {
+    /// Index of the point in the original file, if it came from there.
+    pub from: Option<usize>,
+    /// Its position.
+    pub at: Point,
+}
+
+/// A coordinate as written: rounded to 1/100 px, shortest form (`12`, `12.5`, `-0.25`).
+pub fn coordinate_text(v: f64) -> String {
+    let r = (v * 100.0).round() / 100.0;
+    let r = if r == 0.0 { 0.0 } else { r };
+    format!("{r}")
+}
+
+/// The text of a point file after an edit: `original` (its text) with the lines of kept points
+/// kept as they were when the point did not move, or with new coordinates and their comment
+/// kept when it moved, the lines of removed points dropped, every other line (comments, blank
+/// lines) kept, and new points appended. `points` lists the kept points in their original
+/// order, then the new ones. Line endings follow the original. With no edit the text comes back
+/// byte for byte.
+pub fn edited_text(original: &str, name: &str, points: &[Edited]) -> Result<String, PointsError> {
+    let file = PointFile::parse_from(original, name, 0)?;
+    let crlf = original.contains("\r\n");
+    let eol = if crlf { "\r\n" } else { "\n" };
+    // Point line (0-based) -> index of the point on it.
+    let at_line: std::collections::HashMap<usize, usize> = file
+        .lines
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l - 1, i))
+        .collect();
+    let kept: std::collections::HashMap<usize, Point> = points
+        .iter()
+        .filter_map(|e| e.from.map(|i| (i, e.at)))
+        .collect();
+    let mut out = String::with_capacity(original.len() + 16 * points.len());
+    let mut rest = original;
+    let mut line = 0;
+    while !rest.is_empty() {
+        let (raw, next) = match rest.find('\n') {
+            Some(i) => (&rest[..=i], &rest[i + 1..]),
+            None => (rest, ""),
+        };
+        rest = next;
+        match at_line.get(&line) {
+            None => out.push_str(raw),
+            Some(i) => match kept.get(i) {
+                None => {}
+                Some(p) if *p == file.points[*i] => out.push_str(raw),
+                Some(p) => {
+                    let body = raw.trim_end_matches(['\r', '\n']);
+                    let comment = body.find('#').map(|c| &body[c..]);
+                    let ending = &raw[body.len()..];
+                    out.push_str(&format!(
+                        "{} {}",
+                        coordinate_text(p.x),
+                        coordinate_text(p.y)
+                    ));
+                    if let Some(c) = comment {
+                        out.push_str("  ");
+                        out.push_str(c);
+                    }
+                    out.push_str(if ending.is_empty() { "" } else { ending });
+                }
+            },
+        }
+        line += 1;
+    }
+    let new: Vec<&Edited> = points.iter().filter(|e| e.from.is_none()).collect();
+    if !new.is_empty() && !out.is_empty() && !out.ends_with('\n') {
+        out.push_str(eol);
+    }
+    for e in new {
+        out.push_str(&format!(
+            "{} {}{eol}",
+            coordinate_text(e.at.x),
+            coordinate_text(e.at.y)
+        ));
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    #[test]
+    fn edits_keep_comments_and_unedited_files_come_back_byte_for_byte() {
+        let text = "# face\r\n10 20  # left eye\r\n\r\n30,40\r\n50 60 # chin\r\n";
+        let f = PointFile::parse(text, "a.txt").unwrap();
+        let same: Vec<Edited> = f
+            .points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| Edited {
+                from: Some(i),
+                at: *p,
+            })
+            .collect();
+        assert_eq!(edited_text(text, "a.txt", &same).unwrap(), text);
+        // Move the first, drop the second, keep the third, add one.
+        let edit = [
+            Edited {
+                from: Some(0),
+                at: Point::new(11.5, 20.0),
+            },
+            Edited {
+                from: Some(2),
+                at: f.points[2],
+            },
+            Edited {
+                from: None,
+                at: Point::new(7.0, 8.25),
+            },
+        ];
+        assert_eq!(
+            edited_text(text, "a.txt", &edit).unwrap(),
+            "# face\r\n11.5 20  # left eye\r\n\r\n50 60 # chin\r\n7 8.25\r\n"
+        );
+        assert_eq!(
+            edited_text(
+                "1 1\n2 2",
+                "b.txt",
+                &[
+                    Edited {
+                        from: Some(1),
+                        at: Point::new(2.0, 2.0)
+                    },
+                    Edited {
+                        from: None,
+                        at: Point::new(3.0, 3.0)
+                    }
+                ]
+            )
+            .unwrap(),
+            "2 2\n3 3\n"
+        );
+        assert_eq!(coordinate_text(0.1 + 0.2), "0.3");
+        assert_eq!(coordinate_text(-0.001), "0");
+    }
     #[test]
     fn separators_comments_blank_lines_and_a_bom() {
         let f = PointFile::parse(

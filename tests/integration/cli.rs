@@ -512,6 +512,7 @@ fn readme_fences_are_balanced_and_name_real_subcommands() {
         "demo",
         "completions",
         "man",
+        "edit",
     ];
     let mut inside = false;
     for (n, line) in text.lines().enumerate() {

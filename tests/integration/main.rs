@@ -4,6 +4,7 @@ mod cli;
 mod common;
 mod deform;
 mod dense;
+mod edit;
 mod fidelity;
 mod flow;
 mod fuzz;

@@ -119,8 +119,9 @@ pub fn check(spec: &VideoSpec) -> Result<Codec, ImageIoError> {
     if path.as_os_str() == "-" {
         return Err(ImageIoError::Write {
             file: "standard output".into(),
-            reason: "a video is written by ffmpeg into a file of its own; name a .mp4 or .webm file"
-                .into(),
+            reason:
+                "a video is written by ffmpeg into a file of its own; name a .mp4 or .webm file"
+                    .into(),
         });
     }
     let codec = Codec::of(path).ok_or_else(|| {
