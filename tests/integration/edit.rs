@@ -334,45 +334,32 @@ fn bad_point_files_stop_edit_before_it_serves_and_new_starts_empty() {
     let d = tmp();
     let bad = d.path().join("bad.txt");
     std::fs::write(&bad, "1 2\n3 x\n").unwrap();
-    let out = run(&[
-        "edit",
-        s(&sample("astronaut.png")),
-        s(&sample("cat.png")),
-        "--points-a",
-        s(&bad),
-        "--points-b",
-        s(&sample("cat.txt")),
-    ]);
+    let edit = |pa: &Path, pb: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "edit".to_string(),
+            s(&sample("astronaut.png")).into(),
+            s(&sample("cat.png")).into(),
+            "--points-a".into(),
+            s(pa).into(),
+            "--points-b".into(),
+            s(pb).into(),
+        ];
+        args.extend(extra.iter().map(|x| x.to_string()));
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        run(&a)
+    };
+    let out = edit(&bad, &sample("cat.txt"), &[]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("bad.txt:2"), "{err}");
     assert!(out.stdout.is_empty(), "a server was started");
-    let missing = d.path().join("missing.txt");
-    let out = run(&[
-        "edit",
-        s(&sample("astronaut.png")),
-        s(&sample("cat.png")),
-        "--points-a",
-        s(&missing),
-        "--points-b",
-        s(&d.path().join("missing-b.txt")),
-    ]);
+    let (missing, missing_b) = (d.path().join("missing.txt"), d.path().join("missing-b.txt"));
+    let out = edit(&missing, &missing_b, &[]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.txt"));
     // With --new it starts with no points, and stops when idle.
-    let out = run(&[
-        "edit",
-        s(&sample("astronaut.png")),
-        s(&sample("cat.png")),
-        "--points-a",
-        s(&missing),
-        "--points-b",
-        s(&d.path().join("missing-b.txt")),
-        "--new",
-        "--idle",
-        "1s",
-    ]);
+    let out = edit(&missing, &missing_b, &["--new", "--idle", "1s"]);
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("http://127.0.0.1:"));
     assert!(!missing.exists(), "nothing is written without a save");
