@@ -33,6 +33,7 @@ fn main() {
             &dir.path().join("astronaut.txt"),
             &dir.path().join("cat.txt"),
         ],
+        warpmorph::edit::Files::Points,
         false,
         1 << 28,
     )

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-/// Edit point pairs in the browser, with the mesh, fold-overs and a live morph preview.
+/// Edit point pairs (or grid nodes, or feature lines) in the browser, with the mesh, fold-overs
+/// and a live morph preview.
 ///
 /// Starts a local server (127.0.0.1 only) and prints its address with a one-time token; open it
 /// in a browser (or give --open). Click on A then on B to add a pair, drag to move, Delete to
@@ -15,7 +16,7 @@ use std::time::Duration;
 /// the server, as does --idle without a request.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  warpmorph edit samples/astronaut.png samples/cat.png \\\n      --points-a samples/astronaut.txt --points-b samples/cat.txt\n  warpmorph suggest a.png b.png -o a.txt b.txt && warpmorph edit a.png b.png \\\n      --points-a a.txt --points-b b.txt --open\n  warpmorph edit a.png b.png --points-a new-a.txt --points-b new-b.txt --new"
+    after_help = "Examples:\n  warpmorph edit samples/astronaut.png samples/cat.png \\\n      --points-a samples/astronaut.txt --points-b samples/cat.txt\n  warpmorph suggest a.png b.png -o a.txt b.txt && warpmorph edit a.png b.png \\\n      --points-a a.txt --points-b b.txt --open\n  warpmorph edit a.png b.png --points-a new-a.txt --points-b new-b.txt --new\n  warpmorph edit a.png b.png --grid-a ga.txt --grid-b gb.txt\n  warpmorph edit a.png b.png --lines-a a.lines --lines-b b.lines"
 )]
 pub struct EditArgs {
     /// Image A.
@@ -23,11 +24,23 @@ pub struct EditArgs {
     /// Image B (of A's size).
     pub b: PathBuf,
     /// A's point file (written on save).
-    #[arg(long, value_name = "FILE")]
-    pub points_a: PathBuf,
+    #[arg(long, value_name = "FILE", requires = "points_b", required_unless_present_any = ["grid_a", "lines_a"])]
+    pub points_a: Option<PathBuf>,
     /// B's point file, the same features in the same order.
-    #[arg(long, value_name = "FILE")]
-    pub points_b: PathBuf,
+    #[arg(long, value_name = "FILE", requires = "points_a")]
+    pub points_b: Option<PathBuf>,
+    /// A's control grid (drag its nodes; written on save).
+    #[arg(long, value_name = "FILE", requires = "grid_b", conflicts_with_all = ["points_a", "lines_a"])]
+    pub grid_a: Option<PathBuf>,
+    /// B's control grid, of A's size.
+    #[arg(long, value_name = "FILE", requires = "grid_a")]
+    pub grid_b: Option<PathBuf>,
+    /// A's feature lines (Beier–Neely; add, drag ends, delete; written on save).
+    #[arg(long, value_name = "FILE", requires = "lines_b", conflicts_with_all = ["points_a", "grid_a"])]
+    pub lines_a: Option<PathBuf>,
+    /// B's feature lines, the same lines in the same order.
+    #[arg(long, value_name = "FILE", requires = "lines_a")]
+    pub lines_b: Option<PathBuf>,
     /// Port to listen on (0: any free port).
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub port: u16,
@@ -74,9 +87,18 @@ pub fn parse_idle(s: &str) -> Result<Duration, String> {
 
 /// Runs `warpmorph edit`.
 pub fn run(args: EditArgs) -> anyhow::Result<ExitCode> {
+    use warpmorph::edit::Files;
+    let (what, fa, fb) = match (&args.points_a, &args.grid_a, &args.lines_a) {
+        (Some(a), _, _) => (Files::Points, a, args.points_b.as_ref()),
+        (_, Some(a), _) => (Files::Grids, a, args.grid_b.as_ref()),
+        (_, _, Some(a)) => (Files::Lines, a, args.lines_b.as_ref()),
+        _ => anyhow::bail!("give --points-a/--points-b, --grid-a/--grid-b or --lines-a/--lines-b"),
+    };
+    let fb = fb.expect("clap requires the pair");
     let session = warpmorph::edit::Session::open(
         [&args.a, &args.b],
-        [&args.points_a, &args.points_b],
+        [fa, fb],
+        what,
         args.new,
         args.max_pixels,
     )

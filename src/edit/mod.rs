@@ -7,4 +7,4 @@ pub mod server;
 pub mod session;
 
 pub use server::EditServer;
-pub use session::{MeshView, Pair, Session};
+pub use session::{Files, Kind, MeshView, Pair, Session};

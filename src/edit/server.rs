@@ -5,7 +5,7 @@
 //! Origin; only the embedded page, the two images and the JSON API are served; request bodies
 //! are limited; it stops after `idle` without requests.
 
-use super::session::{MeshView, Pair, Session};
+use super::session::{Kind, MeshView, Pair, Session};
 use crate::error::Error;
 use crate::geom::Point;
 use serde_json::{json, Value};
@@ -88,6 +88,7 @@ fn mesh_json(m: &MeshView) -> Value {
         "b": m.b.iter().map(point_json).collect::<Vec<_>>(),
         "triangles": m.triangles,
         "folds": m.folds,
+        "edges": m.edges,
     })
 }
 
@@ -286,7 +287,15 @@ impl EditServer {
             (Method::Get, "/api/state") => {
                 let (w, h) = self.session.size();
                 let [fa, fb] = self.session.files();
+                let (kind, cols, rows) = match self.session.kind() {
+                    Kind::Points => ("points", 0, 0),
+                    Kind::Grid { cols, rows } => ("grid", cols, rows),
+                    Kind::Lines => ("lines", 0, 0),
+                };
                 json_response(&json!({
+                    "kind": kind,
+                    "cols": cols,
+                    "rows": rows,
                     "width": w,
                     "height": h,
                     "files": [fa.display().to_string(), fb.display().to_string()],

@@ -78,6 +78,19 @@ impl GridFile {
 
     /// Parses grid-file text; `name` is used in messages.
     pub fn parse(text: &str, name: &str) -> Result<GridFile, GridError> {
+        let (cols, rows, pts) = GridFile::parts(text, name)?;
+        Ok(GridFile {
+            name: name.to_string(),
+            grid: Grid {
+                cols,
+                rows,
+                points: pts.points,
+            },
+        })
+    }
+
+    /// The header's size and the points (with their lines in the whole text).
+    fn parts(text: &str, name: &str) -> Result<(usize, usize, PointFile), GridError> {
         let mut lines = text.lines().enumerate();
         let (line, header) = loop {
             match lines.next() {
@@ -124,14 +137,7 @@ impl GridFile {
                 got: pts.points.len(),
             });
         }
-        Ok(GridFile {
-            name: name.to_string(),
-            grid: Grid {
-                cols,
-                rows,
-                points: pts.points,
-            },
-        })
+        Ok((cols, rows, pts))
     }
 
     /// Checks that `other` has this grid's size.
@@ -148,6 +154,35 @@ impl GridFile {
         }
         Ok(())
     }
+}
+
+/// The text of a grid file after its nodes moved to `points` (row by row, as many as before):
+/// unmoved nodes' lines, the header and comments are kept as they were, moved nodes keep their
+/// comments (see [`super::points::edited_text`]).
+pub fn edited_grid_text(
+    original: &str,
+    name: &str,
+    points: &[crate::geom::Point],
+) -> Result<String, GridError> {
+    let (cols, rows, pts) = GridFile::parts(original, name)?;
+    if points.len() != pts.points.len() {
+        return Err(GridError::Count {
+            file: name.into(),
+            cols,
+            rows,
+            want: cols * rows,
+            got: points.len(),
+        });
+    }
+    let old: Vec<Vec<f64>> = pts.points.iter().map(|p| vec![p.x, p.y]).collect();
+    let new: Vec<(Option<usize>, Vec<f64>)> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (Some(i), vec![p.x, p.y]))
+        .collect();
+    Ok(super::points::edit_records(
+        original, &pts.lines, &old, &new,
+    ))
 }
 
 /// The grid as file text.

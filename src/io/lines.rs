@@ -115,6 +115,17 @@ impl LineFile {
 
     /// Parses line-file text; `name` is used in messages.
     pub fn parse(text: &str, name: &str) -> Result<LineFile, LinesError> {
+        let out = LineFile::parse_any(text, name)?;
+        if out.segments.is_empty() {
+            return Err(LinesError::Empty {
+                file: name.to_string(),
+            });
+        }
+        Ok(out)
+    }
+
+    /// Parses line-file text, an empty list allowed.
+    pub fn parse_any(text: &str, name: &str) -> Result<LineFile, LinesError> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut out = LineFile {
             name: name.to_string(),
@@ -160,11 +171,6 @@ impl LineFile {
                 .push(Segment::new(Point::new(x1, y1), Point::new(x2, y2)));
             out.lines.push(line);
         }
-        if out.segments.is_empty() {
-            return Err(LinesError::Empty {
-                file: name.to_string(),
-            });
-        }
         Ok(out)
     }
 
@@ -181,6 +187,25 @@ impl LineFile {
         }
         Ok((la, lb))
     }
+}
+
+/// The text of a line file after an edit (see [`super::points::edited_text`]): `segments` holds
+/// the kept segments (by original index, in order) then the new ones.
+pub fn edited_lines_text(
+    original: &str,
+    name: &str,
+    segments: &[(Option<usize>, Segment)],
+) -> Result<String, LinesError> {
+    let file = LineFile::parse_any(original, name)?;
+    let v = |s: &Segment| vec![s.p.x, s.p.y, s.q.x, s.q.y];
+    let old: Vec<Vec<f64>> = file.segments.iter().map(v).collect();
+    let new: Vec<(Option<usize>, Vec<f64>)> = segments.iter().map(|(f, s)| (*f, v(s))).collect();
+    Ok(super::points::edit_records(
+        original,
+        &file.lines,
+        &old,
+        &new,
+    ))
 }
 
 /// Segments as line-file text.

@@ -218,64 +218,72 @@ pub fn coordinate_text(v: f64) -> String {
 /// byte for byte.
 pub fn edited_text(original: &str, name: &str, points: &[Edited]) -> Result<String, PointsError> {
     let file = PointFile::parse_from(original, name, 0)?;
-    let crlf = original.contains("\r\n");
-    let eol = if crlf { "\r\n" } else { "\n" };
-    // Point line (0-based) -> index of the point on it.
-    let at_line: std::collections::HashMap<usize, usize> = file
-        .lines
+    let old: Vec<Vec<f64>> = file.points.iter().map(|p| vec![p.x, p.y]).collect();
+    let new: Vec<(Option<usize>, Vec<f64>)> = points
         .iter()
-        .enumerate()
-        .map(|(i, l)| (l - 1, i))
+        .map(|e| (e.from, vec![e.at.x, e.at.y]))
         .collect();
-    let kept: std::collections::HashMap<usize, Point> = points
+    Ok(edit_records(original, &file.lines, &old, &new))
+}
+
+/// The text of a file of records (points, segments: numbers on a line, `#` comments) after an
+/// edit, as [`edited_text`] describes: `lines` holds the 1-based line of each original record,
+/// `old` its numbers, `records` the kept (by original index, in order) then new records.
+pub(crate) fn edit_records(
+    original: &str,
+    lines: &[usize],
+    old: &[Vec<f64>],
+    records: &[(Option<usize>, Vec<f64>)],
+) -> String {
+    let eol = if original.contains("\r\n") {
+        "\r\n"
+    } else {
+        "\n"
+    };
+    let at_line: std::collections::HashMap<usize, usize> =
+        lines.iter().enumerate().map(|(i, l)| (l - 1, i)).collect();
+    let kept: std::collections::HashMap<usize, &Vec<f64>> = records
         .iter()
-        .filter_map(|e| e.from.map(|i| (i, e.at)))
+        .filter_map(|(from, v)| from.map(|i| (i, v)))
         .collect();
-    let mut out = String::with_capacity(original.len() + 16 * points.len());
-    let mut rest = original;
-    let mut line = 0;
-    while !rest.is_empty() {
-        let (raw, next) = match rest.find('\n') {
-            Some(i) => (&rest[..=i], &rest[i + 1..]),
-            None => (rest, ""),
-        };
-        rest = next;
+    let text = |v: &[f64]| {
+        v.iter()
+            .map(|x| coordinate_text(*x))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let mut out = String::with_capacity(original.len() + 16 * records.len());
+    for (line, raw) in original.split_inclusive('\n').enumerate() {
         match at_line.get(&line) {
             None => out.push_str(raw),
             Some(i) => match kept.get(i) {
                 None => {}
-                Some(p) if *p == file.points[*i] => out.push_str(raw),
-                Some(p) => {
+                Some(v) if **v == old[*i] => out.push_str(raw),
+                Some(v) => {
                     let body = raw.trim_end_matches(['\r', '\n']);
-                    let comment = body.find('#').map(|c| &body[c..]);
-                    let ending = &raw[body.len()..];
-                    out.push_str(&format!(
-                        "{} {}",
-                        coordinate_text(p.x),
-                        coordinate_text(p.y)
-                    ));
-                    if let Some(c) = comment {
+                    out.push_str(&text(v));
+                    if let Some(c) = body.find('#') {
                         out.push_str("  ");
-                        out.push_str(c);
+                        out.push_str(&body[c..]);
                     }
-                    out.push_str(if ending.is_empty() { "" } else { ending });
+                    out.push_str(&raw[body.len()..]);
                 }
             },
         }
-        line += 1;
     }
-    let new: Vec<&Edited> = points.iter().filter(|e| e.from.is_none()).collect();
+    let new: Vec<&Vec<f64>> = records
+        .iter()
+        .filter(|(f, _)| f.is_none())
+        .map(|(_, v)| v)
+        .collect();
     if !new.is_empty() && !out.is_empty() && !out.ends_with('\n') {
         out.push_str(eol);
     }
-    for e in new {
-        out.push_str(&format!(
-            "{} {}{eol}",
-            coordinate_text(e.at.x),
-            coordinate_text(e.at.y)
-        ));
+    for v in new {
+        out.push_str(&text(v));
+        out.push_str(eol);
     }
-    Ok(out)
+    out
 }
 
 #[cfg(test)]

@@ -37,6 +37,7 @@ pub use overlay::{overlay, OverlayJob};
 pub use rubber::{rubber, RubberJob};
 pub use simulate::{simulate, SimulateJob};
 pub use tween::{align, tween, AlignJob, TweenJob};
+pub(crate) use warp::grid_on_border;
 pub use warp::{warp, WarpJob};
 
 use crate::ease::Ease;

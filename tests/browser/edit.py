@@ -25,11 +25,17 @@ pa, pb = os.path.join(work, "astronaut.txt"), os.path.join(work, "cat.txt")
 shutil.copy(os.path.join(samples, "astronaut.txt"), pa)
 shutil.copy(os.path.join(samples, "cat.txt"), pb)
 
-server = subprocess.Popen(
-    [binary, "edit", os.path.join(samples, "astronaut.png"), os.path.join(samples, "cat.png"),
-     "--points-a", pa, "--points-b", pb, "--idle", "120s"],
-    stdout=subprocess.PIPE, text=True)
-url = server.stdout.readline().strip().split(": ", 1)[1]
+def launch(files):
+    p = subprocess.Popen(
+        [binary, "edit", os.path.join(samples, "astronaut.png"), os.path.join(samples, "cat.png"),
+         "--idle", "120s"] + files,
+        stdout=subprocess.PIPE, text=True)
+    p.url = p.stdout.readline().strip().split(": ", 1)[1]
+    return p
+
+
+server = launch(["--points-a", pa, "--points-b", pb])
+url = server.url
 
 
 def points(path):
@@ -57,10 +63,13 @@ for a in ["--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=2000
     opts.add_argument(a)
 driver = webdriver.Chrome(service=Service(shutil.which("chromedriver")), options=opts)
 try:
+    def ready():
+        wait(lambda: driver.execute_script(
+            "return document.body.dataset.ready === '1' && wm.S.mesh !== null && wm.view.zoom > 1"),
+            "the page, its images and the mesh")
+
     driver.get(url)
-    wait(lambda: driver.execute_script(
-        "return document.body.dataset.ready === '1' && wm.S.mesh !== null && wm.view.zoom > 1"),
-        "the page, its images and the mesh")
+    ready()
     assert driver.execute_script("return wm.S.pairs.length") == 43
     assert driver.execute_script("return wm.S.mesh.triangles.length") > 80
     assert driver.execute_script("return wm.S.mesh.folds.length") == 0
@@ -80,14 +89,17 @@ try:
     click("b", 310, 395)
     last = driver.execute_script("return wm.S.pairs[wm.S.pairs.length - 1]")
     assert last["a"] == [300, 400] and last["b"] == [310, 395], last
+    def drag(side, p, q):
+        ab = ActionBuilder(driver)
+        ab.pointer_action.move_to_location(*at(side, p[0], p[1])).pointer_down()
+        for k in range(1, 6):
+            ab.pointer_action.move_to_location(
+                *at(side, p[0] + (q[0] - p[0]) * k / 5, p[1] + (q[1] - p[1]) * k / 5))
+        ab.pointer_action.pointer_up()
+        ab.perform()
+
     # A drag: point 1 on A from (193, 100) to (196, 104).
-    ab = ActionBuilder(driver)
-    ab.pointer_action.move_to_location(*at("a", 193, 100)).pointer_down()
-    for k in range(1, 6):
-        x, y = 193 + 3 * k / 5, 100 + 4 * k / 5
-        ab.pointer_action.move_to_location(*at("a", x, y))
-    ab.pointer_action.pointer_up()
-    ab.perform()
+    drag("a", [193, 100], [196, 104])
     first = driver.execute_script("return wm.S.pairs[0]")
     assert first["a"] == [196, 104], first
     # Undo and redo the drag.
@@ -108,9 +120,44 @@ try:
     assert len(a) == 44 and len(b) == 44, (len(a), len(b))
     assert a[0] == (196, 104), a[0]
     assert a[-1] == (300, 400) and b[-1] == (310, 395), (a[-1], b[-1])
-    with open(pa) as f:
-        assert "# " in f.readline() or True
     driver.save_screenshot(os.path.join(work, "editor.png"))
+    server.terminate()
+
+    # Feature lines: a new line is two clicks on A (its ends), two on B.
+    la, lb = os.path.join(work, "astronaut.lines"), os.path.join(work, "cat.lines")
+    shutil.copy(os.path.join(samples, "astronaut.lines"), la)
+    shutil.copy(os.path.join(samples, "cat.lines"), lb)
+    server = launch(["--lines-a", la, "--lines-b", lb])
+    driver.get(server.url)
+    ready()
+    assert driver.execute_script("return wm.S.kind") == "lines"
+    n = driver.execute_script("return wm.S.pairs.length")
+    for side, x, y in [("a", 100, 400), ("a", 160, 420), ("b", 110, 410), ("b", 170, 430)]:
+        click(side, x, y)
+    assert driver.execute_script("return wm.S.pairs.length") == n + 2
+    ActionChains(driver).key_down(Keys.CONTROL).send_keys("s").key_up(Keys.CONTROL).perform()
+    wait(lambda: driver.find_element("id", "status").text == "saved", "the lines' save")
+    last = [l for l in open(lb) if l.split("#")[0].strip()][-1].split()
+    assert [float(v) for v in last] == [110, 410, 170, 430], last
+    server.terminate()
+
+    # Control grids: a node is dragged, none added.
+    ga, gb = os.path.join(work, "astronaut-grid.txt"), os.path.join(work, "cat-grid.txt")
+    shutil.copy(os.path.join(samples, "astronaut-grid.txt"), ga)
+    shutil.copy(os.path.join(samples, "cat-grid.txt"), gb)
+    server = launch(["--grid-a", ga, "--grid-b", gb])
+    driver.get(server.url)
+    ready()
+    assert driver.execute_script("return wm.S.kind") == "grid"
+    node = driver.execute_script("return wm.S.pairs[40].a")
+    target = [round(node[0]) + 6, round(node[1]) - 5]
+    drag("a", node, target)
+    click("a", 20, 20)
+    assert driver.execute_script("return wm.S.pairs.length") == 81
+    ActionChains(driver).key_down(Keys.CONTROL).send_keys("s").key_up(Keys.CONTROL).perform()
+    wait(lambda: driver.find_element("id", "status").text == "saved", "the grid's save")
+    rows = [l for l in open(ga) if l.split("#")[0].strip()]
+    assert [float(v) for v in rows[1 + 40].split("#")[0].split()] == target, rows[41]
     print("ok")
 finally:
     driver.quit()

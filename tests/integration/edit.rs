@@ -94,6 +94,7 @@ fn serve(dir: &Path) -> (u16, String) {
     let session = Session::open(
         [&sample("astronaut.png"), &sample("cat.png")],
         [&dir.join("astronaut.txt"), &dir.join("cat.txt")],
+        warpmorph::edit::Files::Points,
         false,
         1 << 28,
     )
@@ -420,4 +421,187 @@ fn a_real_browser_adds_a_pair_drags_a_point_previews_and_saves() {
         )
         .unwrap();
     }
+}
+
+/// A server on copies of two sample files (grids or lines) in `dir`.
+fn serve_files(dir: &Path, what: warpmorph::edit::Files, files: [&str; 2]) -> (u16, String) {
+    for f in files {
+        std::fs::copy(sample(f), dir.join(f)).unwrap();
+    }
+    let session = Session::open(
+        [&sample("astronaut.png"), &sample("cat.png")],
+        [&dir.join(files[0]), &dir.join(files[1])],
+        what,
+        false,
+        1 << 28,
+    )
+    .unwrap();
+    let server = EditServer::start(session, 0, Duration::from_secs(120)).unwrap();
+    let (port, url) = (server.port(), server.url());
+    std::thread::spawn(move || server.run());
+    let r = http(port, "GET", &url[url.find("/?").unwrap()..], &[], b"");
+    let cookie = r
+        .header("set-cookie")
+        .unwrap()
+        .split(';')
+        .next()
+        .unwrap()
+        .to_string();
+    (port, cookie)
+}
+
+/// `morph --at 0.4` of the samples with `flags`, as PNG bytes.
+fn morph_at(dir: &Path, flags: &[&str]) -> Vec<u8> {
+    let out_file = dir.join("at.png");
+    let (a, b) = (sample("astronaut.png"), sample("cat.png"));
+    let mut args = vec!["morph", s(&a), s(&b), "--at", "0.4", "-o", s(&out_file)];
+    args.extend(flags);
+    let out = run(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::read(&out_file).unwrap()
+}
+
+#[test]
+fn grids_move_nodes_only_and_lines_come_and_go_in_pairs_of_ends() {
+    use warpmorph::edit::Files;
+    // Grids: the preview is morph --grid-a/--grid-b; a moved node rewrites its line only.
+    let d = tmp();
+    let (port, cookie) = serve_files(
+        d.path(),
+        Files::Grids,
+        ["astronaut-grid.txt", "cat-grid.txt"],
+    );
+    let state = http(port, "GET", "/api/state", &[("Cookie", &cookie)], b"").json();
+    assert_eq!(
+        (state["kind"].as_str(), state["cols"].as_u64()),
+        (Some("grid"), Some(9))
+    );
+    let mut pairs = state["pairs"].as_array().unwrap().clone();
+    assert_eq!(pairs.len(), 81);
+    let mesh = post(
+        port,
+        &cookie,
+        "/api/mesh",
+        &serde_json::json!({"pairs": pairs}),
+    )
+    .json();
+    assert_eq!(mesh["edges"].as_array().unwrap().len(), 2 * 9 * 8);
+    let preview = post(
+        port,
+        &cookie,
+        "/api/preview",
+        &serde_json::json!({"t": 0.4, "pairs": pairs}),
+    );
+    let ga = d.path().join("astronaut-grid.txt");
+    let gb = d.path().join("cat-grid.txt");
+    assert!(
+        preview.body == morph_at(d.path(), &["--grid-a", s(&ga), "--grid-b", s(&gb)]),
+        "the grid preview differs from morph --at"
+    );
+    let mut fewer = pairs.clone();
+    fewer.pop();
+    assert_eq!(
+        post(
+            port,
+            &cookie,
+            "/api/save",
+            &serde_json::json!({"pairs": fewer})
+        )
+        .status,
+        422
+    );
+    let before = std::fs::read_to_string(&gb).unwrap();
+    pairs[40]["b"] = serde_json::json!([250.5, 251]);
+    assert_eq!(
+        post(
+            port,
+            &cookie,
+            "/api/save",
+            &serde_json::json!({"pairs": pairs})
+        )
+        .status,
+        200
+    );
+    let after = std::fs::read_to_string(&gb).unwrap();
+    let changed: Vec<(&str, &str)> = before
+        .lines()
+        .zip(after.lines())
+        .filter(|(x, y)| x != y)
+        .collect();
+    assert_eq!(changed.len(), 1, "{changed:?}");
+    assert!(changed[0].1.starts_with("250.5 251"));
+    assert_eq!(
+        std::fs::read(&ga).unwrap(),
+        std::fs::read(sample("astronaut-grid.txt")).unwrap()
+    );
+
+    // Lines: the preview is morph --lines-a/--lines-b; a new line is appended to both files.
+    let d = tmp();
+    let (port, cookie) = serve_files(d.path(), Files::Lines, ["astronaut.lines", "cat.lines"]);
+    let state = http(port, "GET", "/api/state", &[("Cookie", &cookie)], b"").json();
+    assert_eq!(state["kind"].as_str(), Some("lines"));
+    let mut pairs = state["pairs"].as_array().unwrap().clone();
+    assert_eq!(pairs.len(), 30, "15 lines, two ends each");
+    let la = d.path().join("astronaut.lines");
+    let lb = d.path().join("cat.lines");
+    let preview = post(
+        port,
+        &cookie,
+        "/api/preview",
+        &serde_json::json!({"t": 0.4, "pairs": pairs}),
+    );
+    assert!(
+        preview.body == morph_at(d.path(), &["--lines-a", s(&la), "--lines-b", s(&lb)]),
+        "the lines preview differs from morph --at"
+    );
+    assert_eq!(
+        post(
+            port,
+            &cookie,
+            "/api/save",
+            &serde_json::json!({"pairs": pairs})
+        )
+        .status,
+        200
+    );
+    assert_eq!(
+        std::fs::read(&la).unwrap(),
+        std::fs::read(sample("astronaut.lines")).unwrap()
+    );
+    pairs.push(serde_json::json!({"from": null, "a": [100, 400], "b": [110, 410]}));
+    pairs.push(serde_json::json!({"from": null, "a": [150, 420], "b": [160, 430]}));
+    assert_eq!(
+        post(
+            port,
+            &cookie,
+            "/api/save",
+            &serde_json::json!({"pairs": pairs})
+        )
+        .status,
+        200
+    );
+    let a = warpmorph::io::lines::LineFile::read(&la).unwrap();
+    let b = warpmorph::io::lines::LineFile::read(&lb).unwrap();
+    assert_eq!((a.segments.len(), b.segments.len()), (16, 16));
+    let last = b.segments[15];
+    assert_eq!(
+        (last.p.x, last.p.y, last.q.x, last.q.y),
+        (110.0, 410.0, 160.0, 430.0)
+    );
+    // A line with one end is refused.
+    pairs.pop();
+    assert_eq!(
+        post(
+            port,
+            &cookie,
+            "/api/save",
+            &serde_json::json!({"pairs": pairs})
+        )
+        .status,
+        422
+    );
 }

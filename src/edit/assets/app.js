@@ -4,6 +4,7 @@
 
 const $ = (id) => document.getElementById(id);
 const S = {
+  kind: "points", // "points" | "grid" (nodes move, none come or go) | "lines" (pairs 2k, 2k+1 are line k's ends)
   pairs: [], // {from, a: [x, y], b: [x, y]}
   width: 0, height: 0,
   mesh: null, // {a, b, triangles, folds}
@@ -82,6 +83,27 @@ function drawSide(side) {
     const pts = m[side];
     const folded = new Set(m.folds.map((t) => t.join(",")));
     ctx.lineWidth = 1;
+    const outline = m.edges.length === 0;
+    for (const [i, j] of m.edges) {
+      const [p, q] = [toCanvas(pts[i][0], pts[i][1]), toCanvas(pts[j][0], pts[j][1])];
+      ctx.beginPath();
+      ctx.moveTo(p[0], p[1]); ctx.lineTo(q[0], q[1]);
+      ctx.strokeStyle = S.kind === "lines" ? colour(i >> 1) : "rgba(255, 255, 255, 0.7)";
+      ctx.lineWidth = S.kind === "lines" ? 2.5 : 1;
+      ctx.stroke();
+      if (S.kind === "lines") {
+        // An arrowhead at the line's end: lines have a direction.
+        const a = Math.atan2(q[1] - p[1], q[0] - p[0]);
+        ctx.beginPath();
+        ctx.moveTo(q[0], q[1]);
+        ctx.lineTo(q[0] - 10 * Math.cos(a - 0.4), q[1] - 10 * Math.sin(a - 0.4));
+        ctx.lineTo(q[0] - 10 * Math.cos(a + 0.4), q[1] - 10 * Math.sin(a + 0.4));
+        ctx.closePath();
+        ctx.fillStyle = colour(i >> 1);
+        ctx.fill();
+      }
+    }
+    ctx.lineWidth = 1;
     for (const t of m.triangles) {
       const [p, q, r] = t.map((i) => toCanvas(pts[i][0], pts[i][1]));
       ctx.beginPath();
@@ -90,10 +112,11 @@ function drawSide(side) {
         ctx.fillStyle = "rgba(255, 40, 40, 0.35)";
         ctx.fill();
         ctx.strokeStyle = "rgba(255, 60, 60, 0.95)";
-      } else {
+        ctx.stroke();
+      } else if (outline) {
         ctx.strokeStyle = "rgba(255, 255, 255, 0.45)";
+        ctx.stroke();
       }
-      ctx.stroke();
     }
     // Border points: fixed, grey squares.
     ctx.fillStyle = "#9aa0a6";
@@ -106,30 +129,35 @@ function drawSide(side) {
   S.pairs.forEach((p, i) => {
     const [x, y] = toCanvas(p[side][0], p[side][1]);
     const sel = S.selected && S.selected.i === i;
+    const k = S.kind === "lines" ? i >> 1 : i;
     ctx.beginPath();
-    ctx.arc(x, y, sel ? 6 : 4, 0, 2 * Math.PI);
-    ctx.fillStyle = colour(i);
+    ctx.arc(x, y, sel ? 6 : S.kind === "grid" ? 3 : 4, 0, 2 * Math.PI);
+    ctx.fillStyle = S.kind === "grid" ? "#8ab4f8" : colour(k);
     ctx.fill();
     ctx.lineWidth = sel ? 2.5 : 1;
     ctx.strokeStyle = sel ? "#fff" : "#000";
     ctx.stroke();
+    if (S.kind === "grid" || (S.kind === "lines" && i % 2 === 1)) return;
     ctx.fillStyle = "#000";
-    ctx.fillText(String(i + 1), x + 7, y - 5);
-    ctx.fillStyle = colour(i);
-    ctx.fillText(String(i + 1), x + 6, y - 6);
+    ctx.fillText(String(k + 1), x + 7, y - 5);
+    ctx.fillStyle = colour(k);
+    ctx.fillText(String(k + 1), x + 6, y - 6);
   });
   if (S.pending) {
-    const at = side === "a" ? S.pending.a : S.pending.predicted;
-    if (at) {
+    const marks = side === "a"
+      ? S.pending.a
+      : S.pending.predicted.map((q, n) => (n < S.pending.b.length ? S.pending.b[n] : q));
+    marks.forEach((at, n) => {
+      if (!at) return;
       const [x, y] = toCanvas(at[0], at[1]);
       ctx.beginPath();
       ctx.arc(x, y, 7, 0, 2 * Math.PI);
-      ctx.setLineDash(side === "a" ? [] : [4, 3]);
+      ctx.setLineDash(side === "b" && n >= S.pending.b.length ? [4, 3] : []);
       ctx.lineWidth = 2;
       ctx.strokeStyle = "#fdd663";
       ctx.stroke();
       ctx.setLineDash([]);
-    }
+    });
   }
 }
 
@@ -139,7 +167,7 @@ function draw() { drawSide("a"); drawSide("b"); }
 // point's offset.
 function predict(p) {
   const m = S.mesh;
-  if (!m) return null;
+  if (!m) return [...p];
   for (const [i, j, k] of m.triangles) {
     const [a, b, c] = [m.a[i], m.a[j], m.a[k]];
     const d = (b[1] - c[1]) * (a[0] - c[0]) + (c[0] - b[0]) * (a[1] - c[1]);
@@ -153,7 +181,15 @@ function predict(p) {
       return [r(l1 * A[0] + l2 * B[0] + l3 * C[0]), r(l1 * A[1] + l2 * B[1] + l3 * C[1])];
     }
   }
-  return [...p];
+  // Outside every triangle (lines have none): the offset of the nearest pair.
+  let best = null, bestD = Infinity;
+  for (const q of S.pairs) {
+    const d = Math.hypot(q.a[0] - p[0], q.a[1] - p[1]);
+    if (d < bestD) { best = q; bestD = d; }
+  }
+  if (!best) return [...p];
+  const r = (v) => Math.round(v * 10) / 10;
+  return [r(p[0] + best.b[0] - best.a[0]), r(p[1] + best.b[1] - best.a[1])];
 }
 
 async function post(path, body) {
@@ -170,9 +206,12 @@ async function refreshMesh() {
   const j = await r.json();
   if (j.error) {
     status(j.error);
+    S.meshError = true;
   } else {
     S.mesh = j;
-    if (!S.dirty) status("", true);
+    // A message about an earlier, broken set goes once the set is whole again.
+    if (S.meshError) status(S.dirty ? "unsaved changes" : "");
+    S.meshError = false;
   }
   draw();
 }
@@ -248,20 +287,34 @@ function hit(side, cx, cy) {
   return best;
 }
 
+// A new pair (points: one click on A, one on B) or a new line (two clicks on A for its ends,
+// then two on B). S.pending holds the ends placed so far on each side and the predicted ones.
 function click(side, p) {
+  if (S.kind === "grid") {
+    status("grid nodes move but none come or go: drag a node");
+    return;
+  }
+  const ends = S.kind === "lines" ? 2 : 1;
   if (side === "a") {
-    S.pending = { a: p, predicted: predict(p) };
+    if (S.pending && S.pending.b.length) return;
+    if (!S.pending || S.pending.a.length === ends) S.pending = { a: [], b: [], predicted: [] };
+    S.pending.a.push(p);
+    S.pending.predicted = S.pending.a.map(predict);
     S.selected = null;
-    status("now click the partner on B (Enter accepts the dashed prediction, Esc cancels)");
+    status(S.pending.a.length < ends
+      ? "now click the line's end on A"
+      : "now click the partner on B (Enter accepts the dashed prediction, Esc cancels)");
     draw();
-  } else if (S.pending) {
+  } else if (S.pending && S.pending.a.length === ends) {
+    S.pending.b.push(p);
+    if (S.pending.b.length < ends) { status("now click the line's end on B"); draw(); return; }
     const before = snapshot();
-    S.pairs.push({ from: null, a: S.pending.a, b: p });
+    for (let n = 0; n < ends; n++) S.pairs.push({ from: null, a: S.pending.a[n], b: S.pending.b[n] });
     S.pending = null;
     S.selected = { i: S.pairs.length - 1, side: "b" };
     commit(before);
   } else {
-    status("click on A first, then on B");
+    status(S.kind === "lines" ? "click the line's two ends on A first, then on B" : "click on A first, then on B");
   }
 }
 
@@ -341,11 +394,16 @@ document.addEventListener("keydown", (e) => {
   if (mod && e.key.toLowerCase() === "y") { e.preventDefault(); redo(); return; }
   if (e.target.tagName === "INPUT") return;
   if (e.key === "Escape") { S.pending = null; status(S.dirty ? "unsaved changes" : ""); draw(); return; }
-  if (e.key === "Enter" && S.pending && S.pending.predicted) { click("b", S.pending.predicted); return; }
+  if (e.key === "Enter" && S.pending && S.pending.a.length === (S.kind === "lines" ? 2 : 1)) {
+    while (S.pending && S.pending.b.length < S.pending.a.length) click("b", S.pending.predicted[S.pending.b.length]);
+    return;
+  }
   if (e.key === "f" || e.key === "F") { fit(); return; }
   if ((e.key === "Delete" || e.key === "Backspace") && S.selected) {
+    if (S.kind === "grid") { status("grid nodes move but none come or go"); return; }
     const before = snapshot();
-    S.pairs.splice(S.selected.i, 1);
+    if (S.kind === "lines") S.pairs.splice(S.selected.i - (S.selected.i % 2), 2);
+    else S.pairs.splice(S.selected.i, 1);
     S.selected = null;
     commit(before);
     return;
@@ -382,7 +440,7 @@ window.wm = {
 
 (async function start() {
   const st = await (await fetch("/api/state")).json();
-  S.width = st.width; S.height = st.height; S.pairs = st.pairs;
+  S.width = st.width; S.height = st.height; S.pairs = st.pairs; S.kind = st.kind;
   $("files").textContent = st.files.join("  ·  ");
   let loaded = 0;
   for (const side of ["a", "b"]) {
