@@ -99,6 +99,19 @@ fn read_or_new(path: &Path, new: bool) -> Result<(String, PointFile), Error> {
     }
 }
 
+/// The pairs of two loaded lists, numbered in file order.
+fn loaded_pairs(a: &[Point], b: &[Point]) -> Vec<Pair> {
+    a.iter()
+        .zip(b)
+        .enumerate()
+        .map(|(i, (a, b))| Pair {
+            from: Some(i),
+            a: *a,
+            b: *b,
+        })
+        .collect()
+}
+
 impl Session {
     /// Opens the images and point files (with `new`, missing or empty point files start with
     /// no points); the same checks as `morph` (sizes, counts, every line).
@@ -158,18 +171,7 @@ impl Session {
                 let (ta, ga) = read(files[0])?;
                 let (tb, gb) = read(files[1])?;
                 ga.check_same_size(&gb)?;
-                let pairs = ga
-                    .grid
-                    .points
-                    .iter()
-                    .zip(&gb.grid.points)
-                    .enumerate()
-                    .map(|(i, (a, b))| Pair {
-                        from: Some(i),
-                        a: *a,
-                        b: *b,
-                    })
-                    .collect();
+                let pairs = loaded_pairs(&ga.grid.points, &gb.grid.points);
                 let kind = Kind::Grid {
                     cols: ga.grid.cols,
                     rows: ga.grid.rows,

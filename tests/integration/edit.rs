@@ -88,30 +88,11 @@ fn dechunk(mut b: &[u8]) -> Vec<u8> {
 
 /// A server on copies of the sample point files in `dir`, its port and the cookie it gives.
 fn serve(dir: &Path) -> (u16, String) {
-    for f in ["astronaut.txt", "cat.txt"] {
-        std::fs::copy(sample(f), dir.join(f)).unwrap();
-    }
-    let session = Session::open(
-        [&sample("astronaut.png"), &sample("cat.png")],
-        [&dir.join("astronaut.txt"), &dir.join("cat.txt")],
+    serve_files(
+        dir,
         warpmorph::edit::Files::Points,
-        false,
-        1 << 28,
+        ["astronaut.txt", "cat.txt"],
     )
-    .unwrap();
-    let server = EditServer::start(session, 0, Duration::from_secs(120)).unwrap();
-    let port = server.port();
-    let url = server.url();
-    std::thread::spawn(move || server.run());
-    let path = &url[url.find("/?").unwrap()..];
-    let r = http(port, "GET", path, &[], b"");
-    assert_eq!(r.status, 303);
-    let cookie = r.header("set-cookie").unwrap().to_string();
-    assert!(
-        cookie.contains("HttpOnly") && cookie.contains("SameSite=Strict"),
-        "{cookie}"
-    );
-    (port, cookie.split(';').next().unwrap().to_string())
 }
 
 fn post(port: u16, cookie: &str, path: &str, body: &serde_json::Value) -> Reply {
