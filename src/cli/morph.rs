@@ -185,24 +185,7 @@ pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
             (&args.lines_a, &args.lines_b),
         )?
     };
-    let output = match (args.at, &args.output) {
-        (Some(t), Some(path)) => Output::Image {
-            path: path.clone(),
-            t,
-            quality: args.quality,
-            background: [255, 255, 255],
-        },
-        _ => {
-            let mut sequence =
-                args.sequence
-                    .sequence(args.frames.unwrap_or(30) as usize, args.out.clone(), false);
-            sequence.outputs.matte = matte;
-            Output::Frames {
-                sequence,
-                ease: Ease::Linear,
-            }
-        }
-    };
+    let output = image_or_frames(&args, args.frames.unwrap_or(30) as usize, matte);
     let job = MorphJob {
         a,
         b,
@@ -229,6 +212,27 @@ pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// One frame at --at into -o, or a sequence of `count` frames (a key morph sets its own count)
+/// with alpha flattened onto `matte` in videos and sheets.
+fn image_or_frames(args: &MorphArgs, count: usize, matte: [u8; 3]) -> Output {
+    match (args.at, &args.output) {
+        (Some(t), Some(path)) => Output::Image {
+            path: path.clone(),
+            t,
+            quality: args.quality,
+            background: [255, 255, 255],
+        },
+        _ => {
+            let mut sequence = args.sequence.sequence(count, args.out.clone(), false);
+            sequence.outputs.matte = matte;
+            Output::Frames {
+                sequence,
+                ease: Ease::Linear,
+            }
+        }
+    }
+}
+
 fn resize(r: Option<ResizeArg>) -> Resize {
     match r {
         None => Resize::No,
@@ -250,22 +254,7 @@ fn run_keys(
             "--keys and eases per segment are for morphs through key images: give one point file per image with --points"
         );
     }
-    let output = match (args.at, &args.output) {
-        (Some(t), Some(path)) => Output::Image {
-            path: path.clone(),
-            t,
-            quality: args.quality,
-            background: [255, 255, 255],
-        },
-        _ => {
-            let mut sequence = args.sequence.sequence(2, args.out.clone(), false);
-            sequence.outputs.matte = matte;
-            Output::Frames {
-                sequence,
-                ease: Ease::Linear,
-            }
-        }
-    };
+    let output = image_or_frames(&args, 2, matte);
     let job = KeyMorphJob {
         images: args.images.clone(),
         points: args.points.clone(),

@@ -431,13 +431,30 @@ impl Session {
 
     /// The files' texts after an edit to `pairs`.
     fn edited(&self, pairs: &[Pair]) -> Result<[String; 2], Error> {
+        // What `morph` could not use is not saved (two points at one place, all on a line).
+        match self.kind {
+            Kind::Points => drop(self.correspondence(pairs)?.morph_mesh()?),
+            Kind::Grid { .. } => drop(self.grids(pairs)?),
+            Kind::Lines => drop(self.segments(pairs)?),
+        }
+        // A line's ends come from one loaded line (2i, 2i + 1), or are both new.
+        let line_from = pairs.chunks(2).map(|c| match (c[0].from, c[1].from) {
+            (Some(f), Some(g)) if f % 2 == 0 && g == f + 1 => Ok(Some(f / 2)),
+            (None, None) => Ok(None),
+            _ => Err(Error::from(Invalid::Combination(
+                "a line's two ends come from different lines".into(),
+            ))),
+        });
+        let line_from: Vec<Option<usize>> = match self.kind {
+            Kind::Lines => line_from.collect::<Result<_, _>>()?,
+            _ => Vec::new(),
+        };
         let name = |k: usize| crate::io::display_name(&self.files[k]);
         let side = |k: usize, p: &Pair| if k == 0 { p.a } else { p.b };
         let mut out: [String; 2] = Default::default();
         for (k, text) in out.iter_mut().enumerate() {
             *text = match self.kind {
                 Kind::Points => {
-                    self.correspondence(pairs)?.morph_mesh()?;
                     let edits: Vec<Edited> = pairs
                         .iter()
                         .map(|p| Edited {
@@ -448,27 +465,15 @@ impl Session {
                     edited_text(&self.texts[k], &name(k), &edits)?
                 }
                 Kind::Grid { .. } => {
-                    self.grids(pairs)?;
                     let pts: Vec<Point> = pairs.iter().map(|p| side(k, p)).collect();
                     edited_grid_text(&self.texts[k], &name(k), &pts)?
                 }
                 Kind::Lines => {
-                    self.segments(pairs)?;
-                    let segs = pairs
+                    let segs: Vec<(Option<usize>, Segment)> = pairs
                         .chunks(2)
-                        .map(|c| {
-                            let from = match (c[0].from, c[1].from) {
-                                (Some(f), Some(g)) if f % 2 == 0 && g == f + 1 => Some(f / 2),
-                                (None, None) => None,
-                                _ => {
-                                    return Err(Error::from(Invalid::Combination(
-                                        "a line's two ends come from different lines".into(),
-                                    )))
-                                }
-                            };
-                            Ok((from, Segment::new(side(k, &c[0]), side(k, &c[1]))))
-                        })
-                        .collect::<Result<Vec<_>, Error>>()?;
+                        .zip(&line_from)
+                        .map(|(c, f)| (*f, Segment::new(side(k, &c[0]), side(k, &c[1]))))
+                        .collect();
                     edited_lines_text(&self.texts[k], &name(k), &segs)?
                 }
             };
@@ -480,7 +485,6 @@ impl Session {
     /// pairs become the loaded ones (numbered in file order). A set `morph` cannot triangulate
     /// is refused.
     pub fn save(&mut self, pairs: &[Pair]) -> Result<(), Error> {
-        // What `morph` could not use is not saved (two points at one place, all on a line).
         let texts = self.edited(pairs)?;
         for (k, text) in texts.iter().enumerate() {
             if *text != self.texts[k] || !self.files[k].exists() {

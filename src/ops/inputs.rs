@@ -88,16 +88,20 @@ pub struct Pair {
     pub placement: Option<Placement>,
 }
 
+impl Placement {
+    /// Where a point of the placed image's file lands.
+    pub fn apply(&self, p: crate::geom::Point) -> crate::geom::Point {
+        crate::geom::Point::new(
+            (p.x + 0.5) * self.scale.0 - 0.5 + self.offset.0,
+            (p.y + 0.5) * self.scale.1 - 0.5 + self.offset.1,
+        )
+    }
+}
+
 impl Pair {
     /// A point of the second image's file in the scaled image.
     pub fn scale_b(&self, p: crate::geom::Point) -> crate::geom::Point {
-        match self.placement {
-            Some(m) => crate::geom::Point::new(
-                (p.x + 0.5) * m.scale.0 - 0.5 + m.offset.0,
-                (p.y + 0.5) * m.scale.1 - 0.5 + m.offset.1,
-            ),
-            None => p,
-        }
+        self.placement.map_or(p, |m| m.apply(p))
     }
 }
 
@@ -146,15 +150,43 @@ pub fn load_pair(
     report: &dyn super::Report,
 ) -> Result<Pair, Error> {
     let la = load_image(a, max_pixels)?;
+    let (lb, placement) = load_onto(&la, a, b, resize, max_pixels, report)?;
+    Ok(Pair {
+        scaled_from: placement.map(|_| lb.scaled_from),
+        a: la,
+        b: lb.image,
+        placement,
+    })
+}
+
+/// An image loaded onto the frame of another: the image, and its own size.
+pub(crate) struct Onto {
+    /// At the frame's size.
+    pub image: Loaded,
+    /// Its size in its file.
+    pub scaled_from: (u32, u32),
+}
+
+/// Loads `b` onto the frame of `la` (loaded from `a`, named in messages) as [`load_pair`]
+/// does, with where its pixels went when it was scaled.
+pub(crate) fn load_onto(
+    la: &Loaded,
+    a: &Path,
+    b: &Path,
+    resize: Resize,
+    max_pixels: u64,
+    report: &dyn super::Report,
+) -> Result<(Onto, Option<Placement>), Error> {
     let mut lb = load_image(b, max_pixels)?;
     let (sa, sb) = (la.image.dimensions(), lb.image.dimensions());
     if sa == sb {
-        return Ok(Pair {
-            a: la,
-            b: lb,
-            scaled_from: None,
-            placement: None,
-        });
+        return Ok((
+            Onto {
+                image: lb,
+                scaled_from: sb,
+            },
+            None,
+        ));
     }
     if resize == Resize::No {
         return Err(Invalid::ImageSizes {
@@ -219,12 +251,13 @@ pub fn load_pair(
             }
         }
     };
-    Ok(Pair {
-        a: la,
-        b: lb,
-        scaled_from: Some(sb),
-        placement: Some(placement),
-    })
+    Ok((
+        Onto {
+            image: lb,
+            scaled_from: sb,
+        },
+        Some(placement),
+    ))
 }
 
 #[cfg(test)]

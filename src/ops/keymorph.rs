@@ -2,7 +2,7 @@
 //! the same order) at key frames, one Delaunay triangulation of the mean of all K point sets
 //! shared by every segment, one warp ease and one dissolve ease per segment.
 
-use super::inputs::load_pair;
+use super::inputs::load_onto;
 use super::keys::{key_frames, key_times, segment_eases};
 use super::{Done, Method, MethodOptions, Output, Report, Resize};
 use crate::ease::Ease;
@@ -53,22 +53,30 @@ fn load_keys(
     job: &KeyMorphJob,
     report: &dyn Report,
 ) -> Result<(Vec<RgbaImage>, Vec<PointFile>, bool), Error> {
+    let first = super::inputs::load_image(&job.images[0], job.max_pixels)?;
+    let mut alpha = first.has_alpha;
+    let mut files = vec![PointFile::read(&job.points[0])?];
     let mut images = Vec::with_capacity(job.images.len());
-    let mut files = Vec::with_capacity(job.images.len());
-    let mut alpha = false;
-    for (i, (img, pts)) in job.images.iter().zip(&job.points).enumerate() {
-        let pair = load_pair(&job.images[0], img, job.resize, job.max_pixels, report)?;
+    for (img, pts) in job.images.iter().zip(&job.points).skip(1) {
+        let (onto, placement) = load_onto(
+            &first,
+            &job.images[0],
+            img,
+            job.resize,
+            job.max_pixels,
+            report,
+        )?;
         let mut f = PointFile::read(pts)?;
-        for p in &mut f.points {
-            *p = pair.scale_b(*p);
+        if let Some(m) = placement {
+            for p in &mut f.points {
+                *p = m.apply(*p);
+            }
         }
-        if i == 0 {
-            alpha |= pair.a.has_alpha;
-        }
-        alpha |= pair.b.has_alpha;
-        images.push(pair.b.image);
+        alpha |= onto.image.has_alpha;
+        images.push(onto.image.image);
         files.push(f);
     }
+    images.insert(0, first.image);
     if let Some(f) = files
         .iter()
         .find(|f| f.points.len() != files[0].points.len())

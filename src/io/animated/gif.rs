@@ -32,8 +32,8 @@ pub struct GifOptions {
 }
 
 /// NeuQuant's sampling factor: 1 learns from every pixel, 30 from every 30th. Measured on the
-/// sample morph (README): 3 gives 0.6 dB more than 10 for 2.5x the time; a GIF frame stays
-/// cheaper than its PNG.
+/// sample morph: 4 gives 39.1 dB, 10 gives 38.6 dB (ImageMagick 34.5 dB) in half the time
+/// (170 against 338 ms a 1024² frame).
 const SAMPLE_FACTOR: i32 = 10;
 
 /// Most pixels a palette learns from (a global palette's sample frames are thinned to this).
@@ -63,9 +63,7 @@ impl Palette {
         if opaque.is_empty() {
             opaque.extend_from_slice(&[0, 0, 0, 255]);
         }
-        let quant = NeuQuant::new(SAMPLE_FACTOR, colours, &opaque);
-        let rgb = quant.color_map_rgb();
-        drop(quant);
+        let rgb = NeuQuant::new(SAMPLE_FACTOR, colours, &opaque).color_map_rgb();
         Palette {
             rgb,
             transparent: alpha.then_some(255),

@@ -98,12 +98,15 @@ pub struct Animated {
     gif: Option<Worker<gif::GifFrame>>,
     apng: Option<Worker<(usize, Arc<RgbaImage>)>>,
     video: Option<Worker<Arc<RgbaImage>>>,
-    sheet: Option<(sheet::Layout, Vec<RgbaImage>)>,
+    /// The sheet's layout, made with the first frame (its size), and the thumbnails so far.
+    layout: std::sync::OnceLock<sheet::Layout>,
+    thumbs: Vec<RgbaImage>,
 }
 
 impl Animated {
     /// Opens the outputs of frames `first..=last` at `fps` (RGBA when `alpha`); `palette` is
-    /// the GIF's global palette when it has one. The sheet's layout waits for the first frame.
+    /// the GIF's global palette when it has one. The outputs are those [`Outputs::check`]
+    /// accepted (the video's codec is taken from its extension here, not checked again).
     pub fn open(
         outputs: &Outputs,
         fps: f64,
@@ -112,7 +115,12 @@ impl Animated {
         palette: Option<gif::Palette>,
     ) -> Result<Animated, ImageIoError> {
         let codec = match &outputs.video {
-            Some(v) => Some(video::check(v)?),
+            Some(v) => Some(
+                video::Codec::of(&v.path).ok_or_else(|| ImageIoError::Write {
+                    file: crate::io::display_name(&v.path),
+                    reason: "cannot tell the video codec from the extension".into(),
+                })?,
+            ),
             None => None,
         };
         Ok(Animated {
@@ -129,7 +137,8 @@ impl Animated {
                 .as_ref()
                 .zip(codec)
                 .map(|(v, c)| video::writer(v, c, fps, outputs.matte)),
-            sheet: None,
+            layout: std::sync::OnceLock::new(),
+            thumbs: Vec::new(),
             outputs: outputs.clone(),
             fps,
             alpha,
@@ -151,11 +160,13 @@ impl Animated {
                 self.outputs.gif_options.dither,
             )
         });
-        let thumb =
-            self.outputs.sheet.as_ref().and_then(|s| {
-                sheet::Layout::new(s, self.first, self.last, image.width(), image.height())
-                    .thumbnail(k, &image, self.outputs.matte)
-            });
+        let thumb = self.outputs.sheet.as_ref().and_then(|s| {
+            self.layout
+                .get_or_init(|| {
+                    sheet::Layout::new(s, self.first, self.last, image.width(), image.height())
+                })
+                .thumbnail(k, &image, self.outputs.matte)
+        });
         Piece {
             k,
             image: Arc::new(image),
@@ -175,17 +186,8 @@ impl Animated {
         if let Some(w) = self.video.as_mut() {
             w.send(piece.image.clone())?;
         }
-        if let Some(s) = &self.outputs.sheet {
-            let (w, h) = piece.image.dimensions();
-            let entry = self.sheet.get_or_insert_with(|| {
-                (
-                    sheet::Layout::new(s, self.first, self.last, w, h),
-                    Vec::new(),
-                )
-            });
-            if let Some(t) = piece.thumb {
-                entry.1.push(t);
-            }
+        if let Some(t) = piece.thumb {
+            self.thumbs.push(t);
         }
         Ok(())
     }
@@ -201,8 +203,11 @@ impl Animated {
         if let Some(w) = self.video {
             w.finish()?;
         }
-        if let (Some(spec), Some((layout, thumbs))) = (&self.outputs.sheet, &self.sheet) {
-            sheet::save(spec, &sheet::compose(layout, thumbs, self.outputs.matte))?;
+        if let (Some(spec), Some(layout)) = (&self.outputs.sheet, self.layout.get()) {
+            sheet::save(
+                spec,
+                &sheet::compose(layout, &self.thumbs, self.outputs.matte),
+            )?;
         }
         Ok(())
     }
