@@ -136,7 +136,7 @@ impl Animated {
                 .video
                 .as_ref()
                 .zip(codec)
-                .map(|(v, c)| video::writer(v, c, fps, outputs.matte)),
+                .map(|(v, c)| video::writer(v, c, fps, outputs.matte, alpha)),
             layout: std::sync::OnceLock::new(),
             thumbs: Vec::new(),
             outputs: outputs.clone(),

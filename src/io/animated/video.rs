@@ -186,6 +186,8 @@ struct VideoState {
     codec: Codec,
     fps: f64,
     matte: [u8; 3],
+    /// The frames are opaque: their RGBA bytes go to ffmpeg as they are (no flattening pass).
+    opaque: bool,
     temp: Option<Reserved>,
     child: Option<Child>,
     stdin: Option<ChildStdin>,
@@ -208,7 +210,8 @@ impl VideoState {
             .to_string();
         let mut cmd = Command::new(ffmpeg());
         cmd.args(["-hide_banner", "-loglevel", "error", "-y"])
-            .args(["-f", "rawvideo", "-pixel_format", "rgb24"])
+            .args(["-f", "rawvideo", "-pixel_format"])
+            .arg(if self.opaque { "rgba" } else { "rgb24" })
             .args(["-video_size", &format!("{w}x{h}")])
             .args(["-framerate", &format!("{}", self.fps)])
             .args(["-i", "pipe:0", "-vf", &filter])
@@ -285,8 +288,12 @@ impl VideoState {
                 ),
             ));
         }
-        let rgb = super::flatten_rgb(img, self.matte);
-        let wrote = self.stdin.as_mut().expect("started").write_all(&rgb);
+        let stdin = self.stdin.as_mut().expect("started");
+        let wrote = if self.opaque {
+            stdin.write_all(img.as_raw())
+        } else {
+            stdin.write_all(&super::flatten_rgb(img, self.matte))
+        };
         if wrote.is_err() {
             self.stdin = None;
             let why = self.failure();
@@ -328,13 +335,21 @@ impl Drop for VideoState {
     }
 }
 
-/// Starts the writer of a video (ffmpeg starts with the first frame).
-pub fn writer(spec: &VideoSpec, codec: Codec, fps: f64, matte: [u8; 3]) -> Worker<Arc<RgbaImage>> {
+/// Starts the writer of a video (ffmpeg starts with the first frame); frames with `alpha` are
+/// flattened onto `matte`.
+pub fn writer(
+    spec: &VideoSpec,
+    codec: Codec,
+    fps: f64,
+    matte: [u8; 3],
+    alpha: bool,
+) -> Worker<Arc<RgbaImage>> {
     let state = VideoState {
         spec: spec.clone(),
         codec,
         fps,
         matte,
+        opaque: !alpha,
         temp: None,
         child: None,
         stdin: None,
