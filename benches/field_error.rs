@@ -1,6 +1,8 @@
-//! Position error of the drawn TPS / MLS fields against the exact map, on the sample morph's
-//! midpoint (512²), measured on the drawn mesh's triangles (edge midpoints and centroids) and at
-//! every pixel, for the default adaptive sampling and for regular steps:
+//! Position error of the drawn TPS / MLS fields against the exact map at every pixel: the
+//! default dense drawing (bicubic lattice, exact where it errs) on the sample morph's midpoint
+//! at 512² and 1024² and on 70 random points at 1024²; and, at 512², the meshes (the quadtree
+//! `Map::plan` gives and regular steps), also measured on their triangles (edge midpoints and
+//! centroids):
 //! `cargo bench --bench field_error` (a measurement, not a timing). Then the same for the
 //! feature-line field (the sample lines' midpoint, and 20 random lines at 1024²), and the table
 //! that chose the line weights' defaults.
@@ -9,10 +11,12 @@ use warpmorph::io::lines::{LineFile, Segment};
 use warpmorph::io::points::PointFile;
 use warpmorph::map::{interpolation_error, pixel_errors};
 use warpmorph::mesh::border_points;
-use warpmorph::warp::adaptive::{adaptive_plans, FIELD_TOLERANCE};
+use warpmorph::warp::adaptive::{adaptive_plans, Field, FIELD_TOLERANCE};
+use warpmorph::warp::cubic::CubicField;
 use warpmorph::warp::lines::{line_plans, lines_at, LineField, LineParams};
 use warpmorph::warp::mls::MlsKind;
 use warpmorph::warp::scattered::{field_plan, Scattered, ScatteredMap};
+use warpmorph::DenseMap;
 
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("samples");
@@ -23,16 +27,18 @@ fn main() {
     };
     let (a, b) = (read("astronaut.txt"), read("cat.txt"));
     let mid: Vec<Point> = a.iter().zip(&b).map(|(p, q)| p.midpoint(*q)).collect();
-    for m in [
+    let methods = [
         Scattered::Tps { smooth: 0.0 },
         Scattered::Mls {
             kind: MlsKind::Rigid,
             alpha: 1.0,
         },
-    ] {
+    ];
+    for m in methods {
         let exact = ScatteredMap::fit(m, &mid, &a).unwrap();
+        println!("{m} {}", dense_error(m, &exact, (512, 512)));
         for step in [0usize, 1, 2, 4, 8, 16] {
-            // Step 0: the default, adaptive sampling within FIELD_TOLERANCE.
+            // Step 0: the quadtree mesh within FIELD_TOLERANCE (what `Map::plan` gives).
             let plan = if step == 0 {
                 adaptive_plans(&[&exact], &mid, (512, 512), FIELD_TOLERANCE).remove(0)
             } else {
@@ -52,7 +58,7 @@ fn main() {
             e.sort_by(f64::total_cmp);
             println!(
                 "{m} {}: {} nodes, mesh bound {mesh_max:.3} px; pixels max {:.3}, 99.9% {:.3}, 99% {:.3}, mean {:.4}",
-                if step == 0 { "adaptive".to_string() } else { format!("step {step:2}") },
+                if step == 0 { "quadtree".to_string() } else { format!("step {step:2}") },
                 plan.dst.len(),
                 e[e.len() - 1],
                 e[e.len() * 999 / 1000],
@@ -61,7 +67,79 @@ fn main() {
             );
         }
     }
+    // At 1024²: the sample midpoint and 70 random points moved up to ±15 px (the benches'
+    // fields), drawn dense (the default).
+    let read1k = |n: &str| {
+        let mut f = PointFile::read(&root.join(n)).unwrap();
+        f.rescale((512, 512), (1024, 1024));
+        let mut p = f.points;
+        p.extend(border_points(1024, 1024));
+        p
+    };
+    let (a1, b1) = (read1k("astronaut.txt"), read1k("cat.txt"));
+    let mid1: Vec<Point> = a1.iter().zip(&b1).map(|(p, q)| p.midpoint(*q)).collect();
+    let mut k = 99u64;
+    let mut rnd = || {
+        k = k
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (k >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut from: Vec<Point> = (0..62)
+        .map(|_| Point::new(40.0 + rnd() * 944.0, 40.0 + rnd() * 944.0))
+        .collect();
+    let mut to: Vec<Point> = from
+        .iter()
+        .map(|p| Point::new(p.x + (rnd() - 0.5) * 30.0, p.y + (rnd() - 0.5) * 30.0))
+        .collect();
+    from.extend(border_points(1024, 1024));
+    to.extend(border_points(1024, 1024));
+    for m in methods {
+        let sample = ScatteredMap::fit(m, &mid1, &a1).unwrap();
+        println!(
+            "{m} sample midpoint 1024² {}",
+            dense_error(m, &sample, (1024, 1024))
+        );
+        let random = ScatteredMap::fit(m, &to, &from).unwrap();
+        println!(
+            "{m} 70 random points 1024² {}",
+            dense_error(m, &random, (1024, 1024))
+        );
+    }
     lines(&root);
+}
+
+/// The per-pixel error of the dense drawing (the default for TPS and MLS) against the exact
+/// field: max, 99.9 %, mean, and the share of pixels evaluated exactly.
+fn dense_error(m: Scattered, exact: &ScatteredMap, (w, h): (usize, usize)) -> String {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    struct Counted<'a>(&'a ScatteredMap, AtomicUsize);
+    impl Field for Counted<'_> {
+        fn eval(&self, p: Point) -> Point {
+            self.1.fetch_add(1, Ordering::Relaxed);
+            self.0.eval(p)
+        }
+    }
+    let counted = Counted(exact, AtomicUsize::new(0));
+    let f = CubicField::new(&counted, (w as u32, h as u32), m.dense_step());
+    let lattice = counted.1.load(Ordering::Relaxed);
+    let (mut xs, mut ys) = (vec![0.0f32; w * h], vec![0.0f32; w * h]);
+    f.fill_rows(w, 0, h, &mut xs, &mut ys);
+    let exact_px = counted.1.load(Ordering::Relaxed) - lattice;
+    let mut e: Vec<f64> = (0..w * h)
+        .map(|i| {
+            let p = exact.eval(Point::new((i % w) as f64, (i / w) as f64));
+            p.distance(Point::new(xs[i] as f64, ys[i] as f64))
+        })
+        .collect();
+    e.sort_by(f64::total_cmp);
+    format!(
+        "dense: {lattice} lattice nodes, {:.1} % of pixels exact; pixels max {:.3}, 99.9% {:.3}, mean {:.4}",
+        100.0 * exact_px as f64 / (w * h) as f64,
+        e[e.len() - 1],
+        e[e.len() * 999 / 1000],
+        e.iter().sum::<f64>() / e.len() as f64
+    )
 }
 
 /// Max and 99.9 % per-pixel error of the adaptive plan of a line field.

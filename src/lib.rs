@@ -55,9 +55,9 @@ pub mod warp;
 pub use deform::Chain;
 pub use ease::Ease;
 pub use error::{Error, Invalid, Warning};
-pub use map::{Map, MapError, Plan, Timed};
+pub use map::{DenseMap, Map, MapError, Plan, Timed};
 pub use morph::{Morph, MorphError, MorphMap, MorphSettings};
 pub use raster::{
-    draw, draw_blend, draw_layer, warp_image, warp_image_into, BlendSpace, DestMesh, EdgeMode,
-    Filter, Layer, Sampling, Source, WarpSettings,
+    draw, draw_blend, draw_dense, draw_dense_blend, draw_layer, warp_image, warp_image_into,
+    BlendSpace, DestMesh, EdgeMode, Filter, Layer, Sampling, Source, WarpSettings,
 };

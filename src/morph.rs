@@ -8,9 +8,13 @@ use crate::ease::Ease;
 use crate::flow::Flow;
 use crate::geom::Point;
 use crate::io::lines::Segment;
-use crate::map::{ImageMesh, Plan, Timed};
+use crate::map::{ImageMesh, Timed};
 use crate::mesh::{border_points, Mesh, SetError};
-use crate::raster::{draw_blend, draw_layer, BlendSpace, DestMesh, Layer, Sampling, Source};
+use crate::raster::{
+    draw_blend, draw_dense, draw_dense_blend, draw_layer, BlendSpace, DestMesh, Layer, Sampling,
+    Source,
+};
+use crate::warp::cubic::CubicField;
 use crate::warp::lines::{line_plans, lines_at, LineField, LineParams};
 use crate::warp::scattered::{Scattered, ScatteredMap};
 use image::RgbaImage;
@@ -328,39 +332,20 @@ impl Morph {
                 }
                 let dst: Vec<Point> = a.iter().zip(b).map(|(p, q)| p.lerp(*q, bt)).collect();
                 if step.is_none() {
-                    // Both fields on one adaptive mesh, within FIELD_TOLERANCE of the exact ones.
+                    // Each field read at every pixel, within FIELD_TOLERANCE of the exact one.
                     let fa = (d < 1.0).then(|| ScatteredMap::fit(*method, &dst, a).ok());
                     let fb = (d > 0.0).then(|| ScatteredMap::fit(*method, &dst, b).ok());
                     if !matches!(fa, Some(None)) && !matches!(fb, Some(None)) {
-                        let maps: Vec<&ScatteredMap> = [fa.as_ref(), fb.as_ref()]
-                            .into_iter()
-                            .flatten()
-                            .flatten()
-                            .collect();
-                        let mut plans = crate::warp::adaptive::adaptive_plans(
-                            &maps,
-                            &dst,
-                            out.dimensions(),
-                            crate::warp::adaptive::FIELD_TOLERANCE,
-                        )
-                        .into_iter();
-                        let sa = if fa.is_some() {
-                            plans.next().expect("A's plan")
-                        } else {
-                            Plan::default()
-                        };
-                        let sb = if fb.is_some() {
-                            plans.next().expect("B's plan")
-                        } else {
-                            Plan::default()
-                        };
-                        let shared = if fa.is_some() { &sa } else { &sb };
-                        let mesh = DestMesh {
-                            dst: &shared.dst,
-                            triangles: &shared.triangles,
-                            lattice: None,
-                        };
-                        self.layers(mesh, &sa.src, &sb.src, d, out);
+                        let size = out.dimensions();
+                        let ca = fa
+                            .as_ref()
+                            .and_then(Option::as_ref)
+                            .map(|m| CubicField::new(m, size, method.dense_step()));
+                        let cb = fb
+                            .as_ref()
+                            .and_then(Option::as_ref)
+                            .map(|m| CubicField::new(m, size, method.dense_step()));
+                        self.dense_layers(ca.as_ref(), cb.as_ref(), d, out);
                         return;
                     }
                 }
@@ -491,6 +476,26 @@ impl Morph {
     }
 
     /// Draws A through `src_a` and B through `src_b` (each only where its weight is not 0).
+    /// [`Morph::layers`] through dense fields: A's (absent when d = 1) and B's (absent when
+    /// d = 0).
+    fn dense_layers(
+        &self,
+        fa: Option<&CubicField>,
+        fb: Option<&CubicField>,
+        d: f32,
+        out: &mut RgbaImage,
+    ) {
+        let s = &self.settings;
+        match (fa, fb) {
+            (Some(fa), Some(fb)) => {
+                draw_dense_blend((&self.a, fa), (&self.b, fb), (d, s.blend), s.sampling, out)
+            }
+            (Some(fa), None) => draw_dense(&self.a, fa, s.sampling, out),
+            (None, Some(fb)) => draw_dense(&self.b, fb, s.sampling, out),
+            (None, None) => {}
+        }
+    }
+
     fn layers(
         &self,
         mesh: DestMesh,

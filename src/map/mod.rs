@@ -110,6 +110,14 @@ pub trait Map: Send + Sync {
         forward_plan(self, request)
     }
 
+    /// The map as a dense field over the request's target, when it is one (a thin-plate
+    /// spline, moving least squares): the engine then reads every pixel's own source position
+    /// from it instead of drawing [`Map::plan`]'s mesh. `None` (the default): draw the plan.
+    fn dense(&self, request: &PlanRequest) -> Option<Box<dyn DenseMap + '_>> {
+        let _ = request;
+        None
+    }
+
     /// This map followed by `next`.
     fn then<M: Map>(self, next: M) -> Then<Self, M>
     where
@@ -176,6 +184,13 @@ impl<A: Map, B: Map> Map for Then<A, B> {
             _ => forward_plan(self, request),
         }
     }
+    fn dense(&self, request: &PlanRequest) -> Option<Box<dyn DenseMap + '_>> {
+        match (self.0.is_identity(), self.1.is_identity()) {
+            (true, _) => self.1.dense(request),
+            (_, true) => self.0.dense(request),
+            _ => None,
+        }
+    }
 }
 
 impl<A: Timed, B: Timed> Timed for Then<A, B> {
@@ -210,6 +225,9 @@ impl<M: Map + ?Sized> Map for Box<M> {
     fn plan(&self, request: &PlanRequest) -> Result<Plan, MapError> {
         (**self).plan(request)
     }
+    fn dense(&self, request: &PlanRequest) -> Option<Box<dyn DenseMap + '_>> {
+        (**self).dense(request)
+    }
 }
 
 /// What an image drawn through a map looks like from the map's side.
@@ -236,6 +254,15 @@ impl PlanRequest {
             step: None,
         }
     }
+}
+
+/// A dense inverse map: the source position of every destination pixel (at its centre), made
+/// a band of rows at a time so that no image-sized table of positions is held.
+pub trait DenseMap: Sync {
+    /// The source positions of the pixels of rows `y0 .. y0 + rows` of a `width`-pixel-wide
+    /// target, row by row, into `xs` and `ys` (each `rows * width` long). A position that is not
+    /// finite reads nothing (the pixel is left as it is).
+    fn fill_rows(&self, width: usize, y0: usize, rows: usize, xs: &mut [f32], ys: &mut [f32]);
 }
 
 /// What the raster engine draws for a map: a triangle mesh over the destination (`dst`), and

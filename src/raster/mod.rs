@@ -10,6 +10,7 @@
 //! sources, sRGB blend). It knows no file formats, and its bytes do not depend on the number of
 //! threads.
 
+mod dense;
 mod fill;
 mod kernel;
 mod lattice;
@@ -33,7 +34,7 @@ pub fn linear_to_srgb(l: f32) -> f32 {
 }
 
 use crate::geom::{Affine, Point};
-use crate::map::{Map, MapError, Plan, PlanRequest};
+use crate::map::{DenseMap, Map, MapError, Plan, PlanRequest};
 use image::RgbaImage;
 use std::borrow::Cow;
 use std::sync::OnceLock;
@@ -262,7 +263,28 @@ pub fn draw_blend(
     drive(mesh, &painter, a.src, b.src, out);
 }
 
-/// Draws `source` through `map` into `out` (the map's plan for this source and target size).
+/// Draws `source` through the dense map `map` into `out`: every pixel reads where `map` says
+/// (see [`DenseMap`]); pixels with no finite position are left as they are.
+pub fn draw_dense(source: &Source, map: &dyn DenseMap, sampling: Sampling, out: &mut RgbaImage) {
+    let painter = painter::Painter::new(source, None, sampling);
+    dense::dense_bands(&painter, map, map, out);
+}
+
+/// The two-layer form of [`draw_dense`] (a morph frame): `(1 - d)·a + d·b`, mixed in `space`,
+/// each layer read through its own dense map.
+pub fn draw_dense_blend(
+    a: (&Source, &dyn DenseMap),
+    b: (&Source, &dyn DenseMap),
+    (d, space): (f32, BlendSpace),
+    sampling: Sampling,
+    out: &mut RgbaImage,
+) {
+    let painter = painter::Painter::new(a.0, Some((b.0, d, space)), sampling);
+    dense::dense_bands(&painter, a.1, b.1, out);
+}
+
+/// Draws `source` through `map` into `out` (the map's dense field when it has one, else its
+/// plan for this source and target size).
 pub fn warp_image_into(
     source: &Source,
     map: &(impl Map + ?Sized),
@@ -270,12 +292,17 @@ pub fn warp_image_into(
     out: &mut RgbaImage,
 ) -> Result<(), MapError> {
     let (w, h) = source.image().dimensions();
-    let plan = map.plan(&PlanRequest {
+    let request = PlanRequest {
         source: (w, h),
         target: out.dimensions(),
         tolerance: settings.tolerance,
         step: settings.step,
-    })?;
+    };
+    if let Some(field) = map.dense(&request) {
+        draw_dense(source, &*field, settings.sampling, out);
+        return Ok(());
+    }
+    let plan = map.plan(&request)?;
     draw(source, &plan, settings.sampling, out);
     Ok(())
 }

@@ -2,6 +2,7 @@
 //! triangle mesh, Catmull-Rom spline grids, thin-plate splines and moving least squares.
 
 pub mod adaptive;
+pub mod cubic;
 mod lanes;
 pub mod lines;
 pub mod mls;

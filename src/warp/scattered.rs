@@ -5,7 +5,7 @@
 use super::mls::{Mls, MlsKind};
 use super::tps::{FitError, ThinPlate};
 use crate::geom::Point;
-use crate::map::{ImageMesh, Map, MapError, Plan, PlanRequest, Timed};
+use crate::map::{DenseMap, ImageMesh, Map, MapError, Plan, PlanRequest, Timed};
 use rayon::prelude::*;
 use std::fmt;
 use std::str::FromStr;
@@ -28,6 +28,15 @@ pub enum Scattered {
 }
 
 impl Scattered {
+    /// The node spacing of its dense drawing ([`super::cubic`]): the thin-plate spline is
+    /// smooth enough for twice the spacing of MLS.
+    pub fn dense_step(&self) -> usize {
+        match self {
+            Scattered::Tps { .. } => super::cubic::SMOOTH_STEP,
+            Scattered::Mls { .. } => super::cubic::STEP,
+        }
+    }
+
     /// A regular node spacing for a drawn field, in pixels: 4 for TPS (smooth), 2 for MLS
     /// (which bends sharply near its control points). Fields are sampled adaptively unless a
     /// step is asked for.
@@ -178,6 +187,18 @@ impl Map for ScatteredWarp {
     /// The inverse fit sampled on an adaptive mesh over the target, within
     /// [`super::adaptive::FIELD_TOLERANCE`] of the exact field; with `request.step`, on nodes
     /// that many pixels apart instead.
+    /// Within [`super::adaptive::FIELD_TOLERANCE`] of the exact field at every pixel (see
+    /// [`super::cubic`]), unless a `--grid-step` asks for the regular mesh.
+    fn dense(&self, request: &PlanRequest) -> Option<Box<dyn DenseMap + '_>> {
+        if self.is_identity() || request.step.is_some() {
+            return None;
+        }
+        Some(Box::new(super::cubic::CubicField::new(
+            &self.inverse,
+            request.target,
+            self.method.dense_step(),
+        )))
+    }
     fn plan(&self, request: &PlanRequest) -> Result<Plan, MapError> {
         if self.is_identity() {
             return crate::map::forward_plan(&crate::map::Identity, request);

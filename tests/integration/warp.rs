@@ -268,3 +268,61 @@ fn points_outside_the_image_rotate_it_exactly() {
         );
     }
 }
+
+/// TPS and MLS images drawn by default (the dense field, within 0.1 px of the exact map at
+/// every pixel) against the same warp with the field evaluated exactly at every pixel
+/// (`--grid-step 1`): a few levels at most on the sample photo; and the same bytes on any thread
+/// count, through the general sampler (alpha, bicubic) too.
+#[test]
+fn dense_fields_draw_what_the_exact_per_pixel_map_draws() {
+    use warpmorph::io::points::PointFile;
+    use warpmorph::warp::mls::MlsKind;
+    use warpmorph::warp::{Scattered, ScatteredWarp};
+    let read = |n: &str| {
+        let mut p = PointFile::read(&crate::common::sample(n)).unwrap().points;
+        p.extend(border_points(512, 512));
+        p
+    };
+    let img = warpmorph::io::image::load(&crate::common::sample("astronaut.png"))
+        .unwrap()
+        .image;
+    let (a, b) = (read("astronaut.txt"), read("cat.txt"));
+    for method in [
+        Scattered::Tps { smooth: 0.0 },
+        Scattered::Mls {
+            kind: MlsKind::Rigid,
+            alpha: 1.0,
+        },
+    ] {
+        let warp = ScatteredWarp::new(a.clone(), b.clone(), method).unwrap();
+        let dense = warp_image(&img, &warp, &WarpSettings::default()).unwrap();
+        let exact = WarpSettings {
+            step: Some(1),
+            ..WarpSettings::default()
+        };
+        let per_pixel = warp_image(&img, &warp, &exact).unwrap();
+        let r = compare(&per_pixel, &dense, 1).unwrap();
+        assert!(r.max <= 5 && r.psnr >= 62.0, "{method}: {r:?}");
+        // Not the same bytes by accident: the drawn map differs slightly from the exact one.
+        assert!(r.differing < r.pixels / 50, "{method}: {r:?}");
+        let small = pattern(97, 61, true);
+        let pts = with_border(random_points(&mut Rng::new(3), 12, 97, 61, 4.0), 97, 61);
+        let moved: Vec<Point> = pts
+            .iter()
+            .map(|p| Point::new(p.x * 0.9 + 3.0, p.y))
+            .collect();
+        let w = ScatteredWarp::new(pts, moved, method).unwrap();
+        for filter in [Filter::Bilinear, Filter::Bicubic] {
+            let s = WarpSettings {
+                sampling: Sampling {
+                    filter,
+                    edge: EdgeMode::Clamp,
+                },
+                ..WarpSettings::default()
+            };
+            let one = on_threads(1, || warp_image(&small, &w, &s).unwrap());
+            let two = on_threads(2, || warp_image(&small, &w, &s).unwrap());
+            assert!(one == two, "{method} {filter}");
+        }
+    }
+}
