@@ -475,6 +475,22 @@ fn physics(c: &mut Criterion) {
     }
     g.bench_function("rubber_frame_1024px", |b| b.iter(|| frame(&one)));
     g.bench_function("rubber_frame_1024px_2t", |b| b.iter(|| frame(&two)));
+    // One frame of a `--frames N` animation: the mesh and the factored system are made once
+    // for every frame, so a frame is its solve, the carried plan and the drawing.
+    let mesh = BodyMesh::from_image(1024, 1024, None, 10.24, &handles).unwrap();
+    let sheet = Rubber::new(&mesh, &mesh.chosen, RubberSettings::default()).unwrap();
+    g.bench_function("rubber_animation_frame_1024px", |b| {
+        b.iter(|| {
+            one.install(|| {
+                let pose = sheet.solve(&moved);
+                let carry = Carry::new(mesh.points.clone(), pose.points, mesh.triangles.clone());
+                let plan = carry.plan(&PlanRequest::same_size(1024, 1024)).unwrap();
+                let mut out = image::RgbaImage::new(1024, 1024);
+                warpmorph::raster::draw(&source, &plan, Default::default(), &mut out);
+                out
+            })
+        })
+    });
     g.finish();
 }
 

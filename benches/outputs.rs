@@ -2,7 +2,10 @@
 //!
 //! - the wall time of a video written while the frames are rendered (`morph --video F
 //!   --no-frames`), against the larger of rendering alone and ffmpeg encoding the same frames
-//!   alone (target: at most 1.2x);
+//!   alone (target: at most 1.2x): ffmpeg given the RGBA frames as any program would give
+//!   them, converting them itself (`-vf pad,scale=bt709,format=yuv420p`, x264 veryfast, CRF
+//!   18: what warpmorph asked of it before it made the YUV planes itself), and, for comparison,
+//!   ffmpeg given warpmorph's planes;
 //! - encoding per frame: PNG (as the frames are written), GIF (quantise + LZW), APNG.
 //!
 //! `cargo bench --bench outputs` (needs ffmpeg on PATH for the video rows). Each figure is the
@@ -44,6 +47,31 @@ fn timed(f: impl FnOnce()) -> f64 {
     let t = Instant::now();
     f();
     t.elapsed().as_secs_f64()
+}
+
+/// ffmpeg alone: the RGBA frames piped to it, converted and encoded by it (as fast as it takes
+/// them).
+fn ffmpeg_alone(frames: &[RgbaImage], out: &Path) {
+    use std::io::Write;
+    let (w, h) = frames[0].dimensions();
+    let mut child = std::process::Command::new("ffmpeg")
+        .args(["-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo"])
+        .args(["-pixel_format", "rgba", "-video_size", &format!("{w}x{h}")])
+        .args(["-framerate", "25", "-i", "pipe:0", "-vf"])
+        .arg("pad=ceil(iw/2)*2:ceil(ih/2)*2:0:0:color=0xffffff,scale=out_color_matrix=bt709:out_range=tv,format=yuv420p")
+        .args(["-c:v", "libx264", "-crf", "18", "-preset", "veryfast"])
+        .args(["-colorspace", "bt709", "-color_primaries", "bt709"])
+        .args(["-color_trc", "bt709", "-color_range", "tv"])
+        .arg(out)
+        .stdin(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    for f in frames {
+        stdin.write_all(f.as_raw()).unwrap();
+    }
+    drop(stdin);
+    assert!(child.wait().unwrap().success());
 }
 
 /// Feeds the frames (already rendered) to the outputs and finishes them.
@@ -90,8 +118,11 @@ fn main() {
             ..Outputs::default()
         };
         // ffmpeg alone: the frames already in memory, fed as fast as it takes them.
-        let encode = median(|| timed(|| encode_all(&outputs, &frames)));
+        let encode = median(|| timed(|| ffmpeg_alone(&frames, &mp4)));
         println!("ffmpeg alone (x264 veryfast):{:7.3} s", encode);
+        // For comparison: ffmpeg given our YUV planes (made here on one thread, in the loop).
+        let planes = median(|| timed(|| encode_all(&outputs, &frames)));
+        println!("ffmpeg on our YUV planes:   {:7.3} s", planes);
         // Both: the sequence writer rendering while ffmpeg encodes.
         let mut seq = Sequence::new(FRAMES, dir.path().join("unused"), false);
         seq.frames_on_disk = false;

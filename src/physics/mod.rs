@@ -4,6 +4,7 @@
 
 pub mod body;
 pub mod carry;
+mod cholesky;
 pub mod plate;
 pub mod rubber;
 pub mod sim;

@@ -17,11 +17,10 @@
 //! system, factored by faer's sparse Cholesky.
 
 use super::body::BodyMesh;
+use super::cholesky::Cholesky;
 use super::rubber::{cotangent_spokes, rigid_fit, RubberError};
 use crate::geom::{Point, Vec2};
-use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::Side;
+use faer::sparse::Triplet;
 
 /// The lecture's plate parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -208,10 +207,7 @@ pub fn plate_pose(
             }
         }
     }
-    let llt = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &trips)
-        .map_err(|_| RubberError::Singular)?
-        .sp_cholesky(Side::Lower)
-        .map_err(|_| RubberError::Singular)?;
+    let llt = Cholesky::new(n, &trips).ok_or(RubberError::Singular)?;
     llt.solve_in_place(rhs.as_mut());
     Ok((0..n)
         .map(|i| {

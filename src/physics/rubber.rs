@@ -13,10 +13,8 @@
 //! rigid motion of the handles gives that rigid motion at once.
 
 use super::body::BodyMesh;
+use super::cholesky::Cholesky;
 use crate::geom::{Point, Vec2};
-use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::Side;
 
 /// Settings of a rubber-sheet solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -119,7 +117,7 @@ pub struct Rubber {
     free: Vec<u32>,
     /// A·p at rest (the bending and spring terms' right-hand side).
     a_rest: Vec<Vec2>,
-    llt: faer::sparse::linalg::solvers::Llt<usize, f64>,
+    llt: Cholesky,
     settings: RubberSettings,
 }
 
@@ -263,13 +261,17 @@ impl Rubber {
             }
         }
         // A = L + w_spring·M + w_bend·L M⁻¹ L, by rows.
+        // Rows sorted by column (the spokes are, and the diagonal goes in its place).
         let mut a: Vec<Vec<(u32, f64)>> = spokes
             .iter()
             .enumerate()
             .map(|(i, sp)| {
-                let mut r: Vec<(u32, f64)> = sp.iter().map(|&(j, w)| (j, -w)).collect();
                 let d: f64 = sp.iter().map(|s| s.1).sum();
+                let at = sp.partition_point(|s| s.0 < i as u32);
+                let mut r: Vec<(u32, f64)> = Vec::with_capacity(sp.len() + 1);
+                r.extend(sp[..at].iter().map(|&(j, w)| (j, -w)));
                 r.push((i as u32, d + settings.spring * mass[i]));
+                r.extend(sp[at..].iter().map(|&(j, w)| (j, -w)));
                 r
             })
             .collect();
@@ -290,7 +292,9 @@ impl Rubber {
                 }
             }
         }
-        let a: Vec<Vec<(u32, f64)>> = a.into_iter().map(merge).collect();
+        if settings.bend > 0.0 {
+            a = a.into_iter().map(merge).collect();
+        }
         // The spring and bending terms pull towards rest: their part of A·p_rest, which is
         // A·p_rest less the Laplacian's.
         let a_rest: Vec<Vec2> = (0..n)
@@ -318,27 +322,26 @@ impl Rubber {
             }
         }
         let m = free.len();
-        let mut trips = Vec::new();
+        // The free vertices' block of A, lower triangle by columns (rows in vertex order, so
+        // sorted: the free numbering keeps the vertex order).
+        let (mut col_ptr, mut row_idx, mut values) = (vec![0usize], Vec::new(), Vec::new());
         for &v in &free {
             let i = row[v as usize] as usize;
             for &(u, val) in &a[v as usize] {
                 let j = row[u as usize];
                 if j != u32::MAX && (j as usize) >= i {
-                    trips.push(Triplet::new(j as usize, i, val));
+                    row_idx.push(j as usize);
+                    values.push(val);
                 }
             }
+            col_ptr.push(row_idx.len());
         }
         let llt = if m == 0 {
-            SparseColMat::<usize, f64>::try_new_from_triplets(1, 1, &[Triplet::new(0, 0, 1.0)])
-                .map_err(|_| RubberError::Singular)?
-                .sp_cholesky(Side::Lower)
-                .map_err(|_| RubberError::Singular)?
+            Cholesky::from_lower(1, &[0, 1], &[0], &[1.0])
         } else {
-            SparseColMat::<usize, f64>::try_new_from_triplets(m, m, &trips)
-                .map_err(|_| RubberError::Singular)?
-                .sp_cholesky(Side::Lower)
-                .map_err(|_| RubberError::Singular)?
-        };
+            Cholesky::from_lower(m, &col_ptr, &row_idx, &values)
+        }
+        .ok_or(RubberError::Singular)?;
         let mut start = vec![0u32];
         let (mut nbr, mut w, mut e, mut rest_term) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -403,16 +406,48 @@ impl Rubber {
             .collect();
         let (theta, _, _) = rigid_fit(&rest_h, at);
         let mut rot = vec![theta.sin_cos(); n];
-        let mut energy = f64::INFINITY;
-        let mut iterations = 0;
-        for it in 0..self.settings.iterations.max(1) {
-            self.global(&rot, &mut p);
-            let e = self.local(&p, &mut rot) + self.extra_energy(&p);
-            iterations = it + 1;
-            let done =
-                (energy - e).abs() <= self.settings.tolerance * e.abs().max(1e-300) || e <= 1e-24;
+        // Local/global iterations, Anderson-accelerated (Peng et al. 2018, "Anderson
+        // acceleration for geometry optimization and physics simulation"): the global step is a
+        // fixed-point map G of the free vertices; a step mixes the last few G values so that
+        // their residuals G(x) − x cancel, and is kept only when it lowers the energy (else the
+        // plain step, which never raises it, and the history starts again).
+        let tolerance = self.settings.tolerance;
+        let done = |old: f64, new: f64| {
+            (old - new).abs() <= tolerance * new.abs().max(1e-300) || new <= 1e-24
+        };
+        self.global(&rot, &mut p);
+        let mut energy = self.local(&p, &mut rot) + self.extra_energy(&p);
+        let mut iterations = 1;
+        let mut history = Anderson::new(ANDERSON_DEPTH);
+        let (mut g, mut trial, mut trial_rot) = (p.clone(), p.clone(), rot.clone());
+        while iterations < self.settings.iterations && energy > 1e-24 {
+            g.copy_from_slice(&p);
+            self.global(&rot, &mut g);
+            let (mut accepted, mut rejected) = (None, false);
+            if let Some(mixed) = history.step(&self.free_coords(&p), &self.free_coords(&g)) {
+                trial.copy_from_slice(&g);
+                self.set_free(&mut trial, &mixed);
+                trial_rot.copy_from_slice(&rot);
+                let e = self.local(&trial, &mut trial_rot) + self.extra_energy(&trial);
+                if e < energy {
+                    std::mem::swap(&mut p, &mut trial);
+                    std::mem::swap(&mut rot, &mut trial_rot);
+                    accepted = Some(e);
+                } else {
+                    rejected = true;
+                }
+            }
+            let e = accepted.unwrap_or_else(|| {
+                if rejected {
+                    history.reset();
+                }
+                p.copy_from_slice(&g);
+                self.local(&p, &mut rot) + self.extra_energy(&p)
+            });
+            iterations += 1;
+            let stop = done(energy, e);
             energy = e;
-            if done {
+            if stop {
                 break;
             }
         }
@@ -420,6 +455,21 @@ impl Rubber {
             points: p,
             iterations,
             energy,
+        }
+    }
+
+    /// The free vertices' coordinates, x and y in turn.
+    fn free_coords(&self, p: &[Point]) -> Vec<f64> {
+        self.free
+            .iter()
+            .flat_map(|&v| [p[v as usize].x, p[v as usize].y])
+            .collect()
+    }
+
+    /// Sets the free vertices from coordinates as [`Rubber::free_coords`] gives them.
+    fn set_free(&self, p: &mut [Point], coords: &[f64]) {
+        for (&v, c) in self.free.iter().zip(coords.chunks_exact(2)) {
+            p[v as usize] = Point::new(c[0], c[1]);
         }
     }
 
@@ -519,9 +569,140 @@ impl Rubber {
     }
 }
 
+/// How many past steps Anderson acceleration mixes.
+const ANDERSON_DEPTH: usize = 5;
+
+/// Anderson acceleration (type II) of a fixed-point iteration x ← G(x): from the last few
+/// steps' differences of G values (ΔG) and of residuals f = G(x) − x (ΔF), the step
+/// x ← G(x) − ΔG γ with γ = argmin |f − ΔF γ|.
+struct Anderson {
+    depth: usize,
+    dg: std::collections::VecDeque<Vec<f64>>,
+    df: std::collections::VecDeque<Vec<f64>>,
+    last: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+impl Anderson {
+    fn new(depth: usize) -> Anderson {
+        Anderson {
+            depth,
+            dg: Default::default(),
+            df: Default::default(),
+            last: None,
+        }
+    }
+
+    /// Forgets the history.
+    fn reset(&mut self) {
+        self.dg.clear();
+        self.df.clear();
+        self.last = None;
+    }
+
+    /// The accelerated next iterate from x and G(x), or `None` without history (or when the
+    /// small least-squares system is singular): then take G(x).
+    fn step(&mut self, x: &[f64], g: &[f64]) -> Option<Vec<f64>> {
+        let f: Vec<f64> = g.iter().zip(x).map(|(a, b)| a - b).collect();
+        if let Some((g0, f0)) = self.last.take() {
+            self.dg
+                .push_back(g.iter().zip(&g0).map(|(a, b)| a - b).collect());
+            self.df
+                .push_back(f.iter().zip(&f0).map(|(a, b)| a - b).collect());
+            if self.df.len() > self.depth {
+                self.dg.pop_front();
+                self.df.pop_front();
+            }
+        }
+        self.last = Some((g.to_vec(), f.clone()));
+        let m = self.df.len();
+        if m == 0 {
+            return None;
+        }
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
+        // Normal equations (ΔFᵀΔF + εI) γ = ΔFᵀ f, solved by Gaussian elimination with
+        // partial pivoting (m ≤ depth).
+        let mut a: Vec<Vec<f64>> = self
+            .df
+            .iter()
+            .map(|di| {
+                let mut row: Vec<f64> = self.df.iter().map(|dj| dot(di, dj)).collect();
+                row.push(dot(di, &f));
+                row
+            })
+            .collect();
+        let trace: f64 = (0..m).map(|i| a[i][i]).sum();
+        if !(trace > 0.0 && trace.is_finite()) {
+            return None;
+        }
+        for (i, row) in a.iter_mut().enumerate() {
+            row[i] += 1e-10 * trace / m as f64;
+        }
+        for c in 0..m {
+            let pivot = (c..m).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
+            a.swap(c, pivot);
+            if a[c][c].abs() <= 1e-300 {
+                return None;
+            }
+            let (top, rest) = a.split_at_mut(c + 1);
+            let pivot_row = &top[c];
+            for r in rest.iter_mut() {
+                let k = r[c] / pivot_row[c];
+                for (x, p) in r[c..].iter_mut().zip(&pivot_row[c..]) {
+                    *x -= k * p;
+                }
+            }
+        }
+        let mut gamma = vec![0.0; m];
+        for c in (0..m).rev() {
+            let s: f64 = (c + 1..m).map(|j| a[c][j] * gamma[j]).sum();
+            gamma[c] = (a[c][m] - s) / a[c][c];
+        }
+        if gamma.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let mut out = g.to_vec();
+        for (gj, dg) in gamma.iter().zip(&self.dg) {
+            for (o, d) in out.iter_mut().zip(dg) {
+                *o -= gj * d;
+            }
+        }
+        Some(out)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn anderson_solves_a_linear_fixed_point_in_a_few_steps() {
+        // G(x) = M x + b with M contracting slowly (plain iteration: ~200 steps to 1e-9).
+        let m = [
+            [0.9, 0.05, 0.0, 0.02],
+            [-0.05, 0.9, 0.01, 0.0],
+            [0.0, 0.03, 0.85, 0.05],
+            [0.01, 0.0, -0.05, 0.88],
+        ];
+        let b = [1.0, -2.0, 0.5, 3.0];
+        let g = |x: &[f64]| -> Vec<f64> {
+            (0..4)
+                .map(|i| (0..4).map(|j| m[i][j] * x[j]).sum::<f64>() + b[i])
+                .collect()
+        };
+        let mut x = vec![0.0; 4];
+        let mut aa = Anderson::new(ANDERSON_DEPTH);
+        let mut steps = 0;
+        while steps < 50 {
+            let gx = g(&x);
+            let r: f64 = gx.iter().zip(&x).map(|(p, q)| (p - q).abs()).sum();
+            if r < 1e-9 {
+                break;
+            }
+            x = aa.step(&x, &gx).unwrap_or(gx);
+            steps += 1;
+        }
+        assert!(steps <= 8, "{steps} steps");
+    }
 
     fn sheet(handles: &[Point]) -> (BodyMesh, Vec<u32>) {
         let sq = vec![

@@ -9,6 +9,7 @@ pub mod gif;
 pub mod sheet;
 pub mod video;
 pub mod worker;
+pub mod yuv;
 
 use crate::io::image::ImageIoError;
 use image::RgbaImage;
@@ -85,6 +86,7 @@ pub struct Piece {
     image: Arc<RgbaImage>,
     gif: Option<gif::GifFrame>,
     thumb: Option<RgbaImage>,
+    video: Option<video::Frame>,
 }
 
 /// The open animated outputs of one sequence write.
@@ -97,7 +99,7 @@ pub struct Animated {
     palette: Option<gif::Palette>,
     gif: Option<Worker<gif::GifFrame>>,
     apng: Option<Worker<(usize, Arc<RgbaImage>)>>,
-    video: Option<Worker<Arc<RgbaImage>>>,
+    video: Option<Worker<video::Frame>>,
     /// The sheet's layout, made with the first frame (its size), and the thumbnails so far.
     layout: std::sync::OnceLock<sheet::Layout>,
     thumbs: Vec<RgbaImage>,
@@ -136,7 +138,7 @@ impl Animated {
                 .video
                 .as_ref()
                 .zip(codec)
-                .map(|(v, c)| video::writer(v, c, fps, outputs.matte, alpha)),
+                .map(|(v, c)| video::writer(v, c, fps)),
             layout: std::sync::OnceLock::new(),
             thumbs: Vec::new(),
             outputs: outputs.clone(),
@@ -167,11 +169,16 @@ impl Animated {
                 })
                 .thumbnail(k, &image, self.outputs.matte)
         });
+        let video = self
+            .video
+            .as_ref()
+            .map(|_| (image.dimensions(), yuv::yuv420(&image, self.outputs.matte)));
         Piece {
             k,
             image: Arc::new(image),
             gif,
             thumb,
+            video,
         }
     }
 
@@ -183,8 +190,8 @@ impl Animated {
         if let Some(w) = self.apng.as_mut() {
             w.send((piece.k, piece.image.clone()))?;
         }
-        if let Some(w) = self.video.as_mut() {
-            w.send(piece.image.clone())?;
+        if let (Some(w), Some(v)) = (self.video.as_mut(), piece.video) {
+            w.send(v)?;
         }
         if let Some(t) = piece.thumb {
             self.thumbs.push(t);

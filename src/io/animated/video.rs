@@ -7,11 +7,9 @@
 use super::worker::Worker;
 use crate::io::atomic::Reserved;
 use crate::io::image::ImageIoError;
-use image::RgbaImage;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::Arc;
 
 /// The video codecs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -185,9 +183,6 @@ struct VideoState {
     spec: VideoSpec,
     codec: Codec,
     fps: f64,
-    matte: [u8; 3],
-    /// The frames are opaque: their RGBA bytes go to ffmpeg as they are (no flattening pass).
-    opaque: bool,
     temp: Option<Reserved>,
     child: Option<Child>,
     stdin: Option<ChildStdin>,
@@ -199,10 +194,7 @@ impl VideoState {
     fn start(&mut self, w: u32, h: u32) -> Result<(), ImageIoError> {
         let path = self.spec.path.clone();
         let temp = Reserved::new(&path).map_err(|e| err(&path, crate::io::io_reason(&e)))?;
-        let [r, g, b] = self.matte;
-        let filter = format!(
-            "pad=ceil(iw/2)*2:ceil(ih/2)*2:0:0:color=0x{r:02x}{g:02x}{b:02x},scale=out_color_matrix=bt709:out_range=tv,format=yuv420p"
-        );
+        let (ew, eh) = super::yuv::even_size((w, h));
         let crf = self
             .spec
             .crf
@@ -210,11 +202,11 @@ impl VideoState {
             .to_string();
         let mut cmd = Command::new(ffmpeg());
         cmd.args(["-hide_banner", "-loglevel", "error", "-y"])
-            .args(["-f", "rawvideo", "-pixel_format"])
-            .arg(if self.opaque { "rgba" } else { "rgb24" })
-            .args(["-video_size", &format!("{w}x{h}")])
+            .args(["-f", "rawvideo", "-pixel_format", "yuv420p"])
+            .args(["-video_size", &format!("{ew}x{eh}")])
             .args(["-framerate", &format!("{}", self.fps)])
-            .args(["-i", "pipe:0", "-vf", &filter])
+            .args(["-colorspace", "bt709", "-color_range", "tv"])
+            .args(["-i", "pipe:0"])
             .args(["-c:v", self.codec.encoder(), "-crf", &crf]);
         match self.codec {
             Codec::H264 => cmd.args(["-preset", &self.spec.preset]),
@@ -271,30 +263,23 @@ impl VideoState {
         }
     }
 
-    fn push(&mut self, img: &RgbaImage) -> Result<(), ImageIoError> {
+    fn push(&mut self, frame: &Frame) -> Result<(), ImageIoError> {
+        let (size, yuv) = frame;
         if self.child.is_none() {
-            self.start(img.width(), img.height())?;
+            self.start(size.0, size.1)?;
         }
         let path = self.spec.path.clone();
-        if img.dimensions() != self.size {
+        if *size != self.size {
             return Err(err(
                 &path,
                 format!(
                     "a frame of {}x{} in a video of {}x{}",
-                    img.width(),
-                    img.height(),
-                    self.size.0,
-                    self.size.1
+                    size.0, size.1, self.size.0, self.size.1
                 ),
             ));
         }
         let stdin = self.stdin.as_mut().expect("started");
-        let wrote = if self.opaque {
-            stdin.write_all(img.as_raw())
-        } else {
-            stdin.write_all(&super::flatten_rgb(img, self.matte))
-        };
-        if wrote.is_err() {
+        if stdin.write_all(yuv).is_err() {
             self.stdin = None;
             let why = self.failure();
             return Err(err(&path, why));
@@ -335,21 +320,16 @@ impl Drop for VideoState {
     }
 }
 
-/// Starts the writer of a video (ffmpeg starts with the first frame); frames with `alpha` are
-/// flattened onto `matte`.
-pub fn writer(
-    spec: &VideoSpec,
-    codec: Codec,
-    fps: f64,
-    matte: [u8; 3],
-    alpha: bool,
-) -> Worker<Arc<RgbaImage>> {
+/// A frame for the encoder: its size (before padding) and its YUV 4:2:0 planes
+/// ([`super::yuv::yuv420`]).
+pub type Frame = ((u32, u32), Vec<u8>);
+
+/// Starts the writer of a video (ffmpeg starts with the first frame).
+pub fn writer(spec: &VideoSpec, codec: Codec, fps: f64) -> Worker<Frame> {
     let state = VideoState {
         spec: spec.clone(),
         codec,
         fps,
-        matte,
-        opaque: !alpha,
         temp: None,
         child: None,
         stdin: None,
@@ -358,7 +338,7 @@ pub fn writer(
     };
     Worker::spawn(
         state,
-        |s: &mut VideoState, img: Arc<RgbaImage>| s.push(&img),
+        |s: &mut VideoState, frame: Frame| s.push(&frame),
         VideoState::finish,
     )
 }
