@@ -475,7 +475,6 @@ impl Morph {
             });
     }
 
-    /// Draws A through `src_a` and B through `src_b` (each only where its weight is not 0).
     /// [`Morph::layers`] through dense fields: A's (absent when d = 1) and B's (absent when
     /// d = 0).
     fn dense_layers(
@@ -496,6 +495,7 @@ impl Morph {
         }
     }
 
+    /// Draws A through `src_a` and B through `src_b` (each only where its weight is not 0).
     fn layers(
         &self,
         mesh: DestMesh,

@@ -7,7 +7,8 @@
 //! Laplacian of the displacement), E_spring = ‖p' − p‖²_M (a pull back to rest) and E_gravity =
 //! −Σ mᵢ g·p'ᵢ / stiffness (M: lumped vertex areas). Local/global iterations: rotations fitted
 //! per vertex (the local step, in closed form in 2D), then one sparse linear system whose
-//! matrix, the same every iteration, is factored once (faer's sparse Cholesky, sequential).
+//! matrix, the same every iteration, is factored once (faer's sparse Cholesky, sequential),
+//! Anderson-accelerated with an energy safeguard (see [`Rubber::solve`]).
 //! Handles are eliminated from the system (their rows and columns moved to the right-hand side),
 //! which keeps it positive definite. The first rotations are the rigid fit of the handles, so a
 //! rigid motion of the handles gives that rigid motion at once.
