@@ -5,8 +5,9 @@
 //! the two differ by about 7 times the fine one's error. Cells whose estimate exceeds
 //! [`ESTIMATE_LIMIT`] (near control points, where MLS weights and the spline's r² ln r bend
 //! sharply) are evaluated exactly at every pixel. On the sample fields the drawn map stays
-//! within 0.05 px of the exact one at every pixel (benches/field_error.rs), with about a
-//! sixteenth of a per-pixel evaluation's cost.
+//! within 0.08 px of the exact one at every pixel (benches/field_error.rs: 0.04–0.08 px at 512²
+//! and 1024²), evaluating the field exactly at a sixteenth (MLS) or a sixty-fourth (TPS) of the
+//! pixels plus the 0.3–2 % in cells over the limit.
 //!
 //! The positions are made a band of rows at a time ([`DenseMap`]): nothing image-sized but
 //! the node lattice (1/16 of the pixels) is held.
