@@ -1,6 +1,6 @@
 //! Dense fields drawn bicubically: a field (TPS, MLS) is evaluated exactly on a lattice of
-//! nodes every [`STEP`] pixels and read at every pixel through Catmull-Rom interpolation of
-//! those nodes. Each 4x4-pixel cell's error is estimated by Richardson's rule: the same
+//! nodes every [`STEP`] (MLS) or [`SMOOTH_STEP`] (TPS) pixels and read at every pixel through Catmull-Rom interpolation of
+//! those nodes. Each cell's error is estimated by Richardson's rule: the same
 //! interpolation on every other node (twice the spacing) errs about 2³ = 8 times as much, so
 //! the two differ by about 7 times the fine one's error. Cells whose estimate exceeds
 //! [`ESTIMATE_LIMIT`] (near control points, where MLS weights and the spline's r² ln r bend
@@ -10,7 +10,7 @@
 //! pixels plus the 0.3–2 % in cells over the limit.
 //!
 //! The positions are made a band of rows at a time ([`DenseMap`]): nothing image-sized but
-//! the node lattice (1/16 of the pixels) is held.
+//! the node lattice (1/16 or 1/64 of the pixels) is held.
 
 use super::adaptive::{Field, FIELD_TOLERANCE};
 use crate::geom::Point;
