@@ -22,12 +22,19 @@ use worker::Worker;
 pub fn flatten_rgb(img: &RgbaImage, matte: [u8; 3]) -> Vec<u8> {
     let mut out = Vec::with_capacity(img.as_raw().len() / 4 * 3);
     for p in img.as_raw().chunks_exact(4) {
-        let a = p[3] as u32;
-        for c in 0..3 {
-            out.push(((p[c] as u32 * a + matte[c] as u32 * (255 - a) + 127) / 255) as u8);
-        }
+        out.extend_from_slice(&over_matte(p, matte));
     }
     out
+}
+
+/// One RGBA pixel's colour composited over `matte` (exact when opaque).
+#[inline]
+pub(crate) fn over_matte(p: &[u8], matte: [u8; 3]) -> [u8; 3] {
+    let a = p[3] as u32;
+    if a == 255 {
+        return [p[0], p[1], p[2]];
+    }
+    [0, 1, 2].map(|c| ((p[c] as u32 * a + matte[c] as u32 * (255 - a) + 127) / 255) as u8)
 }
 
 /// What the animated outputs of a sequence are.

@@ -34,14 +34,7 @@ fn flat_row(img: &RgbaImage, y: usize, matte: [u8; 3], out: &mut [u8]) {
     }
     let row = &img.as_raw()[y * w * 4..(y + 1) * w * 4];
     for (o, p) in out.chunks_exact_mut(3).zip(row.chunks_exact(4)) {
-        let a = p[3] as u32;
-        if a == 255 {
-            o.copy_from_slice(&p[..3]);
-        } else {
-            for c in 0..3 {
-                o[c] = ((p[c] as u32 * a + matte[c] as u32 * (255 - a) + 127) / 255) as u8;
-            }
-        }
+        o.copy_from_slice(&super::over_matte(p, matte));
     }
 }
 
