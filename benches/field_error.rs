@@ -6,6 +6,9 @@
 //! `cargo bench --bench field_error` (a measurement, not a timing). Then the same for the
 //! feature-line field (the sample lines' midpoint, and 20 random lines at 1024²), and the table
 //! that chose the line weights' defaults.
+#[path = "support/fields.rs"]
+mod fields;
+
 use warpmorph::geom::Point;
 use warpmorph::io::lines::{LineFile, Segment};
 use warpmorph::io::points::PointFile;
@@ -78,22 +81,7 @@ fn main() {
     };
     let (a1, b1) = (read1k("astronaut.txt"), read1k("cat.txt"));
     let mid1: Vec<Point> = a1.iter().zip(&b1).map(|(p, q)| p.midpoint(*q)).collect();
-    let mut k = 99u64;
-    let mut rnd = || {
-        k = k
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (k >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut from: Vec<Point> = (0..62)
-        .map(|_| Point::new(40.0 + rnd() * 944.0, 40.0 + rnd() * 944.0))
-        .collect();
-    let mut to: Vec<Point> = from
-        .iter()
-        .map(|p| Point::new(p.x + (rnd() - 0.5) * 30.0, p.y + (rnd() - 0.5) * 30.0))
-        .collect();
-    from.extend(border_points(1024, 1024));
-    to.extend(border_points(1024, 1024));
+    let (from, to) = fields::random_70(1024, &mut fields::Lcg(99));
     for m in methods {
         let sample = ScatteredMap::fit(m, &mid1, &a1).unwrap();
         println!(

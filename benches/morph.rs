@@ -4,6 +4,9 @@
 //! same session (figures move between runs on a shared machine: compare ratios).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+
+#[path = "support/fields.rs"]
+mod fields;
 use image::imageops::FilterType;
 use std::path::Path;
 use std::time::Duration;
@@ -94,22 +97,9 @@ fn dense_warps(c: &mut Criterion) {
         })
     });
 
-    let mut k = 99u64;
-    let mut rnd = || {
-        k = k
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (k >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut src: Vec<Point> = (0..62)
-        .map(|_| Point::new(40.0 + rnd() * 944.0, 40.0 + rnd() * 944.0))
-        .collect();
-    let mut dst: Vec<Point> = src
-        .iter()
-        .map(|p| Point::new(p.x + (rnd() - 0.5) * 30.0, p.y + (rnd() - 0.5) * 30.0))
-        .collect();
-    src.extend(border_points(size, size));
-    dst.extend(border_points(size, size));
+    let mut lcg = fields::Lcg(99);
+    let (src, dst) = fields::random_70(size, &mut lcg);
+    let mut rnd = || lcg.unit();
     let tps = Scattered::Tps { smooth: 0.0 };
     let rigid = Scattered::Mls {
         kind: MlsKind::Rigid,
@@ -428,16 +418,20 @@ fn physics(c: &mut Criterion) {
     }
     let (img, _) = scaled("astronaut", 1024);
     let source = Source::new(&img);
+    // The sheet's pose for the moved handles, carried onto the image and drawn.
+    let pose_frame = |mesh: &BodyMesh, sheet: &Rubber| {
+        let pose = sheet.solve(&moved);
+        let carry = Carry::new(mesh.points.clone(), pose.points, mesh.triangles.clone());
+        let plan = carry.plan(&PlanRequest::same_size(1024, 1024)).unwrap();
+        let mut out = image::RgbaImage::new(1024, 1024);
+        warpmorph::raster::draw(&source, &plan, Default::default(), &mut out);
+        out
+    };
     let frame = |pool: &rayon::ThreadPool| {
         pool.install(|| {
             let mesh = BodyMesh::from_image(1024, 1024, None, 10.24, &handles).unwrap();
             let sheet = Rubber::new(&mesh, &mesh.chosen, RubberSettings::default()).unwrap();
-            let pose = sheet.solve(&moved);
-            let carry = Carry::new(mesh.points.clone(), pose.points, mesh.triangles.clone());
-            let plan = carry.plan(&PlanRequest::same_size(1024, 1024)).unwrap();
-            let mut out = image::RgbaImage::new(1024, 1024);
-            warpmorph::raster::draw(&source, &plan, Default::default(), &mut out);
-            out
+            pose_frame(&mesh, &sheet)
         })
     };
     // XPBD: a cloth of about 20 000 constraints pinned at its top corners, one frame of 10
@@ -480,16 +474,7 @@ fn physics(c: &mut Criterion) {
     let mesh = BodyMesh::from_image(1024, 1024, None, 10.24, &handles).unwrap();
     let sheet = Rubber::new(&mesh, &mesh.chosen, RubberSettings::default()).unwrap();
     g.bench_function("rubber_animation_frame_1024px", |b| {
-        b.iter(|| {
-            one.install(|| {
-                let pose = sheet.solve(&moved);
-                let carry = Carry::new(mesh.points.clone(), pose.points, mesh.triangles.clone());
-                let plan = carry.plan(&PlanRequest::same_size(1024, 1024)).unwrap();
-                let mut out = image::RgbaImage::new(1024, 1024);
-                warpmorph::raster::draw(&source, &plan, Default::default(), &mut out);
-                out
-            })
-        })
+        b.iter(|| one.install(|| pose_frame(&mesh, &sheet)))
     });
     g.finish();
 }
