@@ -5,6 +5,7 @@
 pub mod body;
 pub mod carry;
 mod cholesky;
+pub mod laplace;
 pub mod plate;
 pub mod rubber;
 pub mod sim;

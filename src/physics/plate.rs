@@ -18,7 +18,8 @@
 
 use super::body::BodyMesh;
 use super::cholesky::Cholesky;
-use super::rubber::{cotangent_spokes, rigid_fit, RubberError};
+use super::laplace::Spokes;
+use super::rubber::{rigid_fit, RubberError};
 use crate::geom::{Point, Vec2};
 use faer::sparse::Triplet;
 
@@ -120,10 +121,10 @@ pub fn plate_pose(
         }
     }
     if s.kappa > 0.0 {
-        let spokes = cotangent_spokes(p, &mesh.triangles);
-        for (k, sp) in spokes.iter().enumerate() {
-            let mut r: Vec<(u32, f64)> = sp.iter().map(|&(j, w)| (j, -w)).collect();
-            r.push((k as u32, sp.iter().map(|e| e.1).sum()));
+        let spokes = Spokes::cotangent(p, &mesh.triangles);
+        let mut r = Vec::new();
+        for k in 0..n {
+            spokes.laplacian_row(k, &mut r);
             let mk = mass[k].max(1e-12);
             for &(i, li) in &r {
                 for &(j, lj) in &r {

@@ -15,6 +15,7 @@
 
 use super::body::BodyMesh;
 use super::cholesky::Cholesky;
+use super::laplace::{lumped_mass, Spokes};
 use crate::geom::{Point, Vec2};
 
 /// Settings of a rubber-sheet solve.
@@ -99,13 +100,9 @@ pub struct Pose {
 /// A rubber sheet: the mesh, its handles and the factored system.
 pub struct Rubber {
     rest: Vec<Point>,
-    /// Per vertex: (neighbour, cotangent weight of the edge).
-    spokes: Vec<Vec<(u32, f64)>>,
-    /// The spokes flat: vertex i's are `start[i]..start[i + 1]` of `nbr`, `w` and `e` (the rest
-    /// edge p_i - p_j).
-    start: Vec<u32>,
-    nbr: Vec<u32>,
-    w: Vec<f64>,
+    /// Per vertex: its neighbours and the cotangent weights of the edges.
+    spokes: Spokes,
+    /// Per spoke (indexed as `spokes`): the rest edge p_i - p_j.
     e: Vec<Vec2>,
     /// Per vertex: Σ_j w_ij |e_ij|² / 2.
     rest_term: Vec<f64>,
@@ -131,55 +128,98 @@ impl std::fmt::Debug for Rubber {
     }
 }
 
-/// cot of the angle at `o` in the triangle (o, a, b).
-fn cot(o: Point, a: Point, b: Point) -> f64 {
-    let (u, v) = (a - o, b - o);
-    let cross = u.cross(v).abs();
-    if cross <= 1e-300 {
-        return 0.0;
+/// The global matrix over every vertex, A = L + w_spring·M + w_bend·L M⁻¹ L, as rows in the
+/// form of [`Spokes`] (`nbr`: columns, increasing, the diagonal included; `w`: values).
+fn system(spokes: &Spokes, mass: &[f64], settings: RubberSettings) -> Spokes {
+    let n = spokes.len();
+    let mut a = Spokes {
+        start: vec![0],
+        nbr: Vec::with_capacity(spokes.nbr.len() + n),
+        w: Vec::with_capacity(spokes.nbr.len() + n),
+    };
+    let mut l_row = Vec::new();
+    if settings.bend == 0.0 {
+        for i in 0..n {
+            spokes.laplacian_row(i, &mut l_row);
+            for &(j, v) in &l_row {
+                let spring = if j as usize == i {
+                    settings.spring * mass[i]
+                } else {
+                    0.0
+                };
+                a.nbr.push(j);
+                a.w.push(v + spring);
+            }
+            a.start.push(a.nbr.len() as u32);
+        }
+        return a;
     }
-    u.dot(v) / cross
+    // (L M⁻¹ L)_ij = Σ_k L_ik L_kj / m_k over k in i's closed one-ring: a row is gathered in a
+    // dense accumulator over the columns it touches (its two-ring).
+    let mut acc = vec![0.0f64; n];
+    let mut listed = vec![false; n];
+    let mut touched: Vec<u32> = Vec::new();
+    let mut k_row = Vec::new();
+    let add = |j: u32, v: f64, acc: &mut [f64], listed: &mut [bool], touched: &mut Vec<u32>| {
+        if !listed[j as usize] {
+            listed[j as usize] = true;
+            touched.push(j);
+        }
+        acc[j as usize] += v;
+    };
+    for i in 0..n {
+        spokes.laplacian_row(i, &mut l_row);
+        touched.clear();
+        for &(k, lik) in &l_row {
+            spokes.laplacian_row(k as usize, &mut k_row);
+            let f = settings.bend * lik / mass[k as usize].max(1e-12);
+            for &(j, lkj) in &k_row {
+                add(j, f * lkj, &mut acc, &mut listed, &mut touched);
+            }
+        }
+        for &(j, v) in &l_row {
+            add(j, v, &mut acc, &mut listed, &mut touched);
+        }
+        acc[i] += settings.spring * mass[i];
+        touched.sort_unstable();
+        for &j in &touched {
+            a.nbr.push(j);
+            a.w.push(acc[j as usize]);
+            acc[j as usize] = 0.0;
+            listed[j as usize] = false;
+        }
+        a.start.push(a.nbr.len() as u32);
+    }
+    a
 }
 
-/// Entries (column, value) sorted by column with equal columns summed.
-fn merge(mut row: Vec<(u32, f64)>) -> Vec<(u32, f64)> {
-    row.sort_by_key(|e| e.0);
-    let mut out: Vec<(u32, f64)> = Vec::with_capacity(row.len());
-    for (j, v) in row {
-        match out.last_mut() {
-            Some(last) if last.0 == j => last.1 += v,
-            _ => out.push((j, v)),
+/// w_spring·M·p + w_bend·L M⁻¹ L·p at the rest positions `p`: what the spring and bending
+/// terms add to the global step's right-hand side.
+fn pull_to_rest(spokes: &Spokes, mass: &[f64], p: &[Point], s: RubberSettings) -> Vec<Vec2> {
+    let n = p.len();
+    let mut out: Vec<Vec2> = (0..n)
+        .map(|i| Vec2::new(p[i].x, p[i].y) * (s.spring * mass[i]))
+        .collect();
+    if s.bend > 0.0 {
+        // M⁻¹ L p, then L of it.
+        let lp: Vec<Vec2> = (0..n)
+            .map(|k| {
+                let mut v = Vec2::new(0.0, 0.0);
+                for (j, w) in spokes.of(k) {
+                    v = v + (p[k] - p[j as usize]) * w;
+                }
+                v * (1.0 / mass[k].max(1e-12))
+            })
+            .collect();
+        for (i, o) in out.iter_mut().enumerate() {
+            let mut v = Vec2::new(0.0, 0.0);
+            for (j, w) in spokes.of(i) {
+                v = v + (lp[i] - lp[j as usize]) * w;
+            }
+            *o = *o + v * s.bend;
         }
     }
     out
-}
-
-/// Cotangent weights of the mesh's edges, by vertex (neighbours in order): w_ij = (cot α +
-/// cot β) / 2.
-pub fn cotangent_spokes(points: &[Point], triangles: &[[u32; 3]]) -> Vec<Vec<(u32, f64)>> {
-    let mut spokes: Vec<Vec<(u32, f64)>> = vec![Vec::with_capacity(8); points.len()];
-    for t in triangles {
-        for k in 0..3 {
-            let (o, a, b) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
-            let c = cot(points[o as usize], points[a as usize], points[b as usize]) / 2.0;
-            spokes[a as usize].push((b, c));
-            spokes[b as usize].push((a, c));
-        }
-    }
-    spokes.into_iter().map(merge).collect()
-}
-
-/// Lumped vertex areas: a third of each adjacent triangle's.
-fn lumped_mass(points: &[Point], triangles: &[[u32; 3]]) -> Vec<f64> {
-    let mut m = vec![0.0; points.len()];
-    for t in triangles {
-        let [a, b, c] = t.map(|i| points[i as usize]);
-        let area = (b - a).cross(c - a).abs() / 2.0;
-        for &i in t {
-            m[i as usize] += area / 3.0;
-        }
-    }
-    m
 }
 
 /// The rigid motion taking `from` onto `to` in the least-squares sense: its rotation angle and
@@ -235,7 +275,7 @@ impl Rubber {
         }
         let n = mesh.points.len();
         let rest = mesh.points.clone();
-        let spokes = cotangent_spokes(&rest, &mesh.triangles);
+        let spokes = Spokes::cotangent(&rest, &mesh.triangles);
         let mass = lumped_mass(&rest, &mesh.triangles);
         let mut handles: Vec<u32> = handles.to_vec();
         handles.dedup();
@@ -247,7 +287,7 @@ impl Rubber {
             }
             let mut stack: Vec<u32> = handles.clone();
             while let Some(v) = stack.pop() {
-                for &(u, _) in &spokes[v as usize] {
+                for &u in &spokes.nbr[spokes.range(v as usize)] {
                     if !seen[u as usize] {
                         seen[u as usize] = true;
                         stack.push(u);
@@ -261,56 +301,10 @@ impl Rubber {
                 });
             }
         }
-        // A = L + w_spring·M + w_bend·L M⁻¹ L, by rows.
-        // Rows sorted by column (the spokes are, and the diagonal goes in its place).
-        let mut a: Vec<Vec<(u32, f64)>> = spokes
-            .iter()
-            .enumerate()
-            .map(|(i, sp)| {
-                let d: f64 = sp.iter().map(|s| s.1).sum();
-                let at = sp.partition_point(|s| s.0 < i as u32);
-                let mut r: Vec<(u32, f64)> = Vec::with_capacity(sp.len() + 1);
-                r.extend(sp[..at].iter().map(|&(j, w)| (j, -w)));
-                r.push((i as u32, d + settings.spring * mass[i]));
-                r.extend(sp[at..].iter().map(|&(j, w)| (j, -w)));
-                r
-            })
-            .collect();
-        if settings.bend > 0.0 {
-            // (L M⁻¹ L)_ij = Σ_k L_ik L_kj / m_k over k and its neighbours.
-            let l_row = |k: usize| -> Vec<(u32, f64)> {
-                let mut r: Vec<(u32, f64)> = spokes[k].iter().map(|&(j, w)| (j, -w)).collect();
-                r.push((k as u32, spokes[k].iter().map(|s| s.1).sum()));
-                r
-            };
-            for (k, &mass_k) in mass.iter().enumerate() {
-                let r = l_row(k);
-                let mk = mass_k.max(1e-12);
-                for &(i, li) in &r {
-                    for &(j, lj) in &r {
-                        a[i as usize].push((j, settings.bend * li * lj / mk));
-                    }
-                }
-            }
-        }
-        if settings.bend > 0.0 {
-            a = a.into_iter().map(merge).collect();
-        }
-        // The spring and bending terms pull towards rest: their part of A·p_rest, which is
-        // A·p_rest less the Laplacian's.
-        let a_rest: Vec<Vec2> = (0..n)
-            .map(|i| {
-                let mut v = Vec2::new(0.0, 0.0);
-                for &(j, val) in &a[i] {
-                    let q = rest[j as usize];
-                    v = v + Vec2::new(q.x, q.y) * val;
-                }
-                for &(j, w) in &spokes[i] {
-                    v = v - (rest[i] - rest[j as usize]) * w;
-                }
-                v
-            })
-            .collect();
+        let a = system(&spokes, &mass, settings);
+        // The spring and bending terms pull towards rest: their part of A·p_rest,
+        // w_spring·M·p + w_bend·L M⁻¹ L·p.
+        let a_rest = pull_to_rest(&spokes, &mass, &rest, settings);
         let mut row = vec![0u32; n];
         for &h in &handles {
             row[h as usize] = u32::MAX;
@@ -323,19 +317,27 @@ impl Rubber {
             }
         }
         let m = free.len();
-        // The free vertices' block of A, lower triangle by columns (rows in vertex order, so
-        // sorted: the free numbering keeps the vertex order).
+        // The free vertices' block of A: its lower triangle by columns (rows in vertex order,
+        // so sorted: the free numbering keeps the vertex order), and each free row's coupling
+        // to the handles.
         let (mut col_ptr, mut row_idx, mut values) = (vec![0usize], Vec::new(), Vec::new());
+        let (mut couple_start, mut couple) = (vec![0u32], Vec::new());
         for &v in &free {
-            let i = row[v as usize] as usize;
-            for &(u, val) in &a[v as usize] {
+            let i = row[v as usize];
+            for k in a.range(v as usize) {
+                let (u, val) = (a.nbr[k], a.w[k]);
                 let j = row[u as usize];
-                if j != u32::MAX && (j as usize) >= i {
+                if j == u32::MAX {
+                    couple.push((u, val));
+                    continue;
+                }
+                if j >= i {
                     row_idx.push(j as usize);
                     values.push(val);
                 }
             }
             col_ptr.push(row_idx.len());
+            couple_start.push(couple.len() as u32);
         }
         let llt = if m == 0 {
             Cholesky::from_lower(1, &[0, 1], &[0], &[1.0])
@@ -343,37 +345,20 @@ impl Rubber {
             Cholesky::from_lower(m, &col_ptr, &row_idx, &values)
         }
         .ok_or(RubberError::Singular)?;
-        let mut start = vec![0u32];
-        let (mut nbr, mut w, mut e, mut rest_term) =
-            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        for (i, sp) in spokes.iter().enumerate() {
+        let mut e = Vec::with_capacity(spokes.nbr.len());
+        let mut rest_term = Vec::with_capacity(n);
+        for i in 0..n {
             let mut t = 0.0;
-            for &(j, wij) in sp {
+            for (j, wij) in spokes.of(i) {
                 let eij = rest[i] - rest[j as usize];
-                nbr.push(j);
-                w.push(wij);
                 e.push(eij);
                 t += wij * eij.dot(eij) / 2.0;
             }
             rest_term.push(t);
-            start.push(nbr.len() as u32);
-        }
-        let mut couple_start = vec![0u32];
-        let mut couple = Vec::new();
-        for &v in &free {
-            for &(u, val) in &a[v as usize] {
-                if row[u as usize] == u32::MAX {
-                    couple.push((u, val));
-                }
-            }
-            couple_start.push(couple.len() as u32);
         }
         Ok(Rubber {
             rest,
             spokes,
-            start,
-            nbr,
-            w,
             e,
             rest_term,
             couple_start,
@@ -486,12 +471,12 @@ impl Rubber {
             let vi = v as usize;
             let mut b = self.a_rest[vi] + g * self.mass[vi];
             let ri = rot[vi];
-            for k in self.start[vi] as usize..self.start[vi + 1] as usize {
-                let rj = rot[self.nbr[k] as usize];
+            for k in self.spokes.range(vi) {
+                let rj = rot[self.spokes.nbr[k] as usize];
                 // (R_i + R_j)·e / 2 with R = [c -s; s c].
                 let (c, sn) = ((ri.1 + rj.1) * 0.5, (ri.0 + rj.0) * 0.5);
                 let e = self.e[k];
-                b = b + Vec2::new(c * e.x - sn * e.y, sn * e.x + c * e.y) * self.w[k];
+                b = b + Vec2::new(c * e.x - sn * e.y, sn * e.x + c * e.y) * self.spokes.w[k];
             }
             for &(u, val) in
                 &self.couple[self.couple_start[i] as usize..self.couple_start[i + 1] as usize]
@@ -516,9 +501,9 @@ impl Rubber {
         for (i, r) in rot.iter_mut().enumerate() {
             let (mut k, mut s, mut ff) = (0.0, 0.0, 0.0);
             let pi = p[i];
-            for q in self.start[i] as usize..self.start[i + 1] as usize {
-                let (e, w) = (self.e[q], self.w[q]);
-                let f = pi - p[self.nbr[q] as usize];
+            for q in self.spokes.range(i) {
+                let (e, w) = (self.e[q], self.spokes.w[q]);
+                let f = pi - p[self.spokes.nbr[q] as usize];
                 k += w * e.dot(f);
                 s += w * e.cross(f);
                 ff += w * f.dot(f);
@@ -547,7 +532,7 @@ impl Rubber {
             for i in 0..p.len() {
                 let mut l = Vec2::new(0.0, 0.0);
                 let di = p[i] - self.rest[i];
-                for &(j, w) in &self.spokes[i] {
+                for (j, w) in self.spokes.of(i) {
                     let dj = p[j as usize] - self.rest[j as usize];
                     l = l + (di - dj) * w;
                 }
@@ -561,9 +546,9 @@ impl Rubber {
     pub fn energy(&self, p: &[Point], rot: &[(f64, f64)]) -> f64 {
         let mut e = 0.0;
         for (i, r) in rot.iter().enumerate() {
-            for q in self.start[i] as usize..self.start[i + 1] as usize {
-                let d = (p[i] - p[self.nbr[q] as usize]) - rotate(self.e[q], *r);
-                e += self.w[q] * d.dot(d) / 2.0;
+            for q in self.spokes.range(i) {
+                let d = (p[i] - p[self.spokes.nbr[q] as usize]) - rotate(self.e[q], *r);
+                e += self.spokes.w[q] * d.dot(d) / 2.0;
             }
         }
         e + self.extra_energy(p)
@@ -580,7 +565,27 @@ struct Anderson {
     depth: usize,
     dg: std::collections::VecDeque<Vec<f64>>,
     df: std::collections::VecDeque<Vec<f64>>,
+    /// ΔFᵀΔF, kept as the history changes (a new difference costs one row of dot products).
+    gram: std::collections::VecDeque<std::collections::VecDeque<f64>>,
     last: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+/// a·b, summed in four lanes (a fixed order: the same bits on any machine and thread count).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(p, q)| p * q)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            lanes[k] += x[k] * y[k];
+        }
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
 }
 
 impl Anderson {
@@ -589,6 +594,7 @@ impl Anderson {
             depth,
             dg: Default::default(),
             df: Default::default(),
+            gram: Default::default(),
             last: None,
         }
     }
@@ -597,6 +603,7 @@ impl Anderson {
     fn reset(&mut self) {
         self.dg.clear();
         self.df.clear();
+        self.gram.clear();
         self.last = None;
     }
 
@@ -605,28 +612,39 @@ impl Anderson {
     fn step(&mut self, x: &[f64], g: &[f64]) -> Option<Vec<f64>> {
         let f: Vec<f64> = g.iter().zip(x).map(|(a, b)| a - b).collect();
         if let Some((g0, f0)) = self.last.take() {
-            self.dg
-                .push_back(g.iter().zip(&g0).map(|(a, b)| a - b).collect());
-            self.df
-                .push_back(f.iter().zip(&f0).map(|(a, b)| a - b).collect());
-            if self.df.len() > self.depth {
+            if self.df.len() == self.depth {
                 self.dg.pop_front();
                 self.df.pop_front();
+                self.gram.pop_front();
+                for row in &mut self.gram {
+                    row.pop_front();
+                }
             }
+            let df: Vec<f64> = f.iter().zip(&f0).map(|(a, b)| a - b).collect();
+            let mut row: std::collections::VecDeque<f64> =
+                self.df.iter().map(|d| dot(d, &df)).collect();
+            for (r, &v) in self.gram.iter_mut().zip(&row) {
+                r.push_back(v);
+            }
+            row.push_back(dot(&df, &df));
+            self.gram.push_back(row);
+            self.dg
+                .push_back(g.iter().zip(&g0).map(|(a, b)| a - b).collect());
+            self.df.push_back(df);
         }
         self.last = Some((g.to_vec(), f.clone()));
         let m = self.df.len();
         if m == 0 {
             return None;
         }
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
         // Normal equations (ΔFᵀΔF + εI) γ = ΔFᵀ f, solved by Gaussian elimination with
         // partial pivoting (m ≤ depth).
         let mut a: Vec<Vec<f64>> = self
-            .df
+            .gram
             .iter()
-            .map(|di| {
-                let mut row: Vec<f64> = self.df.iter().map(|dj| dot(di, dj)).collect();
+            .zip(&self.df)
+            .map(|(g_row, di)| {
+                let mut row: Vec<f64> = g_row.iter().copied().collect();
                 row.push(dot(di, &f));
                 row
             })
