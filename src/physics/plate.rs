@@ -123,9 +123,9 @@ pub fn plate_pose(
     if s.kappa > 0.0 {
         let spokes = Spokes::cotangent(p, &mesh.triangles);
         let mut r = Vec::new();
-        for k in 0..n {
+        for (k, mass_k) in mass.iter().enumerate() {
             spokes.laplacian_row(k, &mut r);
-            let mk = mass[k].max(1e-12);
+            let mk = mass_k.max(1e-12);
             for &(i, li) in &r {
                 for &(j, lj) in &r {
                     rows[i as usize].push((j, s.kappa * li * lj / mk));

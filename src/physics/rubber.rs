@@ -139,11 +139,11 @@ fn system(spokes: &Spokes, mass: &[f64], settings: RubberSettings) -> Spokes {
     };
     let mut l_row = Vec::new();
     if settings.bend == 0.0 {
-        for i in 0..n {
+        for (i, mass_i) in mass.iter().enumerate() {
             spokes.laplacian_row(i, &mut l_row);
             for &(j, v) in &l_row {
                 let spring = if j as usize == i {
-                    settings.spring * mass[i]
+                    settings.spring * mass_i
                 } else {
                     0.0
                 };
