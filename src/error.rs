@@ -160,6 +160,8 @@ pub enum Warning {
         count: usize,
         /// Of how many.
         total: usize,
+        /// What softens it, for the operation that folded.
+        remedy: &'static str,
     },
     /// The frames folder holds frames numbered beyond the sequence.
     StaleFrames {
@@ -189,9 +191,13 @@ impl fmt::Display for Warning {
                 col + 1,
                 row + 1
             ),
-            Warning::FoldedTriangles { count, total } => write!(
+            Warning::FoldedTriangles {
+                count,
+                total,
+                remedy,
+            } => write!(
                 f,
-                "{count} of {total} mesh triangles turn over: the deformation folds the image onto itself there (for a pull: a larger range, a smaller displacement or power 1 softens it)"
+                "{count} of {total} mesh triangles turn over: the deformation folds the image onto itself there ({remedy})"
             ),
             Warning::StaleFrames { dir, count, first, frames } => write!(
                 f,

@@ -53,7 +53,8 @@ pub struct RubberArgs {
     /// Plate: κ, the bending rigidity.
     #[arg(long, default_value_t = 1.0)]
     pub kappa: f64,
-    /// Plate: σ, the Poisson ratio of the bending term (-1 to 0.5; no effect on linear elements).
+    /// Plate: σ, the Poisson ratio of the bending term (-1 to 0.5): how much a bend one way curves
+    /// the plate the other way.
     #[arg(long, default_value_t = 0.3)]
     pub sigma: f64,
     /// Plate: G, the shear modulus of the stretching term.

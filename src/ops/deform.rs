@@ -289,6 +289,7 @@ pub fn deform(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
         report.warn(&Warning::FoldedTriangles {
             count: folds,
             total: plan.triangles.len(),
+            remedy: "for a pull: a larger range, a smaller displacement or power 1 softens it",
         });
     }
     let full = render(&plan);

@@ -74,6 +74,10 @@ impl Poser {
 /// Target vertex count of the default mesh.
 const DEFAULT_VERTICES: f64 = 10_000.0;
 
+/// What avoids turned-over triangles in a rubber sheet.
+const RUBBER_FOLD_REMEDY: &str =
+    "a handle pulled far on a fine mesh folds its neighbourhood: a larger --mesh-size, a smaller pull or more handles around it avoid it";
+
 fn body_error(e: BodyError, rest: &PointFile) -> Error {
     match e {
         BodyError::Outside { index, x, y } => Invalid::Combination(format!(
@@ -146,6 +150,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
             report.warn(&Warning::FoldedTriangles {
                 count: full.flipped(),
                 total: mesh.triangles.len(),
+                remedy: RUBBER_FOLD_REMEDY,
             });
         }
         let svg_file = matches!(&job.output, Output::Image { path, .. } if super::is_svg(path));
@@ -210,6 +215,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
         report.warn(&Warning::FoldedTriangles {
             count: flipped,
             total: mesh.triangles.len(),
+            remedy: RUBBER_FOLD_REMEDY,
         });
     }
     let alpha = img.has_alpha || full.pixels().any(|p| p[3] < 255);

@@ -2,6 +2,7 @@
 //! ([`body`]), rubber sheets posed by energy minimisation ([`rubber`]), and mass-spring
 //! dynamics by XPBD ([`sim`]).
 
+pub mod bending;
 pub mod body;
 pub mod carry;
 mod cholesky;

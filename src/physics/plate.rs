@@ -10,15 +10,14 @@
 //! moment about the body's centroid, −∮ f·V.
 //!
 //! Discretised on the body mesh with linear finite elements, each component of V a scalar field:
-//! the stretching term per triangle from its constant gradient; the bending term as
-//! ½κ (ΔV)² with the cotangent Laplacian and lumped areas (LᵀM⁻¹L). For linear elements the
-//! Gaussian term (1 − σ)(V_uu V_vv − V_uv²) integrates to the boundary and is taken as 0, so σ
-//! changes nothing on this discretisation (it is accepted, and said so). One sparse linear
-//! system, factored by faer's sparse Cholesky.
+//! the stretching term per triangle from its constant gradient; the bending term, its Gaussian
+//! part and σ included, from a Hessian recovered per face (see [`super::bending`]: exact on
+//! quadratic fields, and a strip bent one way curves the other way by σ, as a plate does). One
+//! sparse linear system, factored by faer's sparse Cholesky.
 
+use super::bending::add_bending;
 use super::body::BodyMesh;
 use super::cholesky::Cholesky;
-use super::laplace::Spokes;
 use super::rubber::{rigid_fit, RubberError};
 use crate::geom::{Point, Vec2};
 use faer::sparse::Triplet;
@@ -28,7 +27,7 @@ use faer::sparse::Triplet;
 pub struct PlateSettings {
     /// κ: bending rigidity.
     pub kappa: f64,
-    /// σ: Poisson ratio of the bending term (no effect on linear elements).
+    /// σ: Poisson ratio of the bending term.
     pub sigma: f64,
     /// G: shear modulus (Lamé μ).
     pub shear: f64,
@@ -121,17 +120,7 @@ pub fn plate_pose(
         }
     }
     if s.kappa > 0.0 {
-        let spokes = Spokes::cotangent(p, &mesh.triangles);
-        let mut r = Vec::new();
-        for (k, mass_k) in mass.iter().enumerate() {
-            spokes.laplacian_row(k, &mut r);
-            let mk = mass_k.max(1e-12);
-            for &(i, li) in &r {
-                for &(j, lj) in &r {
-                    rows[i as usize].push((j, s.kappa * li * lj / mk));
-                }
-            }
-        }
+        add_bending(p, &mesh.triangles, s.kappa, s.sigma, &mut rows);
     }
     // Right-hand side: springs, gravity, boundary loads.
     let mut rhs = faer::Mat::<f64>::zeros(n, 2);
@@ -245,6 +234,70 @@ mod tests {
         let pose = plate_pose(&m, &m.chosen, &hs.map(motion), PlateSettings::default()).unwrap();
         for (p, q) in m.points.iter().zip(&pose) {
             assert!(motion(*p).distance(*q) < 1e-9, "{p:?} -> {q:?}");
+        }
+    }
+
+    #[test]
+    fn a_strip_bent_one_way_curves_the_other_way_by_sigma() {
+        // Anticlastic bending: a long strip whose centre line is held to V = (½ k u², 0), with
+        // bending dominant, takes V_vv = −σ V_uu away from its ends (the free long edges carry
+        // no moment: V_vv + σ V_uu = 0 there, and the constant Hessian satisfies Δ²V = 0).
+        let strip = vec![
+            Point::new(0.0, 0.0),
+            Point::new(200.0, 0.0),
+            Point::new(200.0, 40.0),
+            Point::new(0.0, 40.0),
+        ];
+        let hs: Vec<Point> = (1..40).map(|i| Point::new(5.0 * i as f64, 20.0)).collect();
+        let m = BodyMesh::from_polygons(&[strip], 2.5, &hs).unwrap();
+        let k = 1e-3;
+        let moved: Vec<Point> = hs
+            .iter()
+            .map(|p| Point::new(p.x + 0.5 * k * (p.x - 100.0).powi(2), p.y))
+            .collect();
+        let curvature = |sigma: f64| {
+            let s = PlateSettings {
+                sigma,
+                shear: 1e-6,
+                lambda: 1e-6,
+                spring: 1e4,
+                ..Default::default()
+            };
+            let pose = plate_pose(&m, &m.chosen, &moved, s).unwrap();
+            // V_x near u = 100 fitted by a + b v + c v²: V_vv = 2c.
+            let mut ata = [[0.0f64; 3]; 3];
+            let mut atb = [0.0f64; 3];
+            for (p, q) in m.points.iter().zip(&pose) {
+                if (p.x - 100.0).abs() < 4.0 {
+                    let v = p.y - 20.0;
+                    let r = [1.0, v, v * v];
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            ata[i][j] += r[i] * r[j];
+                        }
+                        atb[i] += r[i] * (q.x - p.x);
+                    }
+                }
+            }
+            // Cramer's rule for c.
+            let det = |m: [[f64; 3]; 3]| {
+                m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                    - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                    + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+            };
+            let mut with_b = ata;
+            for i in 0..3 {
+                with_b[i][2] = atb[i];
+            }
+            2.0 * det(with_b) / det(ata)
+        };
+        for sigma in [-0.5, 0.0, 0.3, 0.45] {
+            let got = curvature(sigma);
+            assert!(
+                (got + sigma * k).abs() <= 0.05 * k * sigma.abs().max(0.1),
+                "sigma {sigma}: V_vv {got}, want {}",
+                -sigma * k
+            );
         }
     }
 
