@@ -159,7 +159,7 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
         Point::new(50.5 * fw, 50.5 * fh),
     );
     let settings = SimSettings {
-        radius: 0.4 * size,
+        radius: crate::physics::sim::contact_radius(size),
         ..job.settings
     };
     let mut sim = Sim::from_mesh(&mesh, body, &pins, settings, bounds)

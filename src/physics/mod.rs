@@ -6,6 +6,7 @@ pub mod bending;
 pub mod body;
 pub mod carry;
 mod cholesky;
+mod contact;
 pub mod laplace;
 pub mod plate;
 pub mod rubber;

@@ -2,7 +2,8 @@
 //! at a body's vertices, distance constraints along its edges (structural, `stiffness`) and
 //! between the far vertices of every two triangles that share an edge (shear and bending in the
 //! plane, `bend_stiffness`), gravity,
-//! damping, pins, a ground line and walls with friction, contacts between bodies, and
+//! damping, pins, a ground line and walls with friction, contacts between bodies (vertex against
+//! vertex and against boundary edge), and
 //! plasticity (a constraint stretched beyond its yield keeps part of its stretch: dripping).
 //!
 //! A constraint's compliance is α = 1 / (K·m̄), with K the stiffness (1/s², a stiffness per unit
@@ -12,7 +13,16 @@
 //! input gives the same states whatever the thread count.
 
 use super::body::BodyMesh;
+use super::contact::{self, Particles};
 use crate::geom::{Point, Vec2};
+
+/// The contact radius for a body meshed at `size`: a tenth of it. Vertices of different bodies
+/// stay twice that apart, and a vertex stays that far from another body's boundary edges (so
+/// bodies rest visibly on each other: with vertex-vertex contacts alone the radius had to be
+/// 0.4 mesh sizes to stop vertices slipping between others, which left a gap of 0.8 sizes).
+pub fn contact_radius(size: f64) -> f64 {
+    0.1 * size
+}
 
 /// Settings of a simulation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -125,6 +135,8 @@ pub struct Sim {
     pub links: Vec<Link>,
     /// Body of each particle (contacts act between bodies).
     body: Vec<u32>,
+    /// The bodies' boundary edges, interior on the left (for vertex-edge contacts).
+    boundary: Vec<[u32; 2]>,
     settings: SimSettings,
     /// Frames stepped so far.
     pub frame: usize,
@@ -212,6 +224,7 @@ impl Sim {
             inv_mass,
             links,
             body,
+            boundary: Vec::new(),
             settings,
             frame: 0,
             bounds,
@@ -267,7 +280,9 @@ impl Sim {
         for &p in pins {
             mass[p as usize] = 0.0;
         }
-        Sim::new(mesh.points.clone(), mass, body, links, settings, bounds)
+        let mut sim = Sim::new(mesh.points.clone(), mass, body, links, settings, bounds)?;
+        sim.boundary = contact::boundary_edges(&mesh.triangles);
+        Ok(sim)
     }
 
     /// One frame: `substeps` XPBD substeps of 1/(fps·substeps).
@@ -313,7 +328,7 @@ impl Sim {
                     }
                 }
             }
-            self.contacts();
+            self.contacts(&prev);
             for (k, &before) in prev.iter().enumerate() {
                 if self.inv_mass[k] == 0.0 {
                     continue;
@@ -369,47 +384,20 @@ impl Sim {
         self.x[k] = p;
     }
 
-    /// Particles of different bodies closer than twice the contact radius are pushed apart.
-    fn contacts(&mut self) {
+    /// Contacts between bodies: vertex against vertex, then vertex against boundary edge
+    /// (see [`super::contact`]).
+    fn contacts(&mut self, prev: &[Point]) {
         let r = self.settings.radius;
         if r <= 0.0 || self.body.iter().all(|&b| b == self.body[0]) {
             return;
         }
-        let cell = 2.0 * r;
-        let key = |p: Point| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
-        let mut grid: std::collections::HashMap<(i64, i64), Vec<u32>> = Default::default();
-        for (k, p) in self.x.iter().enumerate() {
-            grid.entry(key(*p)).or_default().push(k as u32);
-        }
-        for a in 0..self.x.len() {
-            let (ci, cj) = key(self.x[a]);
-            for dj in -1..=1 {
-                for di in -1..=1 {
-                    let Some(list) = grid.get(&(ci + di, cj + dj)) else {
-                        continue;
-                    };
-                    for &b in list {
-                        let b = b as usize;
-                        if b <= a || self.body[a] == self.body[b] {
-                            continue;
-                        }
-                        let (wa, wb) = (self.inv_mass[a], self.inv_mass[b]);
-                        if wa + wb == 0.0 {
-                            continue;
-                        }
-                        let d = self.x[a] - self.x[b];
-                        let len = d.length();
-                        if len >= 2.0 * r || len <= 1e-12 {
-                            continue;
-                        }
-                        let push = (2.0 * r - len) / (wa + wb);
-                        let g = d * (1.0 / len);
-                        self.x[a] += g * (push * wa);
-                        self.x[b] = self.x[b] - g * (push * wb);
-                    }
-                }
-            }
-        }
+        let mut p = Particles {
+            x: &mut self.x,
+            inv_mass: &self.inv_mass,
+            body: &self.body,
+        };
+        contact::vertex_vertex(&mut p, r);
+        contact::vertex_edge(&mut p, prev, &self.boundary, r);
     }
 
     /// Kinetic + gravitational + elastic energy (pinned particles excluded).
@@ -505,6 +493,61 @@ mod tests {
         assert!(
             drift < 0.01,
             "energy drift {drift} of m·g·length over 10 000 steps"
+        );
+    }
+
+    #[test]
+    fn a_point_falling_between_far_apart_vertices_rests_on_the_edge() {
+        // A platform (pinned) with a long top edge, and a small triangle falling tip first onto
+        // the middle of it: the tip is 20 from the edge's ends, far more than the vertex-vertex
+        // contact distance 2r = 4, so only the vertex-edge contact holds it.
+        let platform = BodyMesh::from_polygons(
+            &[vec![
+                Point::new(0.0, 100.0),
+                Point::new(40.0, 100.0),
+                Point::new(40.0, 120.0),
+                Point::new(0.0, 120.0),
+            ]],
+            200.0,
+            &[],
+        )
+        .unwrap();
+        assert!(platform.points.len() == 4, "{:?}", platform.points);
+        let drop = [
+            Point::new(20.0, 90.0),
+            Point::new(26.0, 80.0),
+            Point::new(14.0, 80.0),
+        ];
+        let tri = BodyMesh::from_polygons(&[drop.to_vec()], 200.0, &[]).unwrap();
+        let mut mesh = platform.clone();
+        let base = mesh.points.len() as u32;
+        mesh.points.extend(&tri.points);
+        mesh.triangles
+            .extend(tri.triangles.iter().map(|t| t.map(|v| v + base)));
+        let body: Vec<u32> = (0..mesh.points.len())
+            .map(|v| (v as u32 >= base) as u32)
+            .collect();
+        let pins: Vec<u32> = (0..base).collect();
+        let tip = base as usize + tri.points.iter().position(|p| *p == drop[0]).unwrap();
+        let settings = SimSettings {
+            radius: 2.0,
+            damping: 2.0,
+            ..SimSettings::default()
+        };
+        let mut sim = Sim::from_mesh(&mesh, body, &pins, settings, far()).unwrap();
+        let mut lowest = f64::NEG_INFINITY;
+        for _ in 0..45 {
+            sim.step().unwrap();
+            for v in base as usize..mesh.points.len() {
+                lowest = lowest.max(sim.x[v].y);
+            }
+        }
+        // It has landed on the edge (y = 100), at the contact radius (balanced on its tip, it
+        // tips over), and no vertex of it ever went through.
+        assert!(sim.x[tip].y > 97.0, "{:?}", sim.x[tip]);
+        assert!(
+            lowest <= 98.0 + 1e-9,
+            "a vertex went through the edge: {lowest}"
         );
     }
 

@@ -465,3 +465,82 @@ fn the_plate_model_pulls_and_checks_its_parameters() {
     );
     assert!(!out.exists());
 }
+
+/// `simulate` with several bodies (each filled element of an SVG): a block and a point-down
+/// triangle fall onto a shelf held at its ends, come to rest on it, and never show through it
+/// (no frame has a pixel of the falling bodies' colours inside the shelf's rows), on 1 and 2
+/// threads alike.
+#[test]
+fn bodies_fall_onto_each_other_and_rest_without_passing_through() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("stack.svg");
+    std::fs::write(
+        &svg,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="300" height="200">
+  <rect x="40" y="120" width="220" height="20" fill="#0000ff"/>
+  <polygon points="150,100 170,60 130,60" fill="#ff0000"/>
+  <rect x="200" y="70" width="30" height="30" fill="#00ff00"/>
+</svg>"##,
+    )
+    .unwrap();
+    let mut outs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("f{threads}"));
+        let o = run(&[
+            "simulate",
+            svg.to_str().unwrap(),
+            "--pin",
+            "40,120",
+            "--pin",
+            "260,120",
+            "--pin",
+            "40,140",
+            "--pin",
+            "260,140",
+            "--mesh-size",
+            "25",
+            "--frames",
+            "45",
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        outs.push(out);
+    }
+    let mut lowest_block = 0;
+    for k in 0..45 {
+        let name = format!("frame_{k:04}.png");
+        let a = std::fs::read(outs[0].join(&name)).unwrap();
+        assert!(
+            a == std::fs::read(outs[1].join(&name)).unwrap(),
+            "{name} differs"
+        );
+        let img = image::load_from_memory(&a).unwrap().to_rgba8();
+        // Rows of the falling bodies' own colours (mostly red or mostly green).
+        let (mut red, mut green) = (0u32, 0u32);
+        for (_, y, p) in img.enumerate_pixels() {
+            let [r, g, b, _] = p.0;
+            let solid = |c: u8, o1: u8, o2: u8| c > 200 && o1 < 60 && o2 < 60;
+            if solid(r, g, b) || solid(g, r, b) {
+                assert!(
+                    y < 122,
+                    "{name}: a falling body shows at row {y}, inside the shelf"
+                );
+                if solid(r, g, b) {
+                    red = red.max(y);
+                } else {
+                    green = green.max(y);
+                }
+            }
+        }
+        if k == 44 {
+            // Both have fallen some 18 pixels onto the shelf's top (row 120).
+            assert!(red >= 114 && green >= 114, "red {red}, green {green}");
+        }
+        lowest_block = lowest_block.max(green);
+    }
+    assert!(lowest_block <= 121, "{lowest_block}");
+}

@@ -555,7 +555,7 @@ impl Cx {
             Point::new(c.x - 50.0 * w, c.y - 50.0 * h),
             Point::new(c.x + 50.0 * w, c.y + 50.0 * h),
         );
-        s.radius = 0.4 * size;
+        s.radius = crate::physics::sim::contact_radius(size);
         let body = vec![0; mesh.points.len()];
         let sim = Sim::from_mesh(&mesh, body, &pin_ids, s, bounds)
             .map_err(|e| SceneError::at(file, start.clone(), e.to_string()))?;
