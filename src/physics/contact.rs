@@ -44,15 +44,75 @@ pub(crate) fn boundary_edges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
     out
 }
 
+/// Which particles may touch another body, and which bodies may: a particle whose path in the
+/// substep comes within `grow` of another body's box (the box of where that body's particles were at the substep's start and
+/// are now, grown by `grow`), a body whose box meets another's. Bodies far apart then cost one
+/// box test per particle instead of a grid search.
+pub(crate) struct Near {
+    /// Per particle.
+    pub particle: Vec<bool>,
+    /// Per body.
+    pub body: Vec<bool>,
+}
+
+/// [`Near`] of the particles `p` (at `prev` when the substep began).
+pub(crate) fn near_other_bodies(p: &Particles, prev: &[Point], grow: f64) -> Near {
+    let bodies = p.body.iter().copied().max().map_or(0, |b| b as usize + 1);
+    let mut boxes = vec![
+        (
+            Point::new(f64::INFINITY, f64::INFINITY),
+            Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY)
+        );
+        bodies
+    ];
+    for ((q, o), &b) in p.x.iter().zip(prev).zip(p.body) {
+        let (lo, hi) = &mut boxes[b as usize];
+        for c in [q, o] {
+            *lo = Point::new(lo.x.min(c.x - grow), lo.y.min(c.y - grow));
+            *hi = Point::new(hi.x.max(c.x + grow), hi.y.max(c.y + grow));
+        }
+    }
+    let meets = |a: usize, b: usize| {
+        let ((la, ha), (lb, hb)) = (boxes[a], boxes[b]);
+        la.x <= hb.x && lb.x <= ha.x && la.y <= hb.y && lb.y <= ha.y
+    };
+    // Per body, the others whose boxes meet its box.
+    let others: Vec<Vec<usize>> = (0..bodies)
+        .map(|a| (0..bodies).filter(|&b| b != a && meets(a, b)).collect())
+        .collect();
+    // A particle's path in the substep (from where it was to where it is) against the boxes.
+    let particle =
+        p.x.iter()
+            .zip(prev)
+            .zip(p.body)
+            .map(|((q, o), &b)| {
+                others[b as usize].iter().any(|&c| {
+                    let (lo, hi) = boxes[c];
+                    q.x.min(o.x) <= hi.x
+                        && q.x.max(o.x) >= lo.x
+                        && q.y.min(o.y) <= hi.y
+                        && q.y.max(o.y) >= lo.y
+                })
+            })
+            .collect();
+    Near {
+        particle,
+        body: others.iter().map(|o| !o.is_empty()).collect(),
+    }
+}
+
 /// Vertex-vertex contacts of radius `r`.
-pub(crate) fn vertex_vertex(p: &mut Particles, r: f64) {
+pub(crate) fn vertex_vertex(p: &mut Particles, near: &Near, r: f64) {
+    let near = &near.particle;
     let cell = 2.0 * r;
     let key = |q: Point| ((q.x / cell).floor() as i64, (q.y / cell).floor() as i64);
     let mut grid: std::collections::HashMap<(i64, i64), Vec<u32>> = Default::default();
     for (k, q) in p.x.iter().enumerate() {
-        grid.entry(key(*q)).or_default().push(k as u32);
+        if near[k] {
+            grid.entry(key(*q)).or_default().push(k as u32);
+        }
     }
-    for a in 0..p.x.len() {
+    for a in (0..p.x.len()).filter(|&a| near[a]) {
         let (ci, cj) = key(p.x[a]);
         for dj in -1..=1 {
             for di in -1..=1 {
@@ -89,17 +149,26 @@ pub(crate) fn vertex_vertex(p: &mut Particles, r: f64) {
 /// is put back at r in front. A vertex that crossed an edge within the substep is caught however
 /// fast it went; one that was inside another body already is left to the vertex-vertex push
 /// (projecting it out across the body would throw it).
-pub(crate) fn vertex_edge(p: &mut Particles, prev: &[Point], edges: &[[u32; 2]], r: f64) {
+pub(crate) fn vertex_edge(
+    p: &mut Particles,
+    prev: &[Point],
+    near: &Near,
+    edges: &[[u32; 2]],
+    r: f64,
+) {
     if edges.is_empty() {
         return;
     }
     // Edges bucketed on a grid by the box of where they were and are, grown by r; a vertex
-    // meets the edges of the cells its own path touches.
-    let longest = edges
+    // meets the edges of the cells its own path touches. Only a body's boundary vertices can
+    // meet another body (an inner one is behind them).
+    // Cells of about twice the mean edge (a longer edge goes into every cell its box meets).
+    let mean = edges
         .iter()
         .map(|&[a, b]| p.x[a as usize].distance(p.x[b as usize]))
-        .fold(0.0f64, f64::max);
-    let cell = longest.max(2.0 * r).max(1e-9);
+        .sum::<f64>()
+        / edges.len() as f64;
+    let cell = (2.0 * mean).max(2.0 * r).max(1e-9);
     let key = |v: f64| (v / cell).floor() as i64;
     let bbox = |pts: [Point; 4], grow: f64| {
         let (mut lo, mut hi) = (pts[0], pts[0]);
@@ -115,6 +184,9 @@ pub(crate) fn vertex_edge(p: &mut Particles, prev: &[Point], edges: &[[u32; 2]],
     let mut grid: std::collections::HashMap<(i64, i64), Vec<u32>> = Default::default();
     for (k, &[a, b]) in edges.iter().enumerate() {
         let (a, b) = (a as usize, b as usize);
+        if !near.body[p.body[a] as usize] {
+            continue;
+        }
         let ((x0, y0), (x1, y1)) = bbox([p.x[a], p.x[b], prev[a], prev[b]], r);
         for cy in y0..=y1 {
             for cx in x0..=x1 {
@@ -123,7 +195,15 @@ pub(crate) fn vertex_edge(p: &mut Particles, prev: &[Point], edges: &[[u32; 2]],
         }
     }
     let mut candidates: Vec<u32> = Vec::new();
+    let mut on_boundary = vec![false; p.x.len()];
+    for &[a, b] in edges {
+        on_boundary[a as usize] = true;
+        on_boundary[b as usize] = true;
+    }
     for v in 0..p.x.len() {
+        if !near.particle[v] || !on_boundary[v] {
+            continue;
+        }
         let ((x0, y0), (x1, y1)) = bbox([p.x[v], prev[v], p.x[v], prev[v]], 0.0);
         candidates.clear();
         for cy in y0..=y1 {
@@ -150,7 +230,7 @@ pub(crate) fn vertex_edge(p: &mut Particles, prev: &[Point], edges: &[[u32; 2]],
             let Some((t, n, s)) = against(p.x[a], p.x[b], p.x[v]) else {
                 continue;
             };
-            if s >= r || !(0.0..1.0).contains(&t) || t == 0.0 {
+            if s >= r || t <= 0.0 || t >= 1.0 {
                 // Far in front, or beyond an end (the vertex-vertex contact's).
                 continue;
             }
@@ -199,7 +279,8 @@ mod tests {
         // A pinned edge (10, 0) → (0, 0) of body 0, its interior at y < 0 ((b − a) × (p − a) =
         // −10·p.y > 0), and a free vertex of body 1 that was at y = `from` when the substep
         // began: in front closer than r, or behind after crossing (however far), it goes to
-        // y = r; farther in front, or inside since before, it stays.
+        // y = r; farther in front, or inside since before, it stays. (Vertex 2 is a one-point
+        // body: its degenerate edge [2, 2] only marks it as on a boundary.)
         for (from, at, want) in [
             (3.0, 0.4, 1.0),
             (3.0, -0.3, 1.0),
@@ -219,7 +300,8 @@ mod tests {
                 inv_mass: &[0.0, 0.0, 1.0],
                 body: &[0, 0, 1],
             };
-            vertex_edge(&mut p, &prev, &[[0, 1]], 1.0);
+            let near = near_other_bodies(&p, &prev, 1.0);
+            vertex_edge(&mut p, &prev, &near, &[[0, 1], [2, 2]], 1.0);
             assert!((x[2].y - want).abs() < 1e-12, "{from} -> {at}: {:?}", x[2]);
             assert_eq!(x[2].x, 4.0);
         }
@@ -237,7 +319,8 @@ mod tests {
             inv_mass: &[1.0, 1.0, 1.0],
             body: &[0, 0, 1],
         };
-        vertex_edge(&mut p, &prev, &[[0, 1]], 1.0);
+        let near = near_other_bodies(&p, &prev, 1.0);
+        vertex_edge(&mut p, &prev, &near, &[[0, 1], [2, 2]], 1.0);
         let (ea, eb, q) = (x[0], x[1], x[2]);
         assert_eq!(q.x, 2.5);
         let below = ea.y + (eb.y - ea.y) * (q.x - ea.x) / (eb.x - ea.x);

@@ -151,7 +151,6 @@ pub fn plate_pose(
                 share[b as usize] += l / 2.0;
             }
         }
-        let total: f64 = share.iter().sum::<f64>().max(1e-300);
         let c = mass
             .iter()
             .zip(p)
@@ -167,7 +166,6 @@ pub fn plate_pose(
             .map(|(w, q)| w * (*q - c).dot(*q - c))
             .sum::<f64>()
             .max(1e-300);
-        let _ = total;
         for i in 0..n {
             if share[i] == 0.0 {
                 continue;

@@ -396,8 +396,9 @@ impl Sim {
             inv_mass: &self.inv_mass,
             body: &self.body,
         };
-        contact::vertex_vertex(&mut p, r);
-        contact::vertex_edge(&mut p, prev, &self.boundary, r);
+        let near = contact::near_other_bodies(&p, prev, 2.0 * r);
+        contact::vertex_vertex(&mut p, &near, r);
+        contact::vertex_edge(&mut p, prev, &near, &self.boundary, r);
     }
 
     /// Kinetic + gravitational + elastic energy (pinned particles excluded).
