@@ -14,19 +14,8 @@
 //! on the Hessian of the boundary's faces: 10 % of the energy of a 60 x 40 plate meshed at 1.5,
 //! where σ acts (its term integrates to the boundary).
 
-use super::laplace::Spokes;
+use super::laplace::{hat_gradients, Spokes};
 use crate::geom::{Point, Vec2};
-
-/// Per face: twice its area's worth of ∇φ (the gradient of each vertex's hat function).
-fn hat_gradients(p: [Point; 3]) -> Option<(f64, [Vec2; 3])> {
-    let [a, b, c] = p;
-    let d = (b - a).cross(c - a);
-    if d.abs() <= 1e-300 {
-        return None;
-    }
-    let grad = |o: Point, q: Point| Vec2::new((o.y - q.y) / d, (q.x - o.x) / d);
-    Some((d.abs() / 2.0, [grad(b, c), grad(c, a), grad(a, b)]))
-}
 
 /// The gradient at vertex `v` of the quadratic fitted by least squares to the values at `v` and
 /// its neighbours `nbr`, as coefficients of those values: Σ (w, c_w) with Σ c_w = 0 (`v` itself

@@ -121,6 +121,19 @@ impl Spokes {
     }
 }
 
+/// A linear element's area and the (constant) gradients ∇φ of its three vertices' hat
+/// functions: the perpendicular of the opposite edge over twice the signed area. `None` for a
+/// degenerate triangle.
+pub(crate) fn hat_gradients(p: [Point; 3]) -> Option<(f64, [crate::geom::Vec2; 3])> {
+    let [a, b, c] = p;
+    let d = (b - a).cross(c - a);
+    if d.abs() <= 1e-300 {
+        return None;
+    }
+    let grad = |o: Point, q: Point| crate::geom::Vec2::new((o.y - q.y) / d, (q.x - o.x) / d);
+    Some((d.abs() / 2.0, [grad(b, c), grad(c, a), grad(a, b)]))
+}
+
 /// Lumped vertex areas: a third of each adjacent triangle's.
 pub fn lumped_mass(points: &[Point], triangles: &[[u32; 3]]) -> Vec<f64> {
     let mut m = vec![0.0; points.len()];

@@ -18,6 +18,8 @@
 use super::bending::add_bending;
 use super::body::BodyMesh;
 use super::cholesky::Cholesky;
+use super::contact::boundary_edges;
+use super::laplace::{hat_gradients, lumped_mass};
 use super::rubber::{rigid_fit, RubberError};
 use crate::geom::{Point, Vec2};
 use faer::sparse::Triplet;
@@ -96,20 +98,11 @@ pub fn plate_pose(
         Point::new(cb.x + cs * d.x - sn * d.y, cb.y + sn * d.x + cs * d.y)
     };
     let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
-    let mut mass = vec![0.0; n];
+    let mass = lumped_mass(p, &mesh.triangles);
     for t in &mesh.triangles {
-        let [a, b, c] = t.map(|i| p[i as usize]);
-        let d = (b - a).cross(c - a);
-        let area = d.abs() / 2.0;
-        if area <= 1e-300 {
+        let Some((area, g)) = hat_gradients(t.map(|i| p[i as usize])) else {
             continue;
-        }
-        for &i in t {
-            mass[i as usize] += area / 3.0;
-        }
-        // ∇φ of each vertex: perpendicular of the opposite edge over twice the signed area.
-        let grad = |o: Point, q: Point| Vec2::new((o.y - q.y) / d, (q.x - o.x) / d);
-        let g = [grad(b, c), grad(c, a), grad(a, b)];
+        };
         for (ia, ga) in t.iter().zip(&g) {
             for (ib, gb) in t.iter().zip(&g) {
                 let k = area
@@ -136,20 +129,11 @@ pub fn plate_pose(
     }
     if s.edge_force != Vec2::new(0.0, 0.0) || s.moment != 0.0 {
         // Boundary edges (used by one triangle), each sharing its length between its ends.
-        let mut count: std::collections::BTreeMap<(u32, u32), u32> = Default::default();
-        for t in &mesh.triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                *count.entry((a.min(b), a.max(b))).or_default() += 1;
-            }
-        }
         let mut share = vec![0.0; n];
-        for (&(a, b), &c) in &count {
-            if c == 1 {
-                let l = p[a as usize].distance(p[b as usize]);
-                share[a as usize] += l / 2.0;
-                share[b as usize] += l / 2.0;
-            }
+        for [a, b] in boundary_edges(&mesh.triangles) {
+            let l = p[a as usize].distance(p[b as usize]);
+            share[a as usize] += l / 2.0;
+            share[b as usize] += l / 2.0;
         }
         let c = mass
             .iter()
