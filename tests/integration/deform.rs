@@ -155,6 +155,6 @@ fn sample_lattice_and_ffd_match_their_golden_images() {
     ];
     for (name, map) in maps {
         let out = warp_image(&img, &map, &Default::default()).unwrap();
-        crate::golden::check_golden(name, &crate::golden::crop(&out), 0);
+        crate::golden::check_golden(name, &out, 0);
     }
 }

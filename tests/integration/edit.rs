@@ -394,13 +394,13 @@ fn a_real_browser_adds_a_pair_drags_a_point_previews_and_saves() {
         shot.width(),
         shot.height()
     );
-    // README's picture of the editor is this screenshot, remade only on purpose.
-    if std::env::var_os("WARPMORPH_BLESS").is_some() {
-        std::fs::copy(
-            d.path().join("editor.png"),
-            crate::common::root().join("tests/data/editor.png"),
-        )
-        .unwrap();
+    // README's picture of the editor is this screenshot, remade only on purpose: a blessing
+    // run leaves a candidate in tests/golden/new/ to be moved to tests/data/ by hand.
+    if crate::golden::blessing() {
+        let new = crate::common::root().join("tests/golden/new");
+        std::fs::create_dir_all(&new).unwrap();
+        std::fs::copy(d.path().join("editor.png"), new.join("editor.png")).unwrap();
+        panic!("editor screenshot: candidate written to tests/golden/new/editor.png; look at it, then move it to tests/data/editor.png by hand");
     }
 }
 

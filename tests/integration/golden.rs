@@ -1,13 +1,14 @@
-//! Golden images, compared through the project's own pixel diff, each with its own tolerance:
-//! 0 where the whole path is integer or exactly rounded f64 (the fixed-point kernel, nearest
-//! sampling), 1 level where f32 arithmetic of the general sampler or the SVG rasteriser may round
-//! differently across machines. References are 256² crops (or the whole image when smaller),
-//! RGBA, stored with the strongest PNG compression.
+//! Golden images, compared whole through the project's own pixel diff, each with its own
+//! tolerance: 0 where the whole path is integer or exactly rounded f64 (the fixed-point kernel,
+//! nearest sampling), 1 level where f32 arithmetic of the general sampler or the SVG rasteriser
+//! may round differently across machines. References are RGBA at the image's full size, stored
+//! with the strongest PNG compression.
 //!
-//! `WARPMORPH_BLESS=1 cargo test` rewrites a reference that is missing or differs and then
-//! fails, so that a blessed run never passes by accident ("golden written, rerun"); nothing else
-//! writes them. On a failure, expected / actual / heat map land in `tests/output/` (git-ignored)
-//! and the first differing pixels are printed.
+//! `WARPMORPH_BLESS=1 cargo test` writes a candidate for every reference that is missing or
+//! differs into `tests/golden/new/` (with a heat map of the difference beside it) and fails: a
+//! reference changes only when someone looks at the candidate and moves it into `tests/golden/`
+//! by hand. Nothing writes into `tests/golden/` itself. On a failure, expected / actual / heat
+//! map land in `tests/output/` (git-ignored) and the first differing pixels are printed.
 
 use crate::common::{root, sample};
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
@@ -18,14 +19,6 @@ use warpmorph::io::image::{load, save_png};
 use warpmorph::io::points::PointFile;
 use warpmorph::mesh::{border_points, Mesh};
 use warpmorph::{warp_image, Morph, MorphMap, MorphSettings, Timed, WarpSettings};
-
-/// The central 256² crop of `img` (the face of the 512² samples; all of a smaller image).
-pub(crate) fn crop(img: &RgbaImage) -> RgbaImage {
-    let (w, h) = img.dimensions();
-    let (cw, ch) = (w.min(256), h.min(256));
-    let (x, y) = ((w - cw) / 2, (h - ch) / 4);
-    image::imageops::crop_imm(img, x, y, cw, ch).to_image()
-}
 
 fn write_reference(path: &std::path::Path, img: &RgbaImage) {
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
@@ -39,6 +32,11 @@ fn write_reference(path: &std::path::Path, img: &RgbaImage) {
         )
         .unwrap();
     std::fs::write(path, bytes).unwrap();
+}
+
+/// Whether this run writes candidates for the references it does not match.
+pub(crate) fn blessing() -> bool {
+    std::env::var("WARPMORPH_BLESS").is_ok_and(|v| v == "1")
 }
 
 /// Compares `actual` with the reference `name` allowing `tolerance` levels per channel.
@@ -55,7 +53,6 @@ pub(crate) fn check_golden_with(
     max_differing: usize,
 ) {
     let path = root().join("tests/golden").join(format!("{name}.png"));
-    let bless = std::env::var("WARPMORPH_BLESS").is_ok_and(|v| v == "1");
     let expected = load(&path).ok().map(|l| l.image);
     let report = expected
         .as_ref()
@@ -63,17 +60,26 @@ pub(crate) fn check_golden_with(
     if report.as_ref().is_some_and(|r| r.passes(max_differing)) {
         return;
     }
-    if bless {
-        write_reference(&path, actual);
+    if blessing() {
+        let new = root().join("tests/golden/new");
+        let candidate = new.join(format!("{name}.png"));
+        write_reference(&candidate, actual);
+        if let Some(heat) = expected
+            .as_ref()
+            .and_then(|e| heatmap(e, actual, tolerance))
+        {
+            save_png(&new.join(format!("{name}-diff.png")), &heat, false).unwrap();
+        }
         panic!(
-            "golden {name} written ({}x{}); rerun without WARPMORPH_BLESS",
+            "golden {name}: candidate written to {} ({}x{}); look at it (and its -diff.png), then move it into tests/golden/ by hand",
+            candidate.display(),
             actual.width(),
             actual.height()
         );
     }
     let Some(expected) = expected else {
         panic!(
-            "{}: no reference; run WARPMORPH_BLESS=1 cargo test to create it",
+            "{}: no reference; WARPMORPH_BLESS=1 cargo test writes a candidate into tests/golden/new/",
             path.display()
         );
     };
@@ -132,7 +138,7 @@ fn sample_morph_midpoint_matches_its_golden_frame() {
         MorphSettings::default(),
     )
     .unwrap();
-    check_golden("morph_astronaut_cat_t050", &crop(&m.at(0.5)), 0);
+    check_golden("morph_astronaut_cat_t050", &&m.at(0.5), 0);
 }
 
 #[test]
@@ -148,7 +154,7 @@ fn a_morph_with_alpha_in_linear_light_matches_its_golden_frame() {
         ..MorphSettings::default()
     };
     let m = Morph::new(a, image("cat.png"), MorphMap::Mesh(sample_mesh()), settings).unwrap();
-    check_golden("morph_alpha_linear_t040", &crop(&m.at(0.4)), 1);
+    check_golden("morph_alpha_linear_t040", &&m.at(0.4), 1);
 }
 
 #[test]
@@ -166,7 +172,7 @@ fn sample_overlay_matches_its_golden_image() {
         unnumbered, 0,
         "the sample's points all have room for their numbers"
     );
-    check_golden("overlay_cat", &crop(&img), 1);
+    check_golden("overlay_cat", &&img, 1);
 }
 
 #[test]
@@ -176,7 +182,7 @@ fn sample_grid_warp_and_tps_morph_match_their_golden_images() {
     let grid = |n: &str| GridFile::read(&sample(n)).unwrap().grid;
     let warp = SplineWarp::new(grid("astronaut-grid.txt"), grid("cat-grid.txt")).unwrap();
     let warped = warp_image(&image("astronaut.png"), &warp, &WarpSettings::default()).unwrap();
-    check_golden("mesh_warp_astronaut_to_cat_grid", &crop(&warped), 0);
+    check_golden("mesh_warp_astronaut_to_cat_grid", &&warped, 0);
 
     let map = MorphMap::Scattered {
         a: points("astronaut.txt"),
@@ -191,7 +197,7 @@ fn sample_grid_warp_and_tps_morph_match_their_golden_images() {
         MorphSettings::default(),
     )
     .unwrap();
-    check_golden("tps_morph_astronaut_cat_t050", &crop(&m.at(0.5)), 1);
+    check_golden("tps_morph_astronaut_cat_t050", &&m.at(0.5), 1);
 }
 
 /// The astronaut shrunk towards its centre by a thin-plate spline, so that the frame's edges
@@ -215,9 +221,7 @@ fn shrunk(sampling: warpmorph::Sampling) -> RgbaImage {
         sampling,
         ..WarpSettings::default()
     };
-    let out = warp_image(&image("astronaut.png"), &warp, &settings).unwrap();
-    // The bottom-left corner, where the edge is read.
-    image::imageops::crop_imm(&out, 0, 256, 256, 256).to_image()
+    warp_image(&image("astronaut.png"), &warp, &settings).unwrap()
 }
 
 #[test]
@@ -263,7 +267,7 @@ fn mls_and_pull_warps_match_their_golden_images() {
     )
     .unwrap();
     let out = warp_image(&image("astronaut.png"), &mls, &WarpSettings::default()).unwrap();
-    check_golden("warp_mls_rigid_astronaut_to_cat", &crop(&out), 1);
+    check_golden("warp_mls_rigid_astronaut_to_cat", &&out, 1);
     let pull = Pull::new(
         Point::new(250.0, 180.0),
         Vec2::new(10.0, -30.0),
@@ -273,5 +277,5 @@ fn mls_and_pull_warps_match_their_golden_images() {
     )
     .unwrap();
     let out = warp_image(&image("astronaut.png"), &pull, &WarpSettings::default()).unwrap();
-    check_golden("deform_pull_astronaut", &crop(&out), 0);
+    check_golden("deform_pull_astronaut", &&out, 0);
 }

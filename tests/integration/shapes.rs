@@ -51,7 +51,7 @@ fn the_bent_snake_matches_its_golden_image() {
     let bent = deform_drawing(&d, &snake_chain(), 0.25).unwrap();
     crate::golden::check_golden(
         "snake_polyline",
-        &crate::golden::crop(&render(&bent, Some([0.957, 0.937, 0.882, 1.0]))),
+        &render(&bent, Some([0.957, 0.937, 0.882, 1.0])),
         1,
     );
 }

@@ -84,7 +84,7 @@ fn a_midway_frame_matches_its_golden_image() {
     .unwrap();
     crate::golden::check_golden(
         "tween_circle_star_t050",
-        &crate::golden::crop(&render(&tw.at(0.5), Some([1.0, 1.0, 1.0, 1.0]))),
+        &render(&tw.at(0.5), Some([1.0, 1.0, 1.0, 1.0])),
         1,
     );
     // A key with a hole: the hole grows from its centroid.
@@ -101,7 +101,7 @@ fn a_midway_frame_matches_its_golden_image() {
     .unwrap();
     crate::golden::check_golden(
         "tween_circle_frame_t050",
-        &crate::golden::crop(&render(&tw.at(0.5), Some([1.0, 1.0, 1.0, 1.0]))),
+        &render(&tw.at(0.5), Some([1.0, 1.0, 1.0, 1.0])),
         1,
     );
 }
