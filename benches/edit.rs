@@ -7,7 +7,7 @@ use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::path::Path;
 use std::time::{Duration, Instant};
-use warpmorph::edit::{EditServer, Session};
+use warpmorph_edit::{EditServer, Session};
 
 fn request(port: u16, req: &str) -> (String, Vec<u8>) {
     let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
@@ -33,7 +33,7 @@ fn main() {
             &dir.path().join("astronaut.txt"),
             &dir.path().join("cat.txt"),
         ],
-        warpmorph::edit::Files::Points,
+        warpmorph_edit::Files::Points,
         false,
         1 << 28,
     )

@@ -9,17 +9,18 @@
 #[path = "support/fields.rs"]
 mod fields;
 
-use warpmorph::geom::Point;
-use warpmorph::io::lines::{LineFile, Segment};
-use warpmorph::io::points::PointFile;
-use warpmorph::map::{interpolation_error, pixel_errors};
-use warpmorph::mesh::border_points;
-use warpmorph::warp::adaptive::{adaptive_plans, Field, FIELD_TOLERANCE};
-use warpmorph::warp::cubic::CubicField;
-use warpmorph::warp::lines::{line_plans, lines_at, LineField, LineParams};
-use warpmorph::warp::mls::MlsKind;
-use warpmorph::warp::scattered::{field_plan, Scattered, ScatteredMap};
-use warpmorph::DenseMap;
+use warpmorph_core::geom::Point;
+use warpmorph_core::map::{interpolation_error, pixel_errors};
+use warpmorph_core::mesh::border_points;
+use warpmorph_core::records::lines::{LineFile, Segment};
+use warpmorph_core::records::points::PointFile;
+use warpmorph_core::warp::adaptive::{adaptive_plans, Field, FIELD_TOLERANCE};
+use warpmorph_core::warp::cubic::CubicField;
+use warpmorph_core::warp::lines::{line_plans, lines_at, LineField, LineParams};
+use warpmorph_core::warp::mls::MlsKind;
+use warpmorph_core::warp::scattered::{field_plan, Scattered, ScatteredMap};
+use warpmorph_core::DenseMap;
+use warpmorph_io::ReadRecord;
 
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("samples");

@@ -4,18 +4,21 @@
 //! same session (figures move between runs on a shared machine: compare ratios).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use warpmorph_io::ReadRecord;
 
 #[path = "support/fields.rs"]
 mod fields;
 use image::imageops::FilterType;
 use std::path::Path;
 use std::time::Duration;
-use warpmorph::io::image::{encode_png, load};
-use warpmorph::io::points::PointFile;
-use warpmorph::mesh::{border_points, Mesh};
-use warpmorph::{warp_image_into, Morph, MorphMap, MorphSettings, Source, Timed, WarpSettings};
+use warpmorph_core::mesh::{border_points, Mesh};
+use warpmorph_core::records::points::PointFile;
+use warpmorph_core::{
+    warp_image_into, Morph, MorphMap, MorphSettings, Source, Timed, WarpSettings,
+};
+use warpmorph_io::image::{encode_png, load};
 
-fn scaled(name: &str, size: u32) -> (image::RgbaImage, Vec<warpmorph::geom::Point>) {
+fn scaled(name: &str, size: u32) -> (image::RgbaImage, Vec<warpmorph_core::geom::Point>) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples");
     let img = load(&root.join(format!("{name}.png"))).unwrap().image;
     let mut pts = PointFile::read(&root.join(format!("{name}.txt"))).unwrap();
@@ -58,9 +61,9 @@ fn morph_frame(c: &mut Criterion) {
 /// One warp of a 1024² image on one thread, map building included: a 9x9 spline grid, and TPS /
 /// MLS through 70 points (62 random + 8 border) at their default node spacing.
 fn dense_warps(c: &mut Criterion) {
-    use warpmorph::geom::{Grid, Point};
-    use warpmorph::warp::mls::MlsKind;
-    use warpmorph::warp::{Scattered, ScatteredWarp, SplineWarp};
+    use warpmorph_core::geom::{Grid, Point};
+    use warpmorph_core::warp::mls::MlsKind;
+    use warpmorph_core::warp::{Scattered, ScatteredWarp, SplineWarp};
     let size = 1024u32;
     let (img, _) = scaled("astronaut", size);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -83,7 +86,7 @@ fn dense_warps(c: &mut Criterion) {
     // need not scan it.
     let settings = WarpSettings::default();
     let source = Source::known_opaque(&img);
-    let warp_into = |map: &dyn warpmorph::Map, settings: &WarpSettings| {
+    let warp_into = |map: &dyn warpmorph_core::Map, settings: &WarpSettings| {
         let mut out = image::RgbaImage::new(size, size);
         warp_image_into(&source, map, settings, &mut out).unwrap();
         out
@@ -132,26 +135,26 @@ fn dense_warps(c: &mut Criterion) {
     }
 
     // 20 feature-line pairs (Beier–Neely), each end moved up to ±15 px.
-    let lines_from: Vec<warpmorph::io::lines::Segment> = (0..20)
+    let lines_from: Vec<warpmorph_core::geom::Segment> = (0..20)
         .map(|_| {
             let p = Point::new(60.0 + rnd() * 900.0, 60.0 + rnd() * 900.0);
             let a = rnd() * std::f64::consts::TAU;
             let l = 40.0 + rnd() * 160.0;
-            warpmorph::io::lines::Segment::new(p, Point::new(p.x + a.cos() * l, p.y + a.sin() * l))
+            warpmorph_core::geom::Segment::new(p, Point::new(p.x + a.cos() * l, p.y + a.sin() * l))
         })
         .collect();
-    let lines_to: Vec<warpmorph::io::lines::Segment> = lines_from
+    let lines_to: Vec<warpmorph_core::geom::Segment> = lines_from
         .iter()
         .map(|s| {
             let mut j =
                 |p: Point| Point::new(p.x + (rnd() - 0.5) * 30.0, p.y + (rnd() - 0.5) * 30.0);
-            warpmorph::io::lines::Segment::new(j(s.p), j(s.q))
+            warpmorph_core::geom::Segment::new(j(s.p), j(s.q))
         })
         .collect();
     g.bench_function("lines_20_adaptive", |b| {
         b.iter(|| {
             pool.install(|| {
-                let warp = warpmorph::warp::lines::LinesWarp::new(
+                let warp = warpmorph_core::warp::lines::LinesWarp::new(
                     lines_from.clone(),
                     lines_to.clone(),
                     Default::default(),
@@ -163,7 +166,7 @@ fn dense_warps(c: &mut Criterion) {
     });
     // Optical flow both ways (what `morph --auto` computes first).
     let moved_img = {
-        let m = warpmorph::warp::lines::LinesWarp::new(
+        let m = warpmorph_core::warp::lines::LinesWarp::new(
             lines_from.clone(),
             lines_to.clone(),
             Default::default(),
@@ -174,8 +177,8 @@ fn dense_warps(c: &mut Criterion) {
     g.bench_function("flow_both_ways", |b| {
         b.iter(|| {
             pool.install(|| {
-                let s = warpmorph::flow::FlowSettings::default();
-                warpmorph::flow::optical_flow_both(&img, &moved_img, &s).unwrap()
+                let s = warpmorph_core::flow::FlowSettings::default();
+                warpmorph_core::flow::optical_flow_both(&img, &moved_img, &s).unwrap()
             })
         })
     });
@@ -183,7 +186,7 @@ fn dense_warps(c: &mut Criterion) {
     g.bench_function("suggest", |b| {
         b.iter(|| {
             pool.install(|| {
-                warpmorph::suggest::suggest(&img, &moved_img, &Default::default()).unwrap()
+                warpmorph_core::suggest::suggest(&img, &moved_img, &Default::default()).unwrap()
             })
         })
     });
@@ -209,11 +212,11 @@ fn dense_warps(c: &mut Criterion) {
 
     // A 5x5 control-point FFD (degree 4) over the whole image, inner control points moved,
     // end to end: the mesh step choice, the vertex map and the render.
-    use warpmorph::deform::{Ffd, Frame};
+    use warpmorph_core::deform::{Ffd, Frame};
     let frame = Frame::new(
         Point::new(0.0, 0.0),
-        warpmorph::geom::Vec2::new(1023.0, 0.0),
-        warpmorph::geom::Vec2::new(0.0, 1023.0),
+        warpmorph_core::geom::Vec2::new(1023.0, 0.0),
+        warpmorph_core::geom::Vec2::new(0.0, 1023.0),
     )
     .unwrap();
     let mut control = Ffd::rest_lattice(&frame, 4, 4);
@@ -227,8 +230,11 @@ fn dense_warps(c: &mut Criterion) {
         }
     }
     let ffd = Ffd::new(frame, 4, 4, control).unwrap();
-    let plan =
-        warpmorph::Map::plan(&ffd, &warpmorph::map::PlanRequest::same_size(size, size)).unwrap();
+    let plan = warpmorph_core::Map::plan(
+        &ffd,
+        &warpmorph_core::map::PlanRequest::same_size(size, size),
+    )
+    .unwrap();
     eprintln!("ffd bench: mesh of {} nodes", plan.dst.len());
     g.bench_function("ffd_5x5_end_to_end", |b| {
         b.iter(|| pool.install(|| warp_into(&ffd, &settings)))
@@ -239,9 +245,9 @@ fn dense_warps(c: &mut Criterion) {
 /// Shapes: matching two 2000-vertex outlines (resampling + every cyclic start and direction), and
 /// rendering a 1024² tween frame of a few shapes.
 fn shapes(c: &mut Criterion) {
-    use warpmorph::geom::Point;
-    use warpmorph::shape::correspond::match_outlines;
-    use warpmorph::shape::{render::render, Seg, Subpath};
+    use warpmorph_core::geom::Point;
+    use warpmorph_vector::correspond::match_outlines;
+    use warpmorph_vector::{render::render, Seg, Subpath};
     let outline = |n: usize, wobble: f64, phase: f64| {
         let pts: Vec<Point> = (0..n)
             .map(|k| {
@@ -271,22 +277,22 @@ fn shapes(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/keys");
     let keys: Vec<_> = ["circle.svg", "star.svg"]
         .iter()
-        .map(|n| warpmorph::shape::svg::read_svg(&root.join(n)).unwrap())
+        .map(|n| warpmorph_vector::svg::read_svg(&root.join(n)).unwrap())
         .collect();
     let scaled: Vec<_> = keys
         .into_iter()
         .map(|d| {
             let mut d =
-                warpmorph::shape::tween::map_drawing(&d, |p| Point::new(p.x * 2.56, p.y * 2.56));
+                warpmorph_vector::tween::map_drawing(&d, |p| Point::new(p.x * 2.56, p.y * 2.56));
             d.width = 1024.0;
             d.height = 1024.0;
             d
         })
         .collect();
-    let tw = warpmorph::shape::tween::Tween::new(
+    let tw = warpmorph_vector::tween::Tween::new(
         scaled,
         vec![0.0, 1.0],
-        vec![warpmorph::ease::Ease::Linear],
+        vec![warpmorph_core::ease::Ease::Linear],
         Default::default(),
     )
     .unwrap();
@@ -302,7 +308,7 @@ fn shapes(c: &mut Criterion) {
 /// commands.
 fn scenes(c: &mut Criterion) {
     use rayon::prelude::*;
-    use warpmorph::anim::{compile_file, compile_str, Renderer, SceneGraph};
+    use warpmorph_anim::{compile_file, compile_str, Renderer, SceneGraph};
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
@@ -368,9 +374,9 @@ fn scenes(c: &mut Criterion) {
 /// (mesh of about 10 000 vertices, 50 iterations at most, PNG excluded) to compare with one
 /// cv2.remap of that image; the frame on 2 threads too.
 fn physics(c: &mut Criterion) {
-    use warpmorph::geom::Point;
-    use warpmorph::map::{Map, PlanRequest};
-    use warpmorph::physics::{BodyMesh, Carry, Rubber, RubberSettings};
+    use warpmorph_core::geom::Point;
+    use warpmorph_core::map::{Map, PlanRequest};
+    use warpmorph_core::physics::{BodyMesh, Carry, Rubber, RubberSettings};
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -424,7 +430,7 @@ fn physics(c: &mut Criterion) {
         let carry = Carry::new(mesh.points.clone(), pose.points, mesh.triangles.clone());
         let plan = carry.plan(&PlanRequest::same_size(1024, 1024)).unwrap();
         let mut out = image::RgbaImage::new(1024, 1024);
-        warpmorph::raster::draw(&source, &plan, Default::default(), &mut out);
+        warpmorph_core::raster::draw(&source, &plan, Default::default(), &mut out);
         out
     };
     let frame = |pool: &rayon::ThreadPool| {
@@ -437,7 +443,7 @@ fn physics(c: &mut Criterion) {
     // XPBD: a cloth of about 20 000 constraints pinned at its top corners, one frame of 10
     // substeps.
     {
-        use warpmorph::physics::{Sim, SimSettings};
+        use warpmorph_core::physics::{Sim, SimSettings};
         let mesh = BodyMesh::from_image(1024, 1024, None, 16.6, &[]).unwrap();
         let pins: Vec<u32> = [Point::new(0.0, 0.0), Point::new(1023.0, 0.0)]
             .iter()

@@ -16,17 +16,18 @@ use image::RgbaImage;
 use rayon::prelude::*;
 use std::path::Path;
 use std::time::Instant;
-use warpmorph::io::animated::{gif, video::VideoSpec, Animated, Outputs};
-use warpmorph::io::image::{encode_png, load};
-use warpmorph::io::points::PointFile;
-use warpmorph::io::sequence::{write, Sequence};
-use warpmorph::mesh::{border_points, Mesh};
-use warpmorph::{Morph, MorphMap, MorphSettings, Timed};
+use warpmorph_core::mesh::{border_points, Mesh};
+use warpmorph_core::records::points::PointFile;
+use warpmorph_core::{Morph, MorphMap, MorphSettings, Timed};
+use warpmorph_io::animated::{gif, video::VideoSpec, Animated, Outputs};
+use warpmorph_io::image::{encode_png, load};
+use warpmorph_io::sequence::{write, Sequence};
+use warpmorph_io::ReadRecord;
 
 const SIZE: u32 = 1024;
 const FRAMES: usize = 60;
 
-fn scaled(name: &str) -> (RgbaImage, Vec<warpmorph::geom::Point>) {
+fn scaled(name: &str) -> (RgbaImage, Vec<warpmorph_core::geom::Point>) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("samples");
     let img = load(&root.join(format!("{name}.png"))).unwrap().image;
     let mut pts = PointFile::read(&root.join(format!("{name}.txt"))).unwrap();
@@ -129,7 +130,8 @@ fn main() {
         *seq.outputs = outputs.clone();
         let both = median(|| {
             timed(|| {
-                write::<warpmorph::Error>(&seq, |k| Ok(m.at(seq.time(k)).into()), &|_| {}).unwrap();
+                write::<warpmorph_core::Error>(&seq, |k| Ok(m.at(seq.time(k)).into()), &|_| {})
+                    .unwrap();
             })
         });
         println!(

@@ -2,6 +2,7 @@
 //! differences, 2 bad input, usage or I/O, 130 / 143 interrupted by SIGINT / SIGTERM.
 
 mod cli;
+mod ops;
 
 use clap::{CommandFactory, FromArgMatches};
 use std::process::ExitCode;
@@ -14,7 +15,7 @@ fn handle_signals() {
     };
     std::thread::spawn(move || {
         if let Some(sig) = signals.forever().next() {
-            warpmorph::io::atomic::remove_temporaries();
+            warpmorph_io::atomic::remove_temporaries();
             std::process::exit(128 + sig);
         }
     });
@@ -63,7 +64,7 @@ fn main() -> ExitCode {
         Err(err) => {
             // A write refused because a signal is being handled: the handler exits with its
             // own code; say nothing.
-            while warpmorph::io::atomic::interrupted() {
+            while warpmorph_io::atomic::interrupted() {
                 std::thread::park();
             }
             if err

@@ -1,8 +1,8 @@
 //! The benches' shared random field: 62 points over a square image, each moved up to ±15 px,
 //! plus the 8 border points (70 in all), from a fixed LCG so that every run sees the same field.
 
-use warpmorph::geom::Point;
-use warpmorph::mesh::border_points;
+use warpmorph_core::geom::Point;
+use warpmorph_core::mesh::border_points;
 
 /// A 64-bit linear congruential generator (Knuth's MMIX constants).
 pub struct Lcg(pub u64);

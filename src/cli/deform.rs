@@ -1,12 +1,12 @@
 //! `warpmorph deform`.
 
 use super::{run_job, AnimateArgs, Common, DrawArgs, MethodArgs, SequenceArgs};
+use crate::ops::{deform, Correspond, DeformJob, DeformerSpec, FfdSpec};
 use anyhow::{bail, Context};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::geom::{Point, Vec2};
-use warpmorph::ops::{deform, Correspond, DeformJob, DeformerSpec, FfdSpec};
+use warpmorph_core::geom::{Point, Vec2};
 
 /// Deform an image or an SVG drawing by one or more deformers, applied in the order given.
 ///
@@ -248,9 +248,9 @@ pub fn run(args: DeformArgs, matches: &clap::ArgMatches) -> anyhow::Result<ExitC
     let deformers = specs(&args, matches)?;
     if args.from.is_some() || args.from_grid.is_some() {
         args.method.warn_unused(if args.from_grid.is_some() {
-            warpmorph::ops::Inputs::Grids
+            crate::ops::Inputs::Grids
         } else {
-            warpmorph::ops::Inputs::Points
+            crate::ops::Inputs::Points
         });
     } else if args.method.method.is_some() {
         super::warn_flags("--method applies to a warp of --from/--to or --from-grid/--to-grid; it is ignored here");

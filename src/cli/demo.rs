@@ -25,7 +25,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<ExitCode> {
     let out = args.out.clone();
     let term = super::Terminal::new(true, "demo");
     super::with_threads(args.threads, || {
-        warpmorph::ops::demo(&out, &term, &mut |p| {
+        crate::ops::demo(&out, &term, &mut |p| {
             let files: Vec<String> = p.wrote.iter().map(|f| f.display().to_string()).collect();
             println!(
                 "{} in {:.1} s:\n  {}",

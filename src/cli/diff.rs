@@ -1,9 +1,9 @@
 //! `warpmorph diff`.
 
+use crate::ops::{diff, Compared, DiffJob};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::ops::{diff, Compared, DiffJob};
 
 /// Compare two images channel by channel (both read as RGBA8).
 ///
@@ -38,7 +38,7 @@ pub fn run(args: DiffArgs) -> anyhow::Result<ExitCode> {
         actual: args.actual.clone(),
         tolerance: args.tolerance,
         heatmap: args.heatmap.clone(),
-        max_pixels: warpmorph::io::image::DEFAULT_MAX_PIXELS,
+        max_pixels: warpmorph_io::image::DEFAULT_MAX_PIXELS,
     };
     let r = match diff(&job).map_err(super::explain)? {
         Compared::Sizes(e, a) => {

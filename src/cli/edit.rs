@@ -54,7 +54,7 @@ pub struct EditArgs {
     #[arg(long, default_value = "30m", value_name = "TIME", value_parser = parse_idle)]
     pub idle: Duration,
     /// Largest image, in pixels.
-    #[arg(long, value_name = "N", default_value_t = warpmorph::io::image::DEFAULT_MAX_PIXELS)]
+    #[arg(long, value_name = "N", default_value_t = warpmorph_io::image::DEFAULT_MAX_PIXELS)]
     pub max_pixels: u64,
 }
 
@@ -87,7 +87,7 @@ pub fn parse_idle(s: &str) -> Result<Duration, String> {
 
 /// Runs `warpmorph edit`.
 pub fn run(args: EditArgs) -> anyhow::Result<ExitCode> {
-    use warpmorph::edit::Files;
+    use warpmorph_edit::Files;
     let (what, fa, fb) = match (&args.points_a, &args.grid_a, &args.lines_a) {
         (Some(a), _, _) => (Files::Points, a, args.points_b.as_ref()),
         (_, Some(a), _) => (Files::Grids, a, args.grid_b.as_ref()),
@@ -95,7 +95,7 @@ pub fn run(args: EditArgs) -> anyhow::Result<ExitCode> {
         _ => anyhow::bail!("give --points-a/--points-b, --grid-a/--grid-b or --lines-a/--lines-b"),
     };
     let fb = fb.expect("clap requires the pair");
-    let session = warpmorph::edit::Session::open(
+    let session = warpmorph_edit::Session::open(
         [&args.a, &args.b],
         [fa, fb],
         what,
@@ -103,8 +103,8 @@ pub fn run(args: EditArgs) -> anyhow::Result<ExitCode> {
         args.max_pixels,
     )
     .map_err(super::explain)?;
-    let server = warpmorph::edit::EditServer::start(session, args.port, args.idle)
-        .map_err(super::explain)?;
+    let server =
+        warpmorph_edit::EditServer::start(session, args.port, args.idle).map_err(super::explain)?;
     let url = server.url();
     println!("warpmorph edit: {url}");
     println!("(open it in a browser; Ctrl+C stops the server; nothing leaves this machine)");

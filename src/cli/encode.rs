@@ -1,11 +1,11 @@
 //! `warpmorph encode`.
 
 use super::{run_job, AnimatedArgs, Common};
+use crate::ops::{encode, EncodeJob};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::io::sequence::Sequence;
-use warpmorph::ops::{encode, EncodeJob};
+use warpmorph_io::sequence::Sequence;
 
 /// Join frames already on disk into a video, APNG, GIF or contact sheet.
 ///

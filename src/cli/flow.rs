@@ -1,12 +1,12 @@
 //! `warpmorph flow`.
 
 use super::{run_job, Common};
+use crate::ops::flow::{flow, FlowJob};
+use crate::ops::Resize;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::flow::FlowSettings;
-use warpmorph::ops::flow::{flow, FlowJob};
-use warpmorph::ops::Resize;
+use warpmorph_core::flow::FlowSettings;
 
 /// Dense optical flow from image A to image B: where each pixel of A went in B.
 ///

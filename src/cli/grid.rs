@@ -31,7 +31,7 @@ pub struct GridArgs {
 
 /// Runs `warpmorph grid`.
 pub fn run(args: GridArgs) -> anyhow::Result<ExitCode> {
-    warpmorph::ops::write_grid(
+    crate::ops::write_grid(
         &args.image,
         args.cols as usize,
         args.rows as usize,

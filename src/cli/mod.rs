@@ -1,10 +1,11 @@
 //! Command-line definitions (clap derive), one file per subcommand. Each subcommand turns its
-//! raw flags into one validated library job (`warpmorph::ops`) and runs it; no algorithm and no
+//! raw flags into one validated library job (`crate::ops`) and runs it; no algorithm and no
 //! file format lives here.
 
 pub mod deform;
 pub mod demo;
 pub mod diff;
+#[cfg(feature = "edit")]
 pub mod edit;
 pub mod encode;
 pub mod flow;
@@ -19,18 +20,18 @@ pub mod suggest;
 pub mod tween;
 pub mod warp;
 
+use crate::ops::{Method, MethodOptions, Report};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::io::animated::gif::{GifOptions, GifPalette};
-use warpmorph::io::animated::sheet::SheetSpec;
-use warpmorph::io::animated::video::VideoSpec;
-use warpmorph::io::animated::Outputs;
-use warpmorph::io::sequence::Sequence;
-use warpmorph::ops::{Method, MethodOptions, Report};
-use warpmorph::Warning;
+use warpmorph_core::Warning;
+use warpmorph_io::animated::gif::{GifOptions, GifPalette};
+use warpmorph_io::animated::sheet::SheetSpec;
+use warpmorph_io::animated::video::VideoSpec;
+use warpmorph_io::animated::Outputs;
+use warpmorph_io::sequence::Sequence;
 
 /// 2D image warping and morphing with seam-free triangle meshes.
 ///
@@ -70,6 +71,7 @@ pub enum Command {
     Graph(scene::GraphArgs),
     Check(scene::CheckArgs),
     Encode(encode::EncodeArgs),
+    #[cfg(feature = "edit")]
     Edit(edit::EditArgs),
     Demo(demo::DemoArgs),
     Completions(shell::CompletionsArgs),
@@ -87,7 +89,7 @@ pub struct Common {
     pub quiet: bool,
     /// Largest input image, or SVG canvas, in pixels (default 268435456 = 2^28, 1 GiB as
     /// RGBA); larger ones are refused before they are decoded or drawn.
-    #[arg(long, value_name = "N", default_value_t = warpmorph::io::image::DEFAULT_MAX_PIXELS)]
+    #[arg(long, value_name = "N", default_value_t = warpmorph_io::image::DEFAULT_MAX_PIXELS)]
     pub max_pixels: u64,
 }
 
@@ -96,10 +98,10 @@ pub struct Common {
 pub struct SamplingArgs {
     /// Reconstruction filter: nearest, bilinear or bicubic (Catmull-Rom).
     #[arg(long, default_value = "bilinear", value_name = "NAME")]
-    pub filter: warpmorph::Filter,
+    pub filter: warpmorph_core::Filter,
     /// What is read beyond the image edge: clamp, transparent or reflect.
     #[arg(long, default_value = "clamp", value_name = "MODE")]
-    pub edge: warpmorph::EdgeMode,
+    pub edge: warpmorph_core::EdgeMode,
     /// Leave out the 8 border points (4 corners, 4 edge midpoints) that make the mesh cover the
     /// whole frame; pixels outside the mesh are then transparent, in every frame. A morph's
     /// first and last frames are still A and B wherever the mesh covers (and transparent
@@ -110,8 +112,8 @@ pub struct SamplingArgs {
 
 impl SamplingArgs {
     /// The engine's sampling settings.
-    pub fn sampling(&self) -> warpmorph::Sampling {
-        warpmorph::Sampling {
+    pub fn sampling(&self) -> warpmorph_core::Sampling {
+        warpmorph_core::Sampling {
             filter: self.filter,
             edge: self.edge,
         }
@@ -220,7 +222,7 @@ impl MethodArgs {
 
     /// Warns of the options that the method (resolved as the job will resolve it) does not
     /// use.
-    pub fn warn_unused(&self, inputs: warpmorph::ops::Inputs) {
+    pub fn warn_unused(&self, inputs: crate::ops::Inputs) {
         let Ok(m) = Method::resolve(self.method(), inputs) else {
             return;
         };
@@ -237,7 +239,7 @@ impl MethodArgs {
         if self.grid_step.is_some() && !(mls || m == Method::Tps || m == Method::Lines) {
             warn_flags("--grid-step applies to --method tps, mls and lines; it is ignored here");
         }
-        let defaults = warpmorph::warp::lines::LineParams::default();
+        let defaults = warpmorph_core::warp::lines::LineParams::default();
         if m != Method::Lines
             && (self.line_a != defaults.a || self.line_b != defaults.b || self.line_p != defaults.p)
         {
@@ -251,7 +253,7 @@ impl MethodArgs {
             smooth: self.smooth,
             alpha: self.alpha,
             step: self.grid_step.map(|s| s as usize),
-            lines: warpmorph::warp::lines::LineParams {
+            lines: warpmorph_core::warp::lines::LineParams {
                 a: self.line_a,
                 b: self.line_b,
                 p: self.line_p,
@@ -430,7 +432,7 @@ pub struct DrawArgs {
     pub background: Option<[f32; 4]>,
     /// Reconstruction filter of images: nearest, bilinear or bicubic.
     #[arg(long, default_value = "bilinear", value_name = "NAME")]
-    pub filter: warpmorph::Filter,
+    pub filter: warpmorph_core::Filter,
 }
 
 /// The frames of a command that animates from rest (t = 0) to its whole effect (t = 1).
@@ -444,7 +446,7 @@ pub struct AnimateArgs {
     pub out: Option<PathBuf>,
     /// How time runs over the frames.
     #[arg(long, default_value = "linear", value_name = "EASE")]
-    pub ease: warpmorph::Ease,
+    pub ease: warpmorph_core::Ease,
 }
 
 impl AnimateArgs {
@@ -457,8 +459,8 @@ impl AnimateArgs {
         background: [u8; 3],
         sequence: &SequenceArgs,
         svg: bool,
-    ) -> anyhow::Result<warpmorph::ops::Output> {
-        use warpmorph::ops::Output;
+    ) -> anyhow::Result<crate::ops::Output> {
+        use crate::ops::Output;
         Ok(match (output, self.frames, &self.out) {
             (Some(path), _, _) => Output::Image {
                 path: path.clone(),
@@ -484,8 +486,8 @@ pub fn correspond(
     points: (&Option<PathBuf>, &Option<PathBuf>),
     grids: (&Option<PathBuf>, &Option<PathBuf>),
     lines: (&Option<PathBuf>, &Option<PathBuf>),
-) -> anyhow::Result<warpmorph::ops::Correspond> {
-    use warpmorph::ops::Correspond;
+) -> anyhow::Result<crate::ops::Correspond> {
+    use crate::ops::Correspond;
     Ok(match (grids, points) {
         ((Some(a), Some(b)), _) => Correspond::Grids {
             a: a.clone(),
@@ -505,7 +507,7 @@ pub fn correspond(
 
 /// A `#rrggbb` colour option as straight RGBA in [0, 1].
 pub fn parse_colour(text: &str) -> Result<[f32; 4], String> {
-    warpmorph::shape::parse_colour(text)
+    warpmorph_vector::parse_colour(text)
 }
 
 /// What alpha is flattened onto in videos and sheets: the background colour, else white.
@@ -592,7 +594,7 @@ pub fn warn_flags(text: &str) {
 pub fn run_job<T: Send>(
     common: &Common,
     what: &'static str,
-    job: impl FnOnce(&Terminal) -> Result<T, warpmorph::Error> + Send,
+    job: impl FnOnce(&Terminal) -> Result<T, warpmorph_core::Error> + Send,
 ) -> anyhow::Result<T> {
     let term = Terminal::new(common.quiet, what);
     let r = with_threads(common.threads, || job(&term))?;
@@ -601,19 +603,19 @@ pub fn run_job<T: Send>(
 }
 
 /// Whether `e` is a point outside a lattice.
-fn outside_lattice(e: &warpmorph::Error) -> bool {
-    fn map(m: &warpmorph::MapError) -> bool {
+fn outside_lattice(e: &warpmorph_core::Error) -> bool {
+    fn map(m: &warpmorph_core::MapError) -> bool {
         match m {
-            warpmorph::MapError::InChain { source, .. } => map(source),
-            warpmorph::MapError::Outside { domain, .. } => {
-                *domain == warpmorph::deform::lattice::OUTSIDE_LATTICE
+            warpmorph_core::MapError::InChain { source, .. } => map(source),
+            warpmorph_core::MapError::Outside { domain, .. } => {
+                *domain == warpmorph_core::deform::lattice::OUTSIDE_LATTICE
             }
             _ => false,
         }
     }
     match e {
-        warpmorph::Error::In { source, .. } => outside_lattice(source),
-        warpmorph::Error::Map(m) => map(m),
+        warpmorph_core::Error::In { source, .. } => outside_lattice(source),
+        warpmorph_core::Error::Map(m) => map(m),
         _ => false,
     }
 }
@@ -632,8 +634,8 @@ fn flag_of(what: &str) -> Option<&'static str> {
 
 /// A library error in the command line's terms: the flags it is about, and the hints that go
 /// with it.
-pub fn explain(e: warpmorph::Error) -> anyhow::Error {
-    use warpmorph::{Error, Invalid};
+pub fn explain(e: warpmorph_core::Error) -> anyhow::Error {
+    use warpmorph_core::{Error, Invalid};
     match &e {
         Error::Invalid(Invalid::ImageSizes { .. }) => anyhow::anyhow!("{e} (--resize)"),
         Error::Invalid(Invalid::Number {
@@ -674,6 +676,7 @@ pub fn run(cli: Cli, matches: &clap::ArgMatches) -> anyhow::Result<ExitCode> {
         Command::Graph(a) => scene::run_graph(a),
         Command::Check(a) => scene::run_check(a),
         Command::Encode(a) => encode::run(a),
+        #[cfg(feature = "edit")]
         Command::Edit(a) => edit::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Completions(a) => shell::run_completions(a),

@@ -1,11 +1,11 @@
 //! `warpmorph morph`.
 
 use super::{run_job, Common, MethodArgs, SamplingArgs, SequenceArgs};
+use crate::ops::{key_morph, morph, KeyMorphJob, MorphJob, Output, Resize};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::ops::{key_morph, morph, KeyMorphJob, MorphJob, Output, Resize};
-use warpmorph::{BlendSpace, Ease, MorphSettings};
+use warpmorph_core::{BlendSpace, Ease, MorphSettings};
 
 /// Morph image A into image B: a PNG frame sequence (or one frame with --at).
 ///
@@ -172,9 +172,9 @@ pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
     }
     let (a, b) = (args.images[0].clone(), args.images[1].clone());
     let correspond = if args.auto {
-        warpmorph::ops::Correspond::Flow
+        crate::ops::Correspond::Flow
     } else if !args.points.is_empty() {
-        warpmorph::ops::Correspond::Points {
+        crate::ops::Correspond::Points {
             a: args.points[0].clone(),
             b: args.points[1].clone(),
         }
@@ -275,7 +275,7 @@ fn run_keys(
         output,
         max_pixels: args.common.max_pixels,
     };
-    args.method.warn_unused(warpmorph::ops::Inputs::Points);
+    args.method.warn_unused(crate::ops::Inputs::Points);
     run_job(&args.common, "morphing", |r| key_morph(&job, r))?;
     Ok(ExitCode::SUCCESS)
 }

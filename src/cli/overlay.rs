@@ -1,11 +1,11 @@
 //! `warpmorph overlay`.
 
 use super::{run_job, Common};
+use crate::ops::{overlay, OverlayJob};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::ops::{overlay, OverlayJob};
-use warpmorph::overlay::Labels;
+use warpmorph_vector::overlay::Labels;
 
 /// Draw an image's points (numbered) and their Delaunay mesh over it, to check them.
 ///

@@ -1,13 +1,13 @@
 //! `warpmorph rubber`.
 
 use super::{run_job, AnimateArgs, Common, DrawArgs, SequenceArgs};
+use crate::ops::{rubber, RubberJob};
 use anyhow::bail;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::geom::Vec2;
-use warpmorph::ops::{rubber, RubberJob};
-use warpmorph::physics::RubberSettings;
+use warpmorph_core::geom::Vec2;
+use warpmorph_core::physics::RubberSettings;
 
 /// Pull an image or an SVG drawing made of rubber by handles (a puppet warp).
 ///
@@ -159,7 +159,7 @@ pub fn run(args: RubberArgs) -> anyhow::Result<ExitCode> {
             iterations: args.iterations as usize,
             tolerance: 1e-6,
         },
-        plate: plate.then_some(warpmorph::physics::PlateSettings {
+        plate: plate.then_some(warpmorph_core::physics::PlateSettings {
             kappa: args.kappa,
             sigma: args.sigma,
             shear: args.shear_modulus,

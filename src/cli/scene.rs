@@ -1,11 +1,11 @@
 //! `warpmorph animate`, `warpmorph graph` and `warpmorph check`: scene scripts.
 
 use super::{run_job, Common};
+use crate::ops::{animate, check_scene, scene_dot, AnimateJob, SceneOutput};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::io::sequence::Sequence;
-use warpmorph::ops::{animate, check_scene, scene_dot, AnimateJob, SceneOutput};
+use warpmorph_io::sequence::Sequence;
 
 /// Render a scene script (.wm) to PNG frames.
 ///
@@ -118,7 +118,7 @@ pub fn run_graph(args: GraphArgs) -> anyhow::Result<ExitCode> {
     let term = super::Terminal::new(true, "");
     let dot = scene_dot(&args.script, &term).map_err(super::explain)?;
     match &args.output {
-        Some(p) => warpmorph::ops::write_text(p, &dot).map_err(super::explain)?,
+        Some(p) => crate::ops::write_text(p, &dot).map_err(super::explain)?,
         None => print!("{dot}"),
     }
     Ok(ExitCode::SUCCESS)

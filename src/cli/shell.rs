@@ -53,7 +53,7 @@ fn page(cmd: clap::Command, title: &str) -> anyhow::Result<Vec<u8>> {
 }
 
 fn write(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
-    warpmorph::io::atomic::write_atomic(path, bytes)
+    warpmorph_io::atomic::write_atomic(path, bytes)
         .map_err(|e| anyhow::anyhow!("{}: cannot write: {}", path.display(), e))
 }
 

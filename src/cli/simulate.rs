@@ -1,13 +1,13 @@
 //! `warpmorph simulate`.
 
 use super::{run_job, Common, DrawArgs, SliceArgs};
+use crate::ops::{simulate, SimulateJob};
 use anyhow::bail;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::geom::{Point, Vec2};
-use warpmorph::ops::{simulate, SimulateJob};
-use warpmorph::physics::SimSettings;
+use warpmorph_core::geom::{Point, Vec2};
+use warpmorph_core::physics::SimSettings;
 
 /// Let an image or an SVG drawing flex, fall, hang and drip as mass-spring bodies (XPBD).
 ///

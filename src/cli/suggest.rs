@@ -1,11 +1,11 @@
 //! `warpmorph suggest`.
 
 use super::{run_job, Common};
+use crate::ops::suggest::{suggest, SuggestJob};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::ops::suggest::{suggest, SuggestJob};
-use warpmorph::suggest::SuggestSettings;
+use warpmorph_core::suggest::SuggestSettings;
 
 /// Suggest corresponding points in two images, as two point files ready to edit and morph with.
 ///

@@ -1,13 +1,13 @@
 //! `warpmorph tween` and `warpmorph align`.
 
 use super::{parse_colour, run_job, Common, SequenceArgs};
+use crate::ops::{align, tween, AlignJob, TweenJob};
 use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::ops::{align, tween, AlignJob, TweenJob};
-use warpmorph::shape::tween::MatchOptions;
-use warpmorph::Ease;
+use warpmorph_core::Ease;
+use warpmorph_vector::tween::MatchOptions;
 
 /// In-between two or more key shapes (SVG files) as PNG frames.
 ///
@@ -157,7 +157,7 @@ pub struct AlignArgs {
     #[arg(long)]
     pub no_reverse: bool,
     /// Largest SVG canvas in pixels (width x height in user units); larger ones are refused.
-    #[arg(long, value_name = "N", default_value_t = warpmorph::io::image::DEFAULT_MAX_PIXELS)]
+    #[arg(long, value_name = "N", default_value_t = warpmorph_io::image::DEFAULT_MAX_PIXELS)]
     pub max_pixels: u64,
 }
 

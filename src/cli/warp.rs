@@ -1,10 +1,10 @@
 //! `warpmorph warp`.
 
 use super::{run_job, AnimateArgs, Common, MethodArgs, SamplingArgs, SequenceArgs};
+use crate::ops::{warp, WarpJob};
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph::ops::{warp, WarpJob};
 
 /// Warp an image so that each --from point lands on its --to point.
 ///

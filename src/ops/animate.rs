@@ -1,10 +1,10 @@
 //! Scenes from script files: render (`animate`), show the graph (`graph`), validate (`check`).
 
 use super::{write_frames, Done, Report};
-use crate::anim::{compile_file, Compiled, Kind, Renderer, SceneGraph};
-use crate::error::{Error, Invalid};
-use crate::io::sequence::{Frame, Sequence};
 use std::path::{Path, PathBuf};
+use warpmorph_anim::{compile_file, Compiled, Kind, Renderer, SceneGraph};
+use warpmorph_core::error::{Error, Invalid};
+use warpmorph_io::sequence::{Frame, Sequence};
 
 /// Where an animation goes.
 #[derive(Clone, Debug)]
@@ -48,7 +48,7 @@ pub struct LoadedScene {
 pub fn load_scene(script: &Path, report: &dyn Report) -> Result<LoadedScene, Error> {
     let compiled = compile_file(script)?;
     for w in &compiled.warnings {
-        report.warn(&crate::Warning::Note(format!("{w} (not drawn)")));
+        report.warn(&warpmorph_core::Warning::Note(format!("{w} (not drawn)")));
     }
     let graph = SceneGraph::build(&compiled.scene, &compiled.lines);
     Ok(LoadedScene { compiled, graph })
@@ -128,14 +128,14 @@ pub fn animate(job: &AnimateJob, report: &dyn Report) -> Result<Done, Error> {
                     ))
                     .into());
                 }
-                crate::io::atomic::check_writable(path).map_err(|e| write_error(path, &e))?;
-                crate::io::atomic::write_atomic(path, r.svg(*frame)?.as_bytes())
+                warpmorph_io::atomic::check_writable(path).map_err(|e| write_error(path, &e))?;
+                warpmorph_io::atomic::write_atomic(path, r.svg(*frame)?.as_bytes())
                     .map_err(|e| write_error(path, &e))?;
             } else {
                 let out = super::Output::image(path.clone());
                 super::check_output(&out, false)?;
                 let enc = out.encoding(scene.background.is_none())?;
-                crate::io::image::save(path, &r.frame(*frame)?, enc)?;
+                warpmorph_io::image::save(path, &r.frame(*frame)?, enc)?;
             }
             Ok(Done { frames: 1 })
         }
@@ -143,7 +143,7 @@ pub fn animate(job: &AnimateJob, report: &dyn Report) -> Result<Done, Error> {
             let mut seq = seq.clone();
             seq.count = n;
             seq.fps = scene.fps;
-            seq.encoding = crate::io::image::Encoding::png(scene.background.is_none());
+            seq.encoding = warpmorph_io::image::Encoding::png(scene.background.is_none());
             if let Some(sl) = &seq.slice {
                 if *sl.end() >= n || sl.start() > sl.end() {
                     return Err(Invalid::Combination(format!(
@@ -163,13 +163,14 @@ pub fn animate(job: &AnimateJob, report: &dyn Report) -> Result<Done, Error> {
                     .into());
                 }
             }
-            crate::io::sequence::prepare::<Error>(&seq)?;
+            warpmorph_io::sequence::prepare::<Error>(&seq)?;
             let want_svg = seq.svg;
             write_frames(&seq, report, |k| {
                 let d = r.drawing(k)?;
                 Ok(Frame {
-                    image: crate::shape::render::render(&d, scene.background),
-                    svg: want_svg.then(|| crate::shape::svg::write_svg_on(&d, scene.background)),
+                    image: warpmorph_vector::render::render(&d, scene.background),
+                    svg: want_svg
+                        .then(|| warpmorph_vector::svg::write_svg_on(&d, scene.background)),
                 })
             })
         }
@@ -178,12 +179,13 @@ pub fn animate(job: &AnimateJob, report: &dyn Report) -> Result<Done, Error> {
 
 /// Writes `text` to `path` atomically (a DOT graph, a report).
 pub fn write_text(path: &Path, text: &str) -> Result<(), Error> {
-    crate::io::atomic::write_atomic(path, text.as_bytes()).map_err(|e| write_error(path, &e).into())
+    warpmorph_io::atomic::write_atomic(path, text.as_bytes())
+        .map_err(|e| write_error(path, &e).into())
 }
 
-fn write_error(path: &Path, e: &std::io::Error) -> crate::io::image::ImageIoError {
-    crate::io::image::ImageIoError::Write {
-        file: crate::io::display_name(path),
-        reason: crate::io::io_reason(e),
+fn write_error(path: &Path, e: &std::io::Error) -> warpmorph_io::image::ImageIoError {
+    warpmorph_io::image::ImageIoError::Write {
+        file: warpmorph_core::fmt::display_name(path),
+        reason: warpmorph_core::fmt::io_reason(e),
     }
 }

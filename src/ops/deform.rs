@@ -1,23 +1,23 @@
 //! `deform`: an image or an SVG drawing moved by a chain of deformers (and warps).
 
-use super::inputs::load_image;
-use super::warp::{read_grids, read_points};
 use super::{Correspond, Done, Method, MethodOptions, Output, Report};
-use crate::deform::{folded_triangles, Chain, Ffd, Frame, Lattice, PolylineDeform, Pull};
-use crate::error::{Error, Invalid, Warning};
-use crate::geom::{Point, Vec2};
-use crate::io::grid::GridFile;
-use crate::io::points::PointFile;
-use crate::io::sequence::Frame as SeqFrame;
-use crate::map::{Map, PlanRequest, Timed};
-use crate::mesh::border_points_in;
-use crate::raster::{draw, Filter, Sampling};
-use crate::shape::deform::deform_drawing;
-use crate::shape::render::render;
-use crate::shape::{svg, Rgba};
-use crate::warp::{PiecewiseAffine, ScatteredWarp, SplineWarp};
 use image::RgbaImage;
 use std::path::{Path, PathBuf};
+use warpmorph_core::deform::{folded_triangles, Chain, Ffd, Frame, Lattice, PolylineDeform, Pull};
+use warpmorph_core::error::{Error, Invalid, Warning};
+use warpmorph_core::geom::{Point, Vec2};
+use warpmorph_core::map::{Map, PlanRequest, Timed};
+use warpmorph_core::mesh::border_points_in;
+use warpmorph_core::method::warp_map;
+use warpmorph_core::raster::{draw, Filter, Sampling};
+use warpmorph_core::records::grid::GridFile;
+use warpmorph_core::records::points::PointFile;
+use warpmorph_io::inputs::load_image;
+use warpmorph_io::sequence::Frame as SeqFrame;
+use warpmorph_io::ReadRecord;
+use warpmorph_vector::deform::deform_drawing;
+use warpmorph_vector::render::render;
+use warpmorph_vector::{svg, Rgba};
 
 /// An FFD: its moved control lattice (a grid file of (l+1) x (m+1) points) on a frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -120,7 +120,7 @@ fn build_chain(
     for spec in specs {
         match spec {
             DeformerSpec::Ffd(f) => {
-                let name = crate::io::display_name(&f.lattice);
+                let name = warpmorph_core::fmt::display_name(&f.lattice);
                 let e = |err: Error| err.within(format!("the FFD of {name}"));
                 let g = GridFile::read(&f.lattice)?;
                 let [x0, y0, sx, sy, tx, ty] = f.frame;
@@ -169,8 +169,8 @@ fn build_chain(
                 let p = Pull::new(*at, *by, *range, *power, *euclidean).map_err(|x| {
                     Error::from(x).within(format!(
                         "the pull at ({}, {})",
-                        crate::fmt::Num(at.x),
-                        crate::fmt::Num(at.y)
+                        warpmorph_core::fmt::Num(at.x),
+                        warpmorph_core::fmt::Num(at.y)
                     ))
                 })?;
                 // The seed is the nearest vertex, so a pick outside pulls the edge instead.
@@ -178,13 +178,13 @@ fn build_chain(
                 if !(at.x >= lo.x - m && at.x <= hi.x + m && at.y >= lo.y - m && at.y <= hi.y + m) {
                     report.warn(&Warning::Note(format!(
                         "--pull ({}, {}) lies outside the {} ({}..{} x {}..{}): the vertex nearest to it is pulled",
-                        crate::fmt::Num(at.x),
-                        crate::fmt::Num(at.y),
+                        warpmorph_core::fmt::Num(at.x),
+                        warpmorph_core::fmt::Num(at.y),
                         what,
-                        crate::fmt::Num(lo.x),
-                        crate::fmt::Num(hi.x),
-                        crate::fmt::Num(lo.y),
-                        crate::fmt::Num(hi.y),
+                        warpmorph_core::fmt::Num(lo.x),
+                        warpmorph_core::fmt::Num(hi.x),
+                        warpmorph_core::fmt::Num(lo.y),
+                        warpmorph_core::fmt::Num(hi.y),
                     )));
                 }
                 chain.push(Box::new(p));
@@ -196,40 +196,18 @@ fn build_chain(
                 border,
             } => {
                 let method = Method::resolve(*method, correspond.inputs())?;
-                let scattered = method.scattered(options)?;
-                match correspond {
-                    Correspond::Grids { a, b } => {
-                        let (ga, gb) = read_grids(a, b, |p| p, &super::Silent)?;
-                        chain.push(Box::new(SplineWarp::new(ga.grid, gb.grid)?));
-                    }
-                    Correspond::Flow => return Err(Invalid::Combination(
+                method.scattered(options)?;
+                if *correspond == Correspond::Flow {
+                    return Err(Invalid::Combination(
                         "optical flow is a morph option; a deformer needs points, grids or lines"
                             .into(),
                     )
-                    .into()),
-                    Correspond::Lines { a, b } => {
-                        let (la, lb) = crate::io::lines::LineFile::read_pair(a, b)?;
-                        chain.push(Box::new(crate::warp::lines::LinesWarp::new(
-                            la.segments,
-                            lb.segments,
-                            options.lines,
-                        )?));
-                    }
-                    Correspond::Points { a, b } => {
-                        let mut c = read_points(a, b)?;
-                        if *border {
-                            c = c.with_border_points(border_points_in(lo, hi));
-                        }
-                        match scattered {
-                            Some(s) => chain.push(Box::new(ScatteredWarp::new(
-                                c.a.clone(),
-                                c.b.clone(),
-                                s,
-                            )?)),
-                            None => chain.push(Box::new(PiecewiseAffine::new(c.warp_mesh()?))),
-                        }
-                    }
+                    .into());
                 }
+                let pairs = correspond.read(|p| p)?;
+                let border = border.then(|| border_points_in(lo, hi));
+                let (map, _) = warp_map(pairs, method, options, border, None, &super::Silent)?;
+                chain.push(map);
             }
             DeformerSpec::Ffd(_) => unreachable!("handled above"),
         }
@@ -271,13 +249,13 @@ pub fn deform(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
         filter: job.filter,
         ..Sampling::default()
     };
-    let source = super::inputs::source(&img);
-    let name = crate::io::display_name(&job.input);
+    let source = warpmorph_io::inputs::source(&img);
+    let name = warpmorph_core::fmt::display_name(&job.input);
     let plan_of = |m: &dyn Map| {
         m.plan(&request)
             .map_err(|e| Error::from(e).within(name.clone()))
     };
-    let render = |plan: &crate::map::Plan| {
+    let render = |plan: &warpmorph_core::map::Plan| {
         let mut out = RgbaImage::new(w, h);
         draw(&source, plan, sampling, &mut out);
         out
@@ -313,7 +291,7 @@ fn deform_svg(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
     for note in &drawing.unsupported {
         report.warn(&Warning::Note(format!(
             "{}: {note}",
-            crate::io::display_name(&job.input)
+            warpmorph_core::fmt::display_name(&job.input)
         )));
     }
     let (w, h) = (drawing.width as f64, drawing.height as f64);
@@ -323,14 +301,14 @@ fn deform_svg(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
         "canvas",
         report,
     )?;
-    let name = crate::io::display_name(&job.input);
+    let name = warpmorph_core::fmt::display_name(&job.input);
     let deformed = |m: &dyn Map| {
         deform_drawing(&drawing, m, job.tolerance).map_err(|e| Error::from(e).within(name.clone()))
     };
     let full = deformed(&chain)?;
     let svg_file = matches!(&job.output, Output::Image { path, .. } if is_svg(path));
     let encoding = if svg_file {
-        crate::io::image::Encoding::png(true)
+        warpmorph_io::image::Encoding::png(true)
     } else {
         job.output.encoding(job.background.is_none())?
     };

@@ -3,20 +3,20 @@
 //! deformer animation (the snake bent along its spine).
 
 use super::{write_frames, Report};
-use crate::deform::{Chain, PolylineDeform};
-use crate::ease::Ease;
-use crate::error::{Error, Invalid};
-use crate::io::animated::sheet::SheetSpec;
-use crate::io::points::PointFile;
-use crate::io::sequence::{Frame, Sequence};
-use crate::map::Timed;
-use crate::morph::{Morph, MorphSettings};
-use crate::shape::deform::deform_drawing;
-use crate::shape::render::render;
-use crate::shape::svg::parse_svg;
-use crate::shape::tween::{MatchOptions, Tween};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use warpmorph_core::deform::{Chain, PolylineDeform};
+use warpmorph_core::ease::Ease;
+use warpmorph_core::error::{Error, Invalid};
+use warpmorph_core::map::Timed;
+use warpmorph_core::morph::{Morph, MorphSettings};
+use warpmorph_core::records::points::PointFile;
+use warpmorph_io::animated::sheet::SheetSpec;
+use warpmorph_io::sequence::{Frame, Sequence};
+use warpmorph_vector::deform::deform_drawing;
+use warpmorph_vector::render::render;
+use warpmorph_vector::svg::parse_svg;
+use warpmorph_vector::tween::{MatchOptions, Tween};
 
 static ASTRONAUT: &[u8] = include_bytes!("../../samples/astronaut.png");
 static CAT: &[u8] = include_bytes!("../../samples/cat.png");
@@ -138,9 +138,9 @@ pub fn demo(
     report: &dyn Report,
     done: &mut dyn FnMut(&DemoPart),
 ) -> Result<Vec<DemoPart>, Error> {
-    std::fs::create_dir_all(out).map_err(|e| crate::io::image::ImageIoError::Write {
-        file: crate::io::display_name(out),
-        reason: crate::io::io_reason(&e),
+    std::fs::create_dir_all(out).map_err(|e| warpmorph_io::image::ImageIoError::Write {
+        file: warpmorph_core::fmt::display_name(out),
+        reason: warpmorph_core::fmt::io_reason(&e),
     })?;
     let mut parts = Vec::new();
     for part in [morph_part, tween_part, deform_part] {

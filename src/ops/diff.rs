@@ -1,9 +1,9 @@
 //! `diff`: two images compared channel by channel, with a heat map of where they differ.
 
-use super::inputs::load_image;
-use crate::diff::{compare, heatmap, DiffReport};
-use crate::error::Error;
 use std::path::PathBuf;
+use warpmorph_core::diff::{compare, heatmap, DiffReport};
+use warpmorph_core::error::Error;
+use warpmorph_io::inputs::load_image;
 
 /// A comparison of two images.
 #[derive(Clone, Debug)]
@@ -38,7 +38,7 @@ pub fn diff(job: &DiffJob) -> Result<Compared, Error> {
     };
     if let Some(path) = &job.heatmap {
         let map = heatmap(&e, &a, job.tolerance).expect("one size");
-        crate::io::image::save_png(path, &map, false)?;
+        warpmorph_io::image::save_png(path, &map, false)?;
     }
     Ok(Compared::Report(report))
 }

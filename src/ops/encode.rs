@@ -2,9 +2,9 @@
 //! one folder) joined into the animated outputs: video, APNG, GIF, contact sheet.
 
 use super::{write_frames, Done, Report};
-use crate::error::{Error, Invalid};
-use crate::io::sequence::{frames_in, Sequence};
 use std::path::PathBuf;
+use warpmorph_core::error::{Error, Invalid};
+use warpmorph_io::sequence::{frames_in, Sequence};
 
 /// Frames on disk to encode.
 #[derive(Clone, Debug)]
@@ -58,17 +58,17 @@ pub fn encode(job: &EncodeJob, report: &dyn Report) -> Result<Done, Error> {
         }
     }
     let paths: Vec<PathBuf> = found.into_iter().map(|(_, p)| p).collect();
-    let head = crate::io::image::load_limited(&paths[0], job.max_pixels)?;
+    let head = warpmorph_io::image::load_limited(&paths[0], job.max_pixels)?;
     let size = head.image.dimensions();
     let mut seq = job.sequence.clone();
     seq.count = last + 1;
     seq.slice = Some(first..=last);
     seq.frames_on_disk = false;
-    seq.encoding = crate::io::image::Encoding::png(head.has_alpha);
-    crate::io::sequence::prepare::<Error>(&seq)?;
+    seq.encoding = warpmorph_io::image::Encoding::png(head.has_alpha);
+    warpmorph_io::sequence::prepare::<Error>(&seq)?;
     write_frames(&seq, report, |k| {
         let path = &paths[k - first];
-        let img = crate::io::image::load_limited(path, job.max_pixels)?;
+        let img = warpmorph_io::image::load_limited(path, job.max_pixels)?;
         if img.image.dimensions() != size {
             return Err(Invalid::Combination(format!(
                 "{} is {}x{} but {} is {}x{}: the frames of one video share a size",

@@ -1,10 +1,10 @@
 //! `flow`: the dense optical flow from A to B, as a picture and as a Middlebury `.flo` file.
 
-use super::inputs::load_pair;
 use super::{Done, Report, Resize};
-use crate::error::{Error, Invalid};
-use crate::flow::{optical_flow, FlowSettings};
 use std::path::PathBuf;
+use warpmorph_core::error::{Error, Invalid};
+use warpmorph_core::flow::{optical_flow, FlowSettings};
+use warpmorph_io::inputs::load_pair;
 
 /// An optical-flow job.
 #[derive(Clone, Debug)]
@@ -31,10 +31,10 @@ pub fn flow(job: &FlowJob, report: &dyn Report) -> Result<Done, Error> {
         return Err(Invalid::Combination("give -o FILE.png and/or --raw FILE.flo".into()).into());
     }
     for p in job.output.iter().chain(&job.raw) {
-        crate::io::atomic::check_writable(p).map_err(|e| {
-            crate::io::image::ImageIoError::Write {
+        warpmorph_io::atomic::check_writable(p).map_err(|e| {
+            warpmorph_io::image::ImageIoError::Write {
                 file: p.display().to_string(),
-                reason: crate::io::io_reason(&e),
+                reason: warpmorph_core::fmt::io_reason(&e),
             }
         })?;
     }
@@ -43,15 +43,15 @@ pub fn flow(job: &FlowJob, report: &dyn Report) -> Result<Done, Error> {
         Invalid::Combination(format!("{} and {}: {e}", job.a.display(), job.b.display()))
     })?;
     if let Some(raw) = &job.raw {
-        crate::io::atomic::write_atomic(raw, &f.flo_bytes()).map_err(|e| {
-            crate::io::image::ImageIoError::Write {
+        warpmorph_io::atomic::write_atomic(raw, &f.flo_bytes()).map_err(|e| {
+            warpmorph_io::image::ImageIoError::Write {
                 file: raw.display().to_string(),
-                reason: crate::io::io_reason(&e),
+                reason: warpmorph_core::fmt::io_reason(&e),
             }
         })?;
     }
     if let Some(out) = &job.output {
-        crate::io::image::save_png(out, &f.picture(None), false)?;
+        warpmorph_io::image::save_png(out, &f.picture(None), false)?;
     }
     Ok(Done { frames: 1 })
 }

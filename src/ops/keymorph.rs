@@ -2,18 +2,19 @@
 //! the same order) at key frames, one Delaunay triangulation of the mean of all K point sets
 //! shared by every segment, one warp ease and one dissolve ease per segment.
 
-use super::inputs::load_onto;
-use super::keys::{key_frames, key_times, segment_eases};
 use super::{Done, Method, MethodOptions, Output, Report, Resize};
-use crate::ease::Ease;
-use crate::error::{Error, Invalid, Warning};
-use crate::io::points::PointFile;
-use crate::mesh::{border_points, Correspondence, Mesh};
-use crate::morph::{KeyMorph, Morph, MorphMap, MorphSettings};
-use crate::raster::{BlendSpace, EdgeMode, Sampling};
-use crate::warp::ScatteredWarp;
 use image::RgbaImage;
 use std::path::PathBuf;
+use warpmorph_core::ease::Ease;
+use warpmorph_core::error::{Error, Invalid, Warning};
+use warpmorph_core::keys::{key_frames, key_times, segment_eases};
+use warpmorph_core::mesh::{border_points, Correspondence, Mesh};
+use warpmorph_core::morph::{KeyMorph, Morph, MorphMap, MorphSettings};
+use warpmorph_core::raster::{BlendSpace, EdgeMode, Sampling};
+use warpmorph_core::records::points::PointFile;
+use warpmorph_core::warp::ScatteredWarp;
+use warpmorph_io::inputs::load_onto;
+use warpmorph_io::ReadRecord;
 
 /// A morph through key images.
 #[derive(Clone, Debug)]
@@ -53,7 +54,7 @@ fn load_keys(
     job: &KeyMorphJob,
     report: &dyn Report,
 ) -> Result<(Vec<RgbaImage>, Vec<PointFile>, bool), Error> {
-    let first = super::inputs::load_image(&job.images[0], job.max_pixels)?;
+    let first = warpmorph_io::inputs::load_image(&job.images[0], job.max_pixels)?;
     let mut alpha = first.has_alpha;
     let mut files = vec![PointFile::read(&job.points[0])?];
     let mut images = Vec::with_capacity(job.images.len());
@@ -123,7 +124,8 @@ pub fn key_morph(job: &KeyMorphJob, report: &dyn Report) -> Result<Done, Error> 
     let (w, h) = images[0].dimensions();
     // The border points no key's own points occupy, added to every set.
     let border = border_points(w, h);
-    let keep = |p: crate::geom::Point| job.border && files.iter().all(|f| !f.points.contains(&p));
+    let keep =
+        |p: warpmorph_core::geom::Point| job.border && files.iter().all(|f| !f.points.contains(&p));
     let pairs: Vec<Correspondence> = files
         .windows(2)
         .map(|f| {
@@ -148,7 +150,7 @@ pub fn key_morph(job: &KeyMorphJob, report: &dyn Report) -> Result<Done, Error> 
             for c in &pairs {
                 c.morph_mesh()?;
             }
-            let mut sets: Vec<Vec<crate::geom::Point>> = vec![pairs[0].a.clone()];
+            let mut sets: Vec<Vec<warpmorph_core::geom::Point>> = vec![pairs[0].a.clone()];
             sets.extend(pairs.iter().map(|c| c.b.clone()));
             let triangles = Mesh::key_triangles(&sets).map_err(|(_, e)| {
                 Invalid::Combination(format!(

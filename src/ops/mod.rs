@@ -10,9 +10,7 @@ mod diff;
 mod encode;
 pub mod flow;
 mod grid;
-mod inputs;
 mod keymorph;
-pub mod keys;
 mod morph;
 mod overlay;
 mod rubber;
@@ -21,207 +19,29 @@ pub mod suggest;
 mod tween;
 mod warp;
 
-pub use animate::{
-    animate, check_scene, load_scene, scene_dot, write_text, AnimateJob, LoadedScene, SceneOutput,
-    SceneSummary,
-};
+pub use animate::{animate, check_scene, scene_dot, write_text, AnimateJob, SceneOutput};
 pub use deform::{deform, DeformJob, DeformerSpec, FfdSpec};
-pub use demo::{demo, DemoPart};
+pub use demo::demo;
 pub use diff::{diff, Compared, DiffJob};
 pub use encode::{encode, EncodeJob};
 pub use grid::write_grid;
-pub use inputs::{load_pair, resize_premultiplied, Correspond, Loaded, Pair, Resize};
 pub use keymorph::{key_morph, KeyMorphJob};
 pub use morph::{morph, MorphJob};
 pub use overlay::{overlay, OverlayJob};
 pub use rubber::{rubber, RubberJob};
 pub use simulate::{simulate, SimulateJob};
 pub use tween::{align, tween, AlignJob, TweenJob};
-pub(crate) use warp::grid_on_border;
 pub use warp::{warp, WarpJob};
+pub use warpmorph_core::method::{Inputs, Method, MethodOptions};
+pub use warpmorph_core::{Report, Silent};
+pub use warpmorph_io::image::Loaded;
+pub use warpmorph_io::inputs::{Correspond, Resize};
 
-use crate::ease::Ease;
-use crate::error::{Error, Invalid, Warning};
-use crate::io::image::{Encoding, Format};
-use crate::io::sequence::{Sequence, Written};
-use crate::warp::mls::MlsKind;
-use crate::warp::Scattered;
 use std::path::PathBuf;
-
-/// Where an operation's warnings and progress go.
-pub trait Report: Sync {
-    /// Something the user should know (the operation goes on).
-    fn warn(&self, warning: &Warning);
-    /// `done` of `total` frames are written.
-    fn progress(&self, done: usize, total: usize) {
-        let _ = (done, total);
-    }
-}
-
-/// A report that drops everything.
-pub struct Silent;
-
-impl Report for Silent {
-    fn warn(&self, _: &Warning) {}
-}
-
-/// A report that keeps the warnings (for tests and callers that show them later).
-#[derive(Default)]
-pub struct Collect(pub std::sync::Mutex<Vec<Warning>>);
-
-impl Report for Collect {
-    fn warn(&self, w: &Warning) {
-        self.0
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .push(w.clone());
-    }
-}
-
-/// What kind of correspondence files a job was given.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Inputs {
-    /// Two point files.
-    Points,
-    /// Two control-grid files.
-    Grids,
-    /// Two line files.
-    Lines,
-    /// None: optical flow.
-    Flow,
-}
-
-/// How correspondences move the pixels.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Method {
-    /// Delaunay triangles of the points, each warped affinely (seam-free, exact at the points).
-    Triangles,
-    /// A spline (Catmull-Rom) through a control grid: a smooth field (grid files, not points).
-    Mesh,
-    /// Thin-plate spline through the points: the smoothest interpolating field.
-    Tps,
-    /// Moving least squares, local affine maps.
-    MlsAffine,
-    /// Moving least squares, local similarities.
-    MlsSimilarity,
-    /// Moving least squares, local rotations (as rigid as possible).
-    MlsRigid,
-    /// Beier–Neely feature lines (line files, not points).
-    Lines,
-}
-
-/// The settings of the smooth-field methods.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MethodOptions {
-    /// Thin-plate smoothing λ (0 interpolates).
-    pub smooth: f64,
-    /// Moving-least-squares weight exponent α.
-    pub alpha: f64,
-    /// Node spacing of the drawn field, in pixels (default per method).
-    pub step: Option<usize>,
-    /// The weights of feature lines.
-    pub lines: crate::warp::lines::LineParams,
-}
-
-impl Default for MethodOptions {
-    fn default() -> Self {
-        MethodOptions {
-            smooth: 0.0,
-            alpha: 1.0,
-            step: None,
-            lines: crate::warp::lines::LineParams::default(),
-        }
-    }
-}
-
-impl Method {
-    /// Every method's name, as the command line and scene scripts write it.
-    pub const NAMES: [&'static str; 7] = [
-        "triangles",
-        "mesh",
-        "tps",
-        "mls-affine",
-        "mls-similarity",
-        "mls-rigid",
-        "lines",
-    ];
-
-    /// The method named `s` (one of [`Method::NAMES`]).
-    pub fn parse(s: &str) -> Option<Method> {
-        let all = [
-            Method::Triangles,
-            Method::Mesh,
-            Method::Tps,
-            Method::MlsAffine,
-            Method::MlsSimilarity,
-            Method::MlsRigid,
-            Method::Lines,
-        ];
-        Method::NAMES.iter().position(|n| *n == s).map(|i| all[i])
-    }
-
-    /// The method to use: the one asked for (checked against the inputs), else triangles for
-    /// points and mesh for grids. This one resolver serves every operation.
-    pub fn resolve(asked: Option<Method>, inputs: Inputs) -> Result<Method, Invalid> {
-        if inputs == Inputs::Flow {
-            return match asked {
-                None => Ok(Method::Triangles),
-                Some(_) => Err(Invalid::Method(
-                    "--auto finds its own correspondence by optical flow; --method does not apply",
-                )),
-            };
-        }
-        let m = asked.unwrap_or(match inputs {
-            Inputs::Flow => Method::Triangles,
-            Inputs::Grids => Method::Mesh,
-            Inputs::Lines => Method::Lines,
-            Inputs::Points => Method::Triangles,
-        });
-        let wants = match m {
-            Method::Mesh => Inputs::Grids,
-            Method::Lines => Inputs::Lines,
-            _ => Inputs::Points,
-        };
-        if wants != inputs {
-            return Err(Invalid::Method(match (inputs, wants) {
-                (Inputs::Grids, _) => {
-                    "grid files go with the mesh method; the other methods read point files"
-                }
-                (Inputs::Lines, _) => "line files go with --method lines",
-                (_, Inputs::Grids) => {
-                    "the mesh method reads control grids: give two grid files (see `warpmorph grid`)"
-                }
-                _ => "--method lines reads line files: give two line files (x1 y1 x2 y2 a line)",
-            }));
-        }
-        Ok(m)
-    }
-
-    /// The scattered-point interpolation of a tps or mls method, with its options checked.
-    pub fn scattered(self, o: &MethodOptions) -> Result<Option<Scattered>, Invalid> {
-        if !(o.smooth.is_finite() && o.smooth >= 0.0) {
-            return Err(Invalid::number(
-                "smoothing",
-                o.smooth,
-                "must be a number >= 0",
-            ));
-        }
-        if !(o.alpha.is_finite() && o.alpha > 0.0) {
-            return Err(Invalid::number("alpha", o.alpha, "must be a number > 0"));
-        }
-        let mls = |kind| Scattered::Mls {
-            kind,
-            alpha: o.alpha,
-        };
-        Ok(match self {
-            Method::Tps => Some(Scattered::Tps { smooth: o.smooth }),
-            Method::MlsAffine => Some(mls(MlsKind::Affine)),
-            Method::MlsSimilarity => Some(mls(MlsKind::Similarity)),
-            Method::MlsRigid => Some(mls(MlsKind::Rigid)),
-            Method::Triangles | Method::Mesh | Method::Lines => None,
-        })
-    }
-}
+use warpmorph_core::ease::Ease;
+use warpmorph_core::error::{Error, Invalid, Warning};
+use warpmorph_io::image::{Encoding, Format};
+use warpmorph_io::sequence::{Sequence, Written};
 
 /// Where an operation's picture goes: one image file, or a frame sequence with the ease of its
 /// time.
@@ -268,7 +88,7 @@ impl Output {
                 background,
                 ..
             } if !is_svg(path) => {
-                let format = crate::io::image::format_for(path, *quality).ok_or_else(|| {
+                let format = warpmorph_io::image::format_for(path, *quality).ok_or_else(|| {
                     Invalid::Combination(format!(
                         "{}: cannot write images in this format; name a .png or .jpg file",
                         path.display()
@@ -306,15 +126,15 @@ pub(crate) fn check_output(output: &Output, svg_ok: bool) -> Result<(), Error> {
             output.encoding(false)?;
             check_image_path(path)
         }
-        Output::Frames { sequence, .. } => crate::io::sequence::prepare::<Error>(sequence),
+        Output::Frames { sequence, .. } => warpmorph_io::sequence::prepare::<Error>(sequence),
     }
 }
 
 fn check_image_path(path: &std::path::Path) -> Result<(), Error> {
-    crate::io::atomic::check_writable(path).map_err(|e| {
-        crate::io::image::ImageIoError::Write {
-            file: crate::io::display_name(path),
-            reason: crate::io::io_reason(&e),
+    warpmorph_io::atomic::check_writable(path).map_err(|e| {
+        warpmorph_io::image::ImageIoError::Write {
+            file: warpmorph_core::fmt::display_name(path),
+            reason: warpmorph_core::fmt::io_reason(&e),
         }
         .into()
     })
@@ -331,21 +151,21 @@ pub(crate) fn emit(
     output: &Output,
     encoding: Encoding,
     report: &dyn Report,
-    frame_at: impl Fn(f64) -> Result<crate::io::sequence::Frame, Error> + Sync,
+    frame_at: impl Fn(f64) -> Result<warpmorph_io::sequence::Frame, Error> + Sync,
 ) -> Result<Done, Error> {
     match output {
         Output::Image { path, t, .. } => {
             let frame = frame_at(*t)?;
             match frame.svg {
                 Some(text) if is_svg(path) => {
-                    crate::io::atomic::write_atomic(path, text.as_bytes()).map_err(|e| {
-                        crate::io::image::ImageIoError::Write {
-                            file: crate::io::display_name(path),
-                            reason: crate::io::io_reason(&e),
+                    warpmorph_io::atomic::write_atomic(path, text.as_bytes()).map_err(|e| {
+                        warpmorph_io::image::ImageIoError::Write {
+                            file: warpmorph_core::fmt::display_name(path),
+                            reason: warpmorph_core::fmt::io_reason(&e),
                         }
                     })?
                 }
-                _ => crate::io::image::save(path, &frame.image, encoding)?,
+                _ => warpmorph_io::image::save(path, &frame.image, encoding)?,
             }
             Ok(Done { frames: 1 })
         }
@@ -361,11 +181,11 @@ pub(crate) fn emit(
 pub(crate) fn write_frames(
     seq: &Sequence,
     report: &dyn Report,
-    render: impl Fn(usize) -> Result<crate::io::sequence::Frame, Error> + Sync,
+    render: impl Fn(usize) -> Result<warpmorph_io::sequence::Frame, Error> + Sync,
 ) -> Result<Done, Error> {
     let total = seq.written();
     let written: Written =
-        crate::io::sequence::write(seq, render, &|done| report.progress(done, total))?;
+        warpmorph_io::sequence::write(seq, render, &|done| report.progress(done, total))?;
     if written.stale > 0 {
         report.warn(&Warning::StaleFrames {
             dir: seq.dir.display().to_string(),

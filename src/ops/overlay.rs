@@ -1,11 +1,13 @@
 //! `overlay`: an image with its points (numbered) and the mesh a morph or warp would use.
 
-use super::inputs::load_image;
-use super::warp::read_points;
 use super::{Done, Report};
-use crate::error::{Error, Warning};
-use crate::overlay::{draw_lines, draw_overlay, Labels};
 use std::path::PathBuf;
+use warpmorph_core::error::{Error, Warning};
+use warpmorph_core::mesh::Correspondence;
+use warpmorph_core::records::points::PointFile;
+use warpmorph_io::inputs::load_image;
+use warpmorph_io::ReadRecord;
+use warpmorph_vector::overlay::{draw_lines, draw_overlay, Labels};
 
 /// A picture of an image's points and mesh.
 #[derive(Clone, Debug)]
@@ -33,7 +35,7 @@ pub struct OverlayJob {
 pub fn overlay(job: &OverlayJob, report: &dyn Report) -> Result<Done, Error> {
     let img = load_image(&job.image, job.max_pixels)?;
     let lines = match &job.lines {
-        Some(l) => Some(crate::io::lines::LineFile::read(l)?),
+        Some(l) => Some(warpmorph_core::records::lines::LineFile::read(l)?),
         None => None,
     };
     let mut out = match &job.points {
@@ -50,7 +52,7 @@ pub fn overlay(job: &OverlayJob, report: &dyn Report) -> Result<Done, Error> {
         }
         out = drawn;
     }
-    crate::io::image::save_png(&job.output, &out, img.has_alpha)?;
+    warpmorph_io::image::save_png(&job.output, &out, img.has_alpha)?;
     Ok(Done { frames: 1 })
 }
 
@@ -62,7 +64,10 @@ fn points_overlay(
     report: &dyn Report,
 ) -> Result<image::RgbaImage, Error> {
     let size = img.image.dimensions();
-    let mut c = read_points(points, job.points_b.as_deref().unwrap_or(points))?;
+    let mut c = Correspondence::new(
+        PointFile::read(points)?,
+        PointFile::read(job.points_b.as_deref().unwrap_or(points))?,
+    )?;
     let (w, h) = (size.0 as f64 - 0.5, size.1 as f64 - 0.5);
     let outside = c.a[..c.user_points()]
         .iter()

@@ -1,22 +1,23 @@
 //! `rubber`: an image or SVG drawing made of rubber, pulled by handles (as-rigid-as-possible
 //! with optional bending, spring and gravity terms), one frame or frames from rest.
 
-use super::inputs::load_image;
 use super::{Done, Output, Report};
-use crate::error::{Error, Invalid, Warning};
-use crate::geom::Point;
-use crate::io::points::PointFile;
-use crate::io::sequence::Frame as SeqFrame;
-use crate::map::{Map, PlanRequest};
-use crate::physics::{
-    plate_pose, BodyError, BodyMesh, Carry, PlateSettings, Rubber, RubberSettings,
-};
-use crate::raster::{draw, Filter, Sampling};
-use crate::shape::deform::deform_drawing;
-use crate::shape::render::render;
-use crate::shape::{svg, Rgba};
 use image::RgbaImage;
 use std::path::PathBuf;
+use warpmorph_core::error::{Error, Invalid, Warning};
+use warpmorph_core::geom::Point;
+use warpmorph_core::map::{Map, PlanRequest};
+use warpmorph_core::physics::{
+    plate_pose, BodyError, BodyMesh, Carry, PlateSettings, Rubber, RubberSettings,
+};
+use warpmorph_core::raster::{draw, Filter, Sampling};
+use warpmorph_core::records::points::PointFile;
+use warpmorph_io::inputs::load_image;
+use warpmorph_io::sequence::Frame as SeqFrame;
+use warpmorph_io::ReadRecord;
+use warpmorph_vector::deform::deform_drawing;
+use warpmorph_vector::render::render;
+use warpmorph_vector::{svg, Rgba};
 
 /// A rubber-sheet deformation of an image or SVG drawing.
 #[derive(Clone, Debug)]
@@ -84,8 +85,8 @@ fn body_error(e: BodyError, rest: &PointFile) -> Error {
             "{} line {}: handle {index} ({}, {}) lies outside the body (every handle must lie on the drawing's filled shapes, or on the image's pixels with alpha above 0)",
             rest.name,
             rest.lines.get(index - 1).copied().unwrap_or(0),
-            crate::fmt::Num(x),
-            crate::fmt::Num(y)
+            warpmorph_core::fmt::Num(x),
+            warpmorph_core::fmt::Num(y)
         ))
         .into(),
         other => Invalid::Combination(other.to_string()).into(),
@@ -129,7 +130,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
     };
     if svg_input {
         let drawing = svg::read_svg_limited(&job.input, job.max_pixels)?;
-        let polygons = crate::physics::body::filled_polygons(&drawing.shapes);
+        let polygons = warpmorph_vector::filled_polygons(&drawing.shapes);
         let area = (drawing.width as f64 * drawing.height as f64).max(1.0);
         let size = job
             .mesh_size
@@ -137,7 +138,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
         let mesh = BodyMesh::from_polygons(&polygons, size, &rest.points)
             .map_err(|e| body_error(e, &rest))?;
         let poser = Poser::new(&mesh, job)?;
-        let name = crate::io::display_name(&job.input);
+        let name = warpmorph_core::fmt::display_name(&job.input);
         let carry = |t: f64| -> Result<Carry, Error> {
             Ok(Carry::new(
                 mesh.points.clone(),
@@ -155,7 +156,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
         }
         let svg_file = matches!(&job.output, Output::Image { path, .. } if super::is_svg(path));
         let encoding = if svg_file {
-            crate::io::image::Encoding::png(true)
+            warpmorph_io::image::Encoding::png(true)
         } else {
             job.output.encoding(job.background.is_none())?
         };
@@ -190,7 +191,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
     let mesh = BodyMesh::from_image(w, h, alpha.as_deref(), size, &rest.points)
         .map_err(|e| body_error(e, &rest))?;
     let poser = Poser::new(&mesh, job)?;
-    let source = super::inputs::source(&img);
+    let source = warpmorph_io::inputs::source(&img);
     let sampling = Sampling {
         filter: job.filter,
         ..Sampling::default()

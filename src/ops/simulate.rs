@@ -1,19 +1,19 @@
 //! `simulate`: an image or SVG drawing as mass-spring bodies under gravity (XPBD), rendered
 //! frame by frame through their deformed meshes.
 
-use super::inputs::load_image;
 use super::{write_frames, Done, Report};
-use crate::error::{Error, Invalid};
-use crate::geom::{Affine, Point, Vec2};
-use crate::io::sequence::{Frame, Sequence};
-use crate::map::{Map, PlanRequest};
-use crate::physics::{BodyMesh, Carry, Sim, SimSettings};
-use crate::raster::{draw, Filter, Sampling};
-use crate::shape::deform::deform_drawing;
-use crate::shape::render::render;
-use crate::shape::{svg, Drawing, Rgba};
 use image::RgbaImage;
 use std::path::PathBuf;
+use warpmorph_core::error::{Error, Invalid};
+use warpmorph_core::geom::{Affine, Point, Vec2};
+use warpmorph_core::map::{Map, PlanRequest};
+use warpmorph_core::physics::{BodyMesh, Carry, Sim, SimSettings};
+use warpmorph_core::raster::{draw, Filter, Sampling};
+use warpmorph_io::inputs::load_image;
+use warpmorph_io::sequence::{Frame, Sequence};
+use warpmorph_vector::deform::deform_drawing;
+use warpmorph_vector::render::render;
+use warpmorph_vector::{svg, Drawing, Rgba};
 
 /// A simulation of an image or SVG drawing.
 #[derive(Clone, Debug)]
@@ -54,7 +54,7 @@ fn bodies(polygons_by_body: &[Vec<Vec<Point>>], size: f64) -> Result<(BodyMesh, 
     for (b, polys) in polygons_by_body.iter().enumerate() {
         let m = match BodyMesh::from_polygons(polys, size, &[]) {
             Ok(m) => m,
-            Err(crate::physics::BodyError::Empty) => continue,
+            Err(warpmorph_core::physics::BodyError::Empty) => continue,
             Err(e) => return Err(Invalid::Combination(e.to_string()).into()),
         };
         let base = all.points.len() as u32;
@@ -88,7 +88,7 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
     }
     let svg_input = super::is_svg(&job.input);
     enum Content {
-        Image(crate::io::image::Loaded),
+        Image(warpmorph_io::image::Loaded),
         Svg(Drawing),
     }
     let (content, w, h, polygons) = if svg_input {
@@ -116,7 +116,7 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
         let size = job
             .mesh_size
             .unwrap_or(((w as f64 * h as f64) / DEFAULT_VERTICES).sqrt().max(1.0));
-        let poly = vec![crate::physics::body::image_polygons(
+        let poly = vec![warpmorph_core::physics::body::image_polygons(
             w,
             h,
             alpha.as_deref(),
@@ -145,9 +145,9 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
         if d > 2.0 * size {
             return Err(Invalid::Combination(format!(
                 "--pin {},{}: no vertex of the body within {} (two mesh sizes); pins must lie on the body",
-                crate::fmt::Num(p.x),
-                crate::fmt::Num(p.y),
-                crate::fmt::Num(2.0 * size)
+                warpmorph_core::fmt::Num(p.x),
+                warpmorph_core::fmt::Num(p.y),
+                warpmorph_core::fmt::Num(2.0 * size)
             ))
             .into());
         }
@@ -159,7 +159,7 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
         Point::new(50.5 * fw, 50.5 * fh),
     );
     let settings = SimSettings {
-        radius: crate::physics::sim::contact_radius(size),
+        radius: warpmorph_core::physics::sim::contact_radius(size),
         ..job.settings
     };
     let mut sim = Sim::from_mesh(&mesh, body, &pins, settings, bounds)
@@ -181,8 +181,8 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
     let mut seq = job.sequence.clone();
     match content {
         Content::Image(img) => {
-            seq.encoding = crate::io::image::Encoding::png(true);
-            let source = super::inputs::source(&img);
+            seq.encoding = warpmorph_io::image::Encoding::png(true);
+            let source = warpmorph_io::inputs::source(&img);
             let sampling = Sampling {
                 filter: job.filter,
                 ..Sampling::default()
@@ -207,8 +207,8 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
             })
         }
         Content::Svg(d) => {
-            seq.encoding = crate::io::image::Encoding::png(job.background.is_none());
-            let name = crate::io::display_name(&job.input);
+            seq.encoding = warpmorph_io::image::Encoding::png(job.background.is_none());
+            let name = warpmorph_core::fmt::display_name(&job.input);
             let want_svg = seq.svg;
             let place = |mut d: Drawing| {
                 d.transform(&Affine::translate(shift));

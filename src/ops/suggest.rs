@@ -1,11 +1,11 @@
 //! `suggest`: point pairs found in two images, written as two point files ready to edit.
 
-use super::inputs::load_image;
 use super::{Done, Report};
-use crate::error::{Error, Invalid};
-use crate::io::image::ImageIoError;
-use crate::suggest::{suggest as find_pairs, SuggestSettings};
 use std::path::PathBuf;
+use warpmorph_core::error::{Error, Invalid};
+use warpmorph_core::suggest::{suggest as find_pairs, SuggestSettings};
+use warpmorph_io::image::ImageIoError;
+use warpmorph_io::inputs::load_image;
 
 /// A suggestion job.
 #[derive(Clone, Debug)]
@@ -29,14 +29,14 @@ pub struct SuggestJob {
 fn write_err(p: &std::path::Path, e: std::io::Error) -> Error {
     ImageIoError::Write {
         file: p.display().to_string(),
-        reason: crate::io::io_reason(&e),
+        reason: warpmorph_core::fmt::io_reason(&e),
     }
     .into()
 }
 
 /// Runs a suggestion job: both point files are written only when enough pairs were found.
 pub fn suggest(job: &SuggestJob, _report: &dyn Report) -> Result<Done, Error> {
-    if job.settings.count < crate::suggest::MIN_PAIRS {
+    if job.settings.count < warpmorph_core::suggest::MIN_PAIRS {
         return Err(
             Invalid::number("--count", job.settings.count as f64, "must be at least 8").into(),
         );
@@ -49,7 +49,7 @@ pub fn suggest(job: &SuggestJob, _report: &dyn Report) -> Result<Done, Error> {
         .into());
     }
     for p in [&job.out_a, &job.out_b].into_iter().chain(&job.overlay) {
-        crate::io::atomic::check_writable(p).map_err(|e| write_err(p, e))?;
+        warpmorph_io::atomic::check_writable(p).map_err(|e| write_err(p, e))?;
     }
     let a = load_image(&job.a, job.max_pixels)?;
     let b = load_image(&job.b, job.max_pixels)?;
@@ -57,7 +57,7 @@ pub fn suggest(job: &SuggestJob, _report: &dyn Report) -> Result<Done, Error> {
         Invalid::Combination(format!("{} and {}: {e}", job.a.display(), job.b.display()))
     })?;
     let n = pairs.a.len();
-    let text = |pts: &[crate::geom::Point], other: &PathBuf, img: &PathBuf| {
+    let text = |pts: &[warpmorph_core::geom::Point], other: &PathBuf, img: &PathBuf| {
         let mut s = format!(
             "# {}: {n} points suggested by `warpmorph suggest` (the same features in the same order as {}); edit freely.\n",
             img.display(),
@@ -70,13 +70,13 @@ pub fn suggest(job: &SuggestJob, _report: &dyn Report) -> Result<Done, Error> {
     };
     let ta = text(&pairs.a, &job.out_b, &job.a);
     let tb = text(&pairs.b, &job.out_a, &job.b);
-    crate::io::atomic::write_atomic(&job.out_a, ta.as_bytes())
+    warpmorph_io::atomic::write_atomic(&job.out_a, ta.as_bytes())
         .map_err(|e| write_err(&job.out_a, e))?;
-    crate::io::atomic::write_atomic(&job.out_b, tb.as_bytes())
+    warpmorph_io::atomic::write_atomic(&job.out_b, tb.as_bytes())
         .map_err(|e| write_err(&job.out_b, e))?;
     if let Some(o) = &job.overlay {
-        let pic = crate::overlay::draw_pairs(&a.image, &b.image, &pairs.a, &pairs.b);
-        crate::io::image::save_png(o, &pic, false)?;
+        let pic = warpmorph_vector::overlay::draw_pairs(&a.image, &b.image, &pairs.a, &pairs.b);
+        warpmorph_io::image::save_png(o, &pic, false)?;
     }
     Ok(Done { frames: 1 })
 }

@@ -1,15 +1,15 @@
 //! `tween` (key-frame in-betweens of SVG drawings) and `align` (a picture of their pairing).
 
 use super::{write_frames, Done, Report};
-use crate::ease::Ease;
-use crate::error::{Error, Invalid, Warning};
-use crate::io::sequence::{Frame, Sequence};
-use crate::map::Timed;
-use crate::shape::align::align as align_drawings;
-use crate::shape::render::render;
-use crate::shape::tween::{MatchOptions, MotionPath, Tween};
-use crate::shape::{correspond, svg, Drawing, Rgba};
 use std::path::PathBuf;
+use warpmorph_core::ease::Ease;
+use warpmorph_core::error::{Error, Invalid, Warning};
+use warpmorph_core::map::Timed;
+use warpmorph_io::sequence::{Frame, Sequence};
+use warpmorph_vector::align::align as align_drawings;
+use warpmorph_vector::render::render;
+use warpmorph_vector::tween::{MatchOptions, MotionPath, Tween};
+use warpmorph_vector::{correspond, svg, Drawing, Rgba};
 
 /// A tween of key drawings into frames.
 #[derive(Clone, Debug)]
@@ -43,7 +43,7 @@ fn motion_path(d: &str) -> Result<MotionPath, Invalid> {
     let subpaths = svg::parse_path_data(d).map_err(|e| {
         Invalid::Combination(format!(
             "the motion path '{}' cannot be read: {e}",
-            crate::io::points::shorten(d)
+            warpmorph_core::fmt::shorten(d)
         ))
     })?;
     // Frames are at most 1e9 pixels a side; a path far beyond that is a typing slip (and
@@ -57,7 +57,7 @@ fn motion_path(d: &str) -> Result<MotionPath, Invalid> {
     {
         return Err(Invalid::Combination(format!(
             "the motion path '{}' goes to ({:e}, {:e}), beyond ±1e9",
-            crate::io::points::shorten(d),
+            warpmorph_core::fmt::shorten(d),
             far.x as f32,
             far.y as f32
         )));
@@ -66,7 +66,7 @@ fn motion_path(d: &str) -> Result<MotionPath, Invalid> {
     MotionPath::new(pts).ok_or_else(|| {
         Invalid::Combination(format!(
             "the motion path '{}' has no length",
-            crate::io::points::shorten(d)
+            warpmorph_core::fmt::shorten(d)
         ))
     })
 }
@@ -74,13 +74,13 @@ fn motion_path(d: &str) -> Result<MotionPath, Invalid> {
 impl TweenJob {
     /// The number of frames and the time of each key.
     fn timing(&self) -> Result<(usize, Vec<f64>), Invalid> {
-        let (n, frames) = super::keys::key_frames(
+        let (n, frames) = warpmorph_core::keys::key_frames(
             self.keys.len(),
             self.frames,
             self.key_frames.as_deref(),
             "a tween",
         )?;
-        Ok((n, super::keys::key_times(n, &frames)))
+        Ok((n, warpmorph_core::keys::key_times(n, &frames)))
     }
 }
 
@@ -90,7 +90,7 @@ fn warn_unsupported(files: &[PathBuf], keys: &[Drawing], report: &dyn Report) {
         for note in &d.unsupported {
             report.warn(&Warning::Note(format!(
                 "{}: {note}",
-                crate::io::display_name(f)
+                warpmorph_core::fmt::display_name(f)
             )));
         }
     }
@@ -107,16 +107,16 @@ fn fit_to_first(files: &[PathBuf], keys: &mut [Drawing], report: &dyn Report) {
         }
         let s = (w / kw).min(h / kh);
         let (dx, dy) = ((w - kw * s) / 2.0, (h - kh * s) / 2.0);
-        d.transform(&crate::geom::Affine::new([s, 0.0, dx, 0.0, s, dy]));
+        d.transform(&warpmorph_core::geom::Affine::new([s, 0.0, dx, 0.0, s, dy]));
         (d.width, d.height) = (w as f32, h as f32);
         report.warn(&Warning::Note(format!(
             "{}: its canvas is {} x {}, the first key's {} x {}: scaled by {} and centred onto it",
-            crate::io::display_name(f),
-            crate::fmt::Num(kw),
-            crate::fmt::Num(kh),
-            crate::fmt::Num(w),
-            crate::fmt::Num(h),
-            crate::fmt::Num(s)
+            warpmorph_core::fmt::display_name(f),
+            warpmorph_core::fmt::Num(kw),
+            warpmorph_core::fmt::Num(kh),
+            warpmorph_core::fmt::Num(w),
+            warpmorph_core::fmt::Num(h),
+            warpmorph_core::fmt::Num(s)
         )));
     }
 }
@@ -153,7 +153,7 @@ pub fn tween(job: &TweenJob, report: &dyn Report) -> Result<Done, Error> {
     }
     let mut seq = job.sequence.clone();
     seq.count = n;
-    seq.encoding = crate::io::image::Encoding::png(job.background.is_none());
+    seq.encoding = warpmorph_io::image::Encoding::png(job.background.is_none());
     write_frames(&seq, report, |k| {
         let d = tween.at(seq.time(k));
         Ok(Frame {
@@ -187,13 +187,13 @@ pub fn align(job: &AlignJob) -> Result<Done, Error> {
     );
     let al = align_drawings(&a, &b, job.matching);
     let write_err =
-        |p: &std::path::Path, e: &std::io::Error| crate::io::image::ImageIoError::Write {
-            file: crate::io::display_name(p),
-            reason: crate::io::io_reason(e),
+        |p: &std::path::Path, e: &std::io::Error| warpmorph_io::image::ImageIoError::Write {
+            file: warpmorph_core::fmt::display_name(p),
+            reason: warpmorph_core::fmt::io_reason(e),
         };
     if job.output.exists() && !job.output.is_dir() {
-        return Err(crate::io::image::ImageIoError::Write {
-            file: crate::io::display_name(&job.output),
+        return Err(warpmorph_io::image::ImageIoError::Write {
+            file: warpmorph_core::fmt::display_name(&job.output),
             reason: "it exists and is not a folder".into(),
         }
         .into());
@@ -201,10 +201,10 @@ pub fn align(job: &AlignJob) -> Result<Done, Error> {
     std::fs::create_dir_all(&job.output).map_err(|e| write_err(&job.output, &e))?;
     for (name, d) in [("a.svg", &al.a), ("b.svg", &al.b)] {
         let p = job.output.join(name);
-        crate::io::atomic::write_atomic(&p, svg::write_svg(d).as_bytes())
+        warpmorph_io::atomic::write_atomic(&p, svg::write_svg(d).as_bytes())
             .map_err(|e| write_err(&p, &e))?;
     }
-    crate::io::image::save_png(
+    warpmorph_io::image::save_png(
         &job.output.join("pair.png"),
         &render(&al.picture, Some([1.0, 1.0, 1.0, 1.0])),
         false,

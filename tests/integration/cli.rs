@@ -3,7 +3,7 @@
 use crate::common::{pattern, sample, write_points};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use warpmorph::geom::Point;
+use warpmorph_core::geom::Point;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_warpmorph"))
@@ -254,7 +254,7 @@ fn overlay_draws_over_the_image() {
     assert!(r.status.success());
     let o = image::open(&out).unwrap().to_rgba8();
     let i = image::open(sample("cat.png")).unwrap().to_rgba8();
-    let rep = warpmorph::diff::compare(&i, &o, 0).unwrap();
+    let rep = warpmorph_core::diff::compare(&i, &o, 0).unwrap();
     assert!(rep.differing > 1000, "{rep:?}");
 }
 

@@ -2,7 +2,7 @@
 
 use image::{Rgba, RgbaImage};
 use std::path::{Path, PathBuf};
-use warpmorph::geom::Point;
+use warpmorph_core::geom::Point;
 
 /// The repository root.
 pub fn root() -> PathBuf {

@@ -2,10 +2,11 @@
 
 use crate::cli::{assert_bad, run, s, tmp};
 use crate::common::{pattern, sample};
-use warpmorph::deform::{Ffd, Frame, Lattice};
-use warpmorph::geom::{Point, Vec2};
-use warpmorph::io::grid::GridFile;
-use warpmorph::{warp_image, Map};
+use warpmorph_core::deform::{Ffd, Frame, Lattice};
+use warpmorph_core::geom::{Point, Vec2};
+use warpmorph_core::records::grid::GridFile;
+use warpmorph_core::{warp_image, Map};
+use warpmorph_io::ReadRecord;
 
 #[test]
 fn identity_deformers_return_the_image_bit_for_bit_from_the_command_line() {
@@ -133,7 +134,7 @@ fn bad_deformers_are_refused_in_one_line() {
 
 #[test]
 fn sample_lattice_and_ffd_match_their_golden_images() {
-    let img = warpmorph::io::image::load(&sample("astronaut.png"))
+    let img = warpmorph_io::image::load(&sample("astronaut.png"))
         .unwrap()
         .image;
     let grid = |n: &str| GridFile::read(&sample(n)).unwrap().grid;

@@ -1,17 +1,18 @@
 //! Dense warps: spline control grids, thin-plate splines, moving least squares.
 
 use crate::common::{on_threads, pattern, random_points, sample, Rng};
-use warpmorph::geom::{Grid, Point};
-use warpmorph::io::grid::GridFile;
-use warpmorph::io::image::load;
-use warpmorph::io::points::PointFile;
-use warpmorph::map::{interpolation_error, Map, PlanRequest};
-use warpmorph::mesh::border_points;
-use warpmorph::warp::mls::MlsKind;
-use warpmorph::warp::scattered::{field_plan, Scattered, ScatteredMap, ScatteredWarp};
-use warpmorph::warp::spline::sampled_mesh;
-use warpmorph::warp::{PiecewiseAffine, SplineWarp};
-use warpmorph::{warp_image, Morph, MorphMap, MorphSettings, Timed, WarpSettings};
+use warpmorph_core::geom::{Grid, Point};
+use warpmorph_core::map::{interpolation_error, Map, PlanRequest};
+use warpmorph_core::mesh::border_points;
+use warpmorph_core::records::grid::GridFile;
+use warpmorph_core::records::points::PointFile;
+use warpmorph_core::warp::mls::MlsKind;
+use warpmorph_core::warp::scattered::{field_plan, Scattered, ScatteredMap, ScatteredWarp};
+use warpmorph_core::warp::spline::sampled_mesh;
+use warpmorph_core::warp::{PiecewiseAffine, SplineWarp};
+use warpmorph_core::{warp_image, Morph, MorphMap, MorphSettings, Timed, WarpSettings};
+use warpmorph_io::image::load;
+use warpmorph_io::ReadRecord;
 
 fn grid(name: &str) -> Grid {
     GridFile::read(&sample(name)).unwrap().grid
@@ -141,12 +142,12 @@ fn the_rendered_mesh_warp_follows_the_spline_within_a_tenth_of_a_pixel() {
     // The fine triangle mesh that draws a spline grid warp against the exact spline surface,
     // measured on the triangles drawn (edge midpoints, diagonals included, and centroids), for
     // the sample grids and both surfaces.
-    use warpmorph::warp::spline::GRID_MESH_TOLERANCE;
-    use warpmorph::warp::SplineSurface;
+    use warpmorph_core::warp::spline::GRID_MESH_TOLERANCE;
+    use warpmorph_core::warp::SplineSurface;
     let (ga, gb) = (grid("astronaut-grid.txt"), grid("cat-grid.txt"));
     let warp = SplineWarp::new(ga.clone(), gb.clone()).unwrap();
     let plan = warp.plan(&PlanRequest::same_size(512, 512)).unwrap();
-    let sub = warpmorph::warp::spline::subdivisions(&ga, &gb, GRID_MESH_TOLERANCE);
+    let sub = warpmorph_core::warp::spline::subdivisions(&ga, &gb, GRID_MESH_TOLERANCE);
     let nu = (ga.cols - 1) * sub + 1;
     let params: Vec<Point> = (0..plan.dst.len())
         .map(|k| Point::new((k % nu) as f64 / sub as f64, (k / nu) as f64 / sub as f64))
@@ -357,7 +358,7 @@ mod cli {
             let o = image::open(&out).unwrap().to_rgba8();
             let i = image::open(sample("astronaut.png")).unwrap().to_rgba8();
             assert!(
-                warpmorph::diff::compare(&i, &o, 0).unwrap().differing > 100_000,
+                warpmorph_core::diff::compare(&i, &o, 0).unwrap().differing > 100_000,
                 "{method}"
             );
         }
@@ -370,7 +371,7 @@ mod cli {
 /// the exact field.
 #[test]
 fn adaptive_fields_stay_within_a_tenth_of_a_pixel_everywhere() {
-    use warpmorph::warp::adaptive::{adaptive_plans, FIELD_TOLERANCE};
+    use warpmorph_core::warp::adaptive::{adaptive_plans, FIELD_TOLERANCE};
     let (a, b) = sample_points();
     let mid: Vec<Point> = a.iter().zip(&b).map(|(p, q)| p.midpoint(*q)).collect();
     let mut rng = Rng::new(99);
@@ -385,7 +386,7 @@ fn adaptive_fields_stay_within_a_tenth_of_a_pixel_everywhere() {
         for m in [METHODS[0], METHODS[3]] {
             let exact = ScatteredMap::fit(m, dst, src).unwrap();
             let plan = adaptive_plans(&[&exact], dst, (512, 512), FIELD_TOLERANCE).remove(0);
-            let errors = warpmorph::map::pixel_errors(
+            let errors = warpmorph_core::map::pixel_errors(
                 (512, 512),
                 &plan.dst,
                 &plan.src,

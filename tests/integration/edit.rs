@@ -6,7 +6,8 @@ use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::path::Path;
 use std::time::Duration;
-use warpmorph::edit::{EditServer, Session};
+use warpmorph_edit::{EditServer, Session};
+use warpmorph_io::ReadRecord;
 
 /// A response: status, headers (lower-case names), body.
 struct Reply {
@@ -90,7 +91,7 @@ fn dechunk(mut b: &[u8]) -> Vec<u8> {
 fn serve(dir: &Path) -> (u16, String) {
     serve_files(
         dir,
-        warpmorph::edit::Files::Points,
+        warpmorph_edit::Files::Points,
         ["astronaut.txt", "cat.txt"],
     )
 }
@@ -196,13 +197,14 @@ fn the_api_adds_moves_deletes_previews_and_saves() {
         "{}",
         String::from_utf8_lossy(&saved.body)
     );
-    let a = warpmorph::io::points::PointFile::read(&d.path().join("astronaut.txt")).unwrap();
-    let b = warpmorph::io::points::PointFile::read(&d.path().join("cat.txt")).unwrap();
+    let a =
+        warpmorph_core::records::points::PointFile::read(&d.path().join("astronaut.txt")).unwrap();
+    let b = warpmorph_core::records::points::PointFile::read(&d.path().join("cat.txt")).unwrap();
     assert_eq!((a.points.len(), b.points.len()), (43, 43));
     assert_eq!((a.points[0].x, a.points[0].y), (190.5, 99.0));
     assert_eq!((a.points[42].x, a.points[42].y), (300.0, 300.0));
     assert_eq!((b.points[42].x, b.points[42].y), (310.0, 305.25));
-    let orig = warpmorph::io::points::PointFile::read(&sample("astronaut.txt")).unwrap();
+    let orig = warpmorph_core::records::points::PointFile::read(&sample("astronaut.txt")).unwrap();
     assert_eq!(a.points[2], orig.points[3], "pair 3 is gone");
     // The moved line keeps its comment.
     let text = std::fs::read_to_string(d.path().join("astronaut.txt")).unwrap();
@@ -294,7 +296,7 @@ fn tokens_hosts_origins_paths_and_sizes_are_guarded() {
         body.as_bytes(),
     );
     assert_eq!(foreign.status, 403, "a POST from another origin");
-    let big = vec![b' '; warpmorph::edit::server::MAX_BODY + 10];
+    let big = vec![b' '; warpmorph_edit::server::MAX_BODY + 10];
     let origin = format!("http://127.0.0.1:{port}");
     let r = http(
         port,
@@ -405,7 +407,7 @@ fn a_real_browser_adds_a_pair_drags_a_point_previews_and_saves() {
 }
 
 /// A server on copies of two sample files (grids or lines) in `dir`.
-fn serve_files(dir: &Path, what: warpmorph::edit::Files, files: [&str; 2]) -> (u16, String) {
+fn serve_files(dir: &Path, what: warpmorph_edit::Files, files: [&str; 2]) -> (u16, String) {
     for f in files {
         std::fs::copy(sample(f), dir.join(f)).unwrap();
     }
@@ -448,7 +450,7 @@ fn morph_at(dir: &Path, flags: &[&str]) -> Vec<u8> {
 
 #[test]
 fn grids_move_nodes_only_and_lines_come_and_go_in_pairs_of_ends() {
-    use warpmorph::edit::Files;
+    use warpmorph_edit::Files;
     // Grids: the preview is morph --grid-a/--grid-b; a moved node rewrites its line only.
     let d = tmp();
     let (port, cookie) = serve_files(
@@ -565,8 +567,8 @@ fn grids_move_nodes_only_and_lines_come_and_go_in_pairs_of_ends() {
         .status,
         200
     );
-    let a = warpmorph::io::lines::LineFile::read(&la).unwrap();
-    let b = warpmorph::io::lines::LineFile::read(&lb).unwrap();
+    let a = warpmorph_core::records::lines::LineFile::read(&la).unwrap();
+    let b = warpmorph_core::records::lines::LineFile::read(&lb).unwrap();
     assert_eq!((a.segments.len(), b.segments.len()), (16, 16));
     let last = b.segments[15];
     assert_eq!(

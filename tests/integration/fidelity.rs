@@ -11,8 +11,8 @@ use crate::common::{root, Rng};
 use image::RgbaImage;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use warpmorph::shape::render::render;
-use warpmorph::shape::svg::read_svg;
+use warpmorph_vector::render::render;
+use warpmorph_vector::svg::read_svg;
 
 /// The files compared with committed references: the reproducers of the issue, then harder
 /// hand-made ones (tests/data/fidelity/).
@@ -346,7 +346,7 @@ fn focal_radii_follow_the_two_point_conical_definition() {
         <stop offset="0" stop-color="#000000"/><stop offset="1" stop-color="#ffffff"/>
       </radialGradient>
       <rect width="80" height="80" fill="url(#g)"/></svg>"##;
-    let d = warpmorph::shape::svg::parse_svg(svg.as_bytes(), "focal.svg", 1 << 20).unwrap();
+    let d = warpmorph_vector::svg::parse_svg(svg.as_bytes(), "focal.svg", 1 << 20).unwrap();
     let img = render(&d, None);
     let (f, fr, c, r) = ((30.0f64, 34.0f64), 8.0f64, (40.0f64, 40.0f64), 36.0f64);
     let mut worst = 0.0f64;
@@ -383,8 +383,8 @@ fn focal_radii_follow_the_two_point_conical_definition() {
 fn written_svg_renders_as_what_was_read() {
     for name in FILES {
         let d = read_svg(&data(name)).unwrap();
-        let text = warpmorph::shape::svg::write_svg(&d);
-        let back = warpmorph::shape::svg::parse_svg(text.as_bytes(), name, 1 << 24)
+        let text = warpmorph_vector::svg::write_svg(&d);
+        let back = warpmorph_vector::svg::parse_svg(text.as_bytes(), name, 1 << 24)
             .unwrap_or_else(|e| panic!("{name}: {e}\n{text}"));
         assert_close(
             &format!("{name} written"),

@@ -4,15 +4,15 @@
 use crate::cli::{assert_bad, run, s, tmp};
 use crate::common::sample;
 use image::RgbaImage;
-use warpmorph::flow::{optical_flow, Flow, FlowSettings};
-use warpmorph::geom::Point;
+use warpmorph_core::flow::{optical_flow, Flow, FlowSettings};
+use warpmorph_core::geom::Point;
 
 /// The astronaut moved by `f` (a forward map, inverted by fixed-point steps) through the
 /// library's own bicubic sampling of the exact inverse map.
 fn moved(img: &RgbaImage, disp: impl Fn(Point) -> (f64, f64)) -> RgbaImage {
-    let src = warpmorph::raster::Source::new(img);
+    let src = warpmorph_core::raster::Source::new(img);
     let (w, h) = img.dimensions();
-    let mesh = warpmorph::map::ImageMesh::new(w as usize, h as usize, 1);
+    let mesh = warpmorph_core::map::ImageMesh::new(w as usize, h as usize, 1);
     let from: Vec<Point> = mesh
         .points
         .iter()
@@ -25,18 +25,18 @@ fn moved(img: &RgbaImage, disp: impl Fn(Point) -> (f64, f64)) -> RgbaImage {
             x
         })
         .collect();
-    let plan = warpmorph::map::Plan {
+    let plan = warpmorph_core::map::Plan {
         dst: mesh.points.clone(),
         src: from,
         triangles: mesh.triangles.clone(),
         lattice: Some((mesh.cols, mesh.rows)),
     };
     let mut out = RgbaImage::new(w, h);
-    let sampling = warpmorph::raster::Sampling {
-        filter: warpmorph::Filter::Bicubic,
+    let sampling = warpmorph_core::raster::Sampling {
+        filter: warpmorph_core::Filter::Bicubic,
         ..Default::default()
     };
-    warpmorph::raster::draw(&src, &plan, sampling, &mut out);
+    warpmorph_core::raster::draw(&src, &plan, sampling, &mut out);
     out
 }
 
@@ -265,7 +265,7 @@ fn suggested_pairs_are_many_spread_accurate_and_unfolded() {
     ];
     for (name, disp) in cases {
         let b = moved(&a, disp);
-        let pairs = warpmorph::suggest::suggest(&a, &b, &Default::default()).unwrap();
+        let pairs = warpmorph_core::suggest::suggest(&a, &b, &Default::default()).unwrap();
         let n = pairs.a.len();
         assert!(n >= 40, "{name}: {n} pairs");
         let mut quarters = [0usize; 4];
@@ -282,9 +282,9 @@ fn suggested_pairs_are_many_spread_accurate_and_unfolded() {
         assert!(close * 10 >= n * 9, "{name}: {close} of {n} within 1.5 px");
         let mut pa = pairs.a.clone();
         let mut pb = pairs.b.clone();
-        pa.extend(warpmorph::mesh::border_points(512, 512));
-        pb.extend(warpmorph::mesh::border_points(512, 512));
-        let mesh = warpmorph::mesh::Mesh::for_morph(pa, pb).unwrap();
+        pa.extend(warpmorph_core::mesh::border_points(512, 512));
+        pb.extend(warpmorph_core::mesh::border_points(512, 512));
+        let mesh = warpmorph_core::mesh::Mesh::for_morph(pa, pb).unwrap();
         assert!(mesh.fold_overs().is_empty(), "{name}: the mesh folds");
     }
     // Different subjects: refused, no files.

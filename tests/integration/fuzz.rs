@@ -11,7 +11,7 @@ use crate::common::{root, Rng};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
-use warpmorph::geom::Point;
+use warpmorph_core::geom::Point;
 
 /// Multiplier of the case counts (default 1).
 fn scale() -> usize {
@@ -185,35 +185,35 @@ fn case(kind: usize, input: &[u8]) {
     let text = String::from_utf8_lossy(input);
     match kind {
         0 => {
-            if let Ok(f) = warpmorph::io::points::PointFile::parse(&text, "fuzz.txt") {
+            if let Ok(f) = warpmorph_core::records::points::PointFile::parse(&text, "fuzz.txt") {
                 // Points feed triangulation and the warps: small sets only, to stay fast.
                 if f.points.len() <= 200 {
-                    let _ = warpmorph::mesh::delaunay(&f.points);
+                    let _ = warpmorph_core::mesh::delaunay(&f.points);
                     let moved: Vec<Point> = f
                         .points
                         .iter()
                         .map(|p| Point::new(p.x + 1.0, p.y * 0.9))
                         .collect();
-                    if let Ok(w) = warpmorph::warp::ScatteredWarp::new(
+                    if let Ok(w) = warpmorph_core::warp::ScatteredWarp::new(
                         f.points.clone(),
                         moved,
-                        warpmorph::warp::Scattered::Tps { smooth: 0.0 },
+                        warpmorph_core::warp::Scattered::Tps { smooth: 0.0 },
                     ) {
-                        use warpmorph::Map;
+                        use warpmorph_core::Map;
                         let _ = w.apply(Point::new(10.0, 10.0));
                     }
                 }
             }
         }
         1 => {
-            if let Ok(g) = warpmorph::io::grid::GridFile::parse(&text, "fuzz-grid.txt") {
-                use warpmorph::Map;
-                let rest = warpmorph::geom::Grid::regular(64, 64, g.grid.cols, g.grid.rows);
+            if let Ok(g) = warpmorph_core::records::grid::GridFile::parse(&text, "fuzz-grid.txt") {
+                use warpmorph_core::Map;
+                let rest = warpmorph_core::geom::Grid::regular(64, 64, g.grid.cols, g.grid.rows);
                 if g.grid.cols * g.grid.rows <= 1024 {
-                    let l = warpmorph::deform::Lattice::new(rest.clone(), g.grid.clone());
+                    let l = warpmorph_core::deform::Lattice::new(rest.clone(), g.grid.clone());
                     let _ = l.apply(Point::new(31.5, 20.0));
-                    if let Ok(w) = warpmorph::warp::SplineWarp::new(rest, g.grid) {
-                        let req = warpmorph::map::PlanRequest {
+                    if let Ok(w) = warpmorph_core::warp::SplineWarp::new(rest, g.grid) {
+                        let req = warpmorph_core::map::PlanRequest {
                             source: (64, 64),
                             target: (64, 64),
                             tolerance: 0.25,
@@ -224,10 +224,10 @@ fn case(kind: usize, input: &[u8]) {
                         if let Ok(plan) = w.plan(&req) {
                             let src = image::RgbaImage::new(64, 64);
                             let mut out = image::RgbaImage::new(64, 64);
-                            warpmorph::draw(
-                                &warpmorph::Source::known_opaque(&src),
+                            warpmorph_core::draw(
+                                &warpmorph_core::Source::known_opaque(&src),
                                 &plan,
-                                warpmorph::Sampling::default(),
+                                warpmorph_core::Sampling::default(),
                                 &mut out,
                             );
                         }
@@ -237,26 +237,26 @@ fn case(kind: usize, input: &[u8]) {
         }
         2 => {
             // Canvases of at most 2^16 pixels keep each case cheap; larger ones are refused.
-            if let Ok(d) = warpmorph::shape::svg::parse_svg(input, "fuzz.svg", 1 << 16) {
-                let _ = warpmorph::shape::render::render(&d, None);
-                let pull = warpmorph::deform::Pull::new(
+            if let Ok(d) = warpmorph_vector::svg::parse_svg(input, "fuzz.svg", 1 << 16) {
+                let _ = warpmorph_vector::render::render(&d, None);
+                let pull = warpmorph_core::deform::Pull::new(
                     Point::new(d.width as f64 / 2.0, d.height as f64 / 2.0),
-                    warpmorph::geom::Vec2::new(3.0, -4.0),
+                    warpmorph_core::geom::Vec2::new(3.0, -4.0),
                     2.0,
                     1.0,
                     false,
                 )
                 .unwrap();
-                if let Ok(moved) = warpmorph::shape::deform::deform_drawing(&d, &pull, 0.25) {
-                    let _ = warpmorph::shape::render::render(&moved, None);
+                if let Ok(moved) = warpmorph_vector::deform::deform_drawing(&d, &pull, 0.25) {
+                    let _ = warpmorph_vector::render::render(&moved, None);
                 }
-                let _ = warpmorph::shape::tween::pair_shapes(&d, &d, Default::default());
+                let _ = warpmorph_vector::tween::pair_shapes(&d, &d, Default::default());
             }
         }
         _ => {
-            if let Ok(sp) = warpmorph::shape::svg::parse_path_data(&text) {
+            if let Ok(sp) = warpmorph_vector::svg::parse_path_data(&text) {
                 if let Some(first) = sp.first() {
-                    let _ = warpmorph::shape::correspond::dense(first);
+                    let _ = warpmorph_vector::correspond::dense(first);
                 }
             }
         }

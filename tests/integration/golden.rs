@@ -13,12 +13,13 @@
 use crate::common::{root, sample};
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ImageEncoder, RgbaImage};
-use warpmorph::diff::{compare, heatmap};
-use warpmorph::geom::Point;
-use warpmorph::io::image::{load, save_png};
-use warpmorph::io::points::PointFile;
-use warpmorph::mesh::{border_points, Mesh};
-use warpmorph::{warp_image, Morph, MorphMap, MorphSettings, Timed, WarpSettings};
+use warpmorph_core::diff::{compare, heatmap};
+use warpmorph_core::geom::Point;
+use warpmorph_core::mesh::{border_points, Mesh};
+use warpmorph_core::records::points::PointFile;
+use warpmorph_core::{warp_image, Morph, MorphMap, MorphSettings, Timed, WarpSettings};
+use warpmorph_io::image::{load, save_png};
+use warpmorph_io::ReadRecord;
 
 fn write_reference(path: &std::path::Path, img: &RgbaImage) {
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
@@ -138,7 +139,7 @@ fn sample_morph_midpoint_matches_its_golden_frame() {
         MorphSettings::default(),
     )
     .unwrap();
-    check_golden("morph_astronaut_cat_t050", &&m.at(0.5), 0);
+    check_golden("morph_astronaut_cat_t050", &m.at(0.5), 0);
 }
 
 #[test]
@@ -150,39 +151,39 @@ fn a_morph_with_alpha_in_linear_light_matches_its_golden_frame() {
         p[3] = (255.0 * (1.0 - d / 380.0).clamp(0.0, 1.0)) as u8;
     }
     let settings = MorphSettings {
-        blend: warpmorph::BlendSpace::Linear,
+        blend: warpmorph_core::BlendSpace::Linear,
         ..MorphSettings::default()
     };
     let m = Morph::new(a, image("cat.png"), MorphMap::Mesh(sample_mesh()), settings).unwrap();
-    check_golden("morph_alpha_linear_t040", &&m.at(0.4), 1);
+    check_golden("morph_alpha_linear_t040", &m.at(0.4), 1);
 }
 
 #[test]
 fn sample_overlay_matches_its_golden_image() {
     let mesh = sample_mesh();
-    let (img, unnumbered) = warpmorph::overlay::draw_overlay(
+    let (img, unnumbered) = warpmorph_vector::overlay::draw_overlay(
         &image("cat.png"),
         &mesh.points_b,
         &mesh.triangles,
         mesh.points_a.len() - 8,
         &[],
-        warpmorph::overlay::Labels::Auto,
+        warpmorph_vector::overlay::Labels::Auto,
     );
     assert_eq!(
         unnumbered, 0,
         "the sample's points all have room for their numbers"
     );
-    check_golden("overlay_cat", &&img, 1);
+    check_golden("overlay_cat", &img, 1);
 }
 
 #[test]
 fn sample_grid_warp_and_tps_morph_match_their_golden_images() {
-    use warpmorph::io::grid::GridFile;
-    use warpmorph::warp::{Scattered, SplineWarp};
+    use warpmorph_core::records::grid::GridFile;
+    use warpmorph_core::warp::{Scattered, SplineWarp};
     let grid = |n: &str| GridFile::read(&sample(n)).unwrap().grid;
     let warp = SplineWarp::new(grid("astronaut-grid.txt"), grid("cat-grid.txt")).unwrap();
     let warped = warp_image(&image("astronaut.png"), &warp, &WarpSettings::default()).unwrap();
-    check_golden("mesh_warp_astronaut_to_cat_grid", &&warped, 0);
+    check_golden("mesh_warp_astronaut_to_cat_grid", &warped, 0);
 
     let map = MorphMap::Scattered {
         a: points("astronaut.txt"),
@@ -197,13 +198,13 @@ fn sample_grid_warp_and_tps_morph_match_their_golden_images() {
         MorphSettings::default(),
     )
     .unwrap();
-    check_golden("tps_morph_astronaut_cat_t050", &&m.at(0.5), 1);
+    check_golden("tps_morph_astronaut_cat_t050", &m.at(0.5), 1);
 }
 
 /// The astronaut shrunk towards its centre by a thin-plate spline, so that the frame's edges
 /// read beyond the source's: what each edge mode is for.
-fn shrunk(sampling: warpmorph::Sampling) -> RgbaImage {
-    use warpmorph::warp::{Scattered, ScatteredWarp};
+fn shrunk(sampling: warpmorph_core::Sampling) -> RgbaImage {
+    use warpmorph_core::warp::{Scattered, ScatteredWarp};
     let from = points("astronaut.txt");
     let to: Vec<Point> = from
         .iter()
@@ -226,7 +227,7 @@ fn shrunk(sampling: warpmorph::Sampling) -> RgbaImage {
 
 #[test]
 fn edge_modes_and_filters_match_their_golden_images() {
-    use warpmorph::{EdgeMode, Filter, Sampling};
+    use warpmorph_core::{EdgeMode, Filter, Sampling};
     for (name, filter, edge, tol) in [
         (
             "warp_tps_shrink_bicubic_clamp",
@@ -253,10 +254,10 @@ fn edge_modes_and_filters_match_their_golden_images() {
 
 #[test]
 fn mls_and_pull_warps_match_their_golden_images() {
-    use warpmorph::deform::Pull;
-    use warpmorph::geom::Vec2;
-    use warpmorph::warp::mls::MlsKind;
-    use warpmorph::warp::{Scattered, ScatteredWarp};
+    use warpmorph_core::deform::Pull;
+    use warpmorph_core::geom::Vec2;
+    use warpmorph_core::warp::mls::MlsKind;
+    use warpmorph_core::warp::{Scattered, ScatteredWarp};
     let mls = ScatteredWarp::new(
         points("astronaut.txt"),
         points("cat.txt"),
@@ -267,7 +268,7 @@ fn mls_and_pull_warps_match_their_golden_images() {
     )
     .unwrap();
     let out = warp_image(&image("astronaut.png"), &mls, &WarpSettings::default()).unwrap();
-    check_golden("warp_mls_rigid_astronaut_to_cat", &&out, 1);
+    check_golden("warp_mls_rigid_astronaut_to_cat", &out, 1);
     let pull = Pull::new(
         Point::new(250.0, 180.0),
         Vec2::new(10.0, -30.0),
@@ -277,5 +278,5 @@ fn mls_and_pull_warps_match_their_golden_images() {
     )
     .unwrap();
     let out = warp_image(&image("astronaut.png"), &pull, &WarpSettings::default()).unwrap();
-    check_golden("deform_pull_astronaut", &&out, 0);
+    check_golden("deform_pull_astronaut", &out, 0);
 }

@@ -7,13 +7,13 @@
 
 use crate::common::{pattern, random_points, Rng};
 use image::RgbaImage;
-use warpmorph::geom::{Grid, Point};
-use warpmorph::map::Timed;
-use warpmorph::mesh::{border_points, delaunay};
-use warpmorph::morph::{MorphMap, MorphSettings};
-use warpmorph::warp::mls::MlsKind;
-use warpmorph::warp::Scattered;
-use warpmorph::{draw_blend, BlendSpace, EdgeMode, Filter, Layer, Morph, Sampling, Source};
+use warpmorph_core::geom::{Grid, Point};
+use warpmorph_core::map::Timed;
+use warpmorph_core::mesh::{border_points, delaunay};
+use warpmorph_core::morph::{MorphMap, MorphSettings};
+use warpmorph_core::warp::mls::MlsKind;
+use warpmorph_core::warp::Scattered;
+use warpmorph_core::{draw_blend, BlendSpace, EdgeMode, Filter, Layer, Morph, Sampling, Source};
 
 fn normalised(img: &RgbaImage) -> RgbaImage {
     let mut out = img.clone();
@@ -56,7 +56,7 @@ fn an_image_blended_with_itself_through_identity_maps_is_itself() {
                     };
                     let mut out = RgbaImage::new(w, h);
                     let sampling = Sampling { filter, edge };
-                    let mesh = warpmorph::DestMesh {
+                    let mesh = warpmorph_core::DestMesh {
                         dst: &pts,
                         triangles: &tris,
                         lattice: None,
@@ -101,11 +101,11 @@ fn morphs_of_an_image_into_itself_are_the_image_at_every_time_and_method() {
         step: None,
     })
     .collect();
-    maps.push(MorphMap::Mesh(warpmorph::warp::spline::sampled_mesh(
+    maps.push(MorphMap::Mesh(warpmorph_core::warp::spline::sampled_mesh(
         &grid, &grid, 5,
     )));
     maps.push(MorphMap::Mesh(
-        warpmorph::mesh::Mesh::for_morph(pts.clone(), pts.clone()).unwrap(),
+        warpmorph_core::mesh::Mesh::for_morph(pts.clone(), pts.clone()).unwrap(),
     ));
     for map in maps {
         let m = Morph::new(
@@ -129,8 +129,8 @@ fn a_deformer_that_moves_nothing_noticeable_draws_the_image_unchanged() {
     let rest = Grid::regular(50, 40, 3, 3);
     let mut moved = rest.clone();
     moved.points[4] = Point::new(moved.points[4].x + 1e-12, moved.points[4].y);
-    let lattice = warpmorph::deform::Lattice::new(rest, moved);
-    let out = warpmorph::warp_image(&img, &lattice, &Default::default()).unwrap();
+    let lattice = warpmorph_core::deform::Lattice::new(rest, moved);
+    let out = warpmorph_core::warp_image(&img, &lattice, &Default::default()).unwrap();
     let want = normalised(&img);
     assert!(out == want, "{}", first_difference(&out, &want));
 }

@@ -5,11 +5,12 @@
 use crate::cli::{assert_bad, run, s, tmp};
 use crate::common::{pattern, sample};
 use image::RgbaImage;
-use warpmorph::geom::Point;
-use warpmorph::io::lines::Segment;
-use warpmorph::map::Map;
-use warpmorph::raster::{warp_image, WarpSettings};
-use warpmorph::warp::lines::{LineParams, LinesWarp};
+use warpmorph_core::geom::Point;
+use warpmorph_core::geom::Segment;
+use warpmorph_core::map::Map;
+use warpmorph_core::raster::{warp_image, WarpSettings};
+use warpmorph_core::warp::lines::{LineParams, LinesWarp};
+use warpmorph_io::ReadRecord;
 
 fn seg(a: f64, b: f64, c: f64, d: f64) -> Segment {
     Segment::new(Point::new(a, b), Point::new(c, d))
@@ -24,7 +25,7 @@ fn reference_source(x: Point, dst: &[Segment], src: &[Segment], prm: LineParams)
         let u = xp.dot(pq) / pq.dot(pq);
         let v = -(xp.cross(pq) / pq.length());
         // v scaled with the line (warpmorph's default; the paper keeps it in pixels).
-        let perp2 = warpmorph::geom::Vec2::new(-pq2.y, pq2.x) * (1.0 / pq.length());
+        let perp2 = warpmorph_core::geom::Vec2::new(-pq2.y, pq2.x) * (1.0 / pq.length());
         let xs = m.p + pq2 * u + perp2 * v;
         let dist = if u < 0.0 {
             x.distance(l.p)
@@ -104,7 +105,7 @@ fn identity_lines_return_the_input_bit_for_bit_through_the_field() {
     let warp = LinesWarp::new(l.clone(), l, LineParams::default()).unwrap();
     // The plan is the field's (not a copy): every node reads exactly where it lies.
     let plan = warp
-        .plan(&warpmorph::map::PlanRequest::same_size(97, 64))
+        .plan(&warpmorph_core::map::PlanRequest::same_size(97, 64))
         .unwrap();
     assert!(plan.dst.len() > 4 && plan.is_identity());
     let out = warp_image(&img, &warp, &WarpSettings::default()).unwrap();
@@ -115,13 +116,13 @@ fn identity_lines_return_the_input_bit_for_bit_through_the_field() {
 fn drawn_warp_agrees_with_a_float64_per_pixel_reference() {
     let img = image::open(sample("astronaut.png")).unwrap().to_rgba8();
     let read = |n: &str| {
-        warpmorph::io::lines::LineFile::read(&sample(n))
+        warpmorph_core::records::lines::LineFile::read(&sample(n))
             .unwrap()
             .segments
     };
     let (from, to) = (read("astronaut.lines"), read("cat.lines"));
     // Half way, so the field stays inside the frame mostly.
-    let half = warpmorph::warp::lines::lines_at(&from, &to, 0.5);
+    let half = warpmorph_core::warp::lines::lines_at(&from, &to, 0.5);
     let prm = LineParams::default();
     let warp = LinesWarp::new(from.clone(), half.clone(), prm).unwrap();
     // Nodes at every pixel: the drawn map is the exact field at every pixel centre, so what is
@@ -150,10 +151,10 @@ fn drawn_warp_agrees_with_a_float64_per_pixel_reference() {
     );
     // The default plan: every pixel's source within 0.1 px of the exact field.
     let plan = warp
-        .plan(&warpmorph::map::PlanRequest::same_size(512, 512))
+        .plan(&warpmorph_core::map::PlanRequest::same_size(512, 512))
         .unwrap();
     let errs =
-        warpmorph::map::pixel_errors((512, 512), &plan.dst, &plan.src, &plan.triangles, |p| {
+        warpmorph_core::map::pixel_errors((512, 512), &plan.dst, &plan.src, &plan.triangles, |p| {
             warp.inverse().eval(p)
         });
     let max = errs.into_iter().flatten().fold(0.0, f64::max);
@@ -264,7 +265,7 @@ fn overlay_draws_lines() {
         image::open(sample("cat.png")).unwrap().to_rgba8(),
     );
     // Along the first line (the left eye) the picture changed; far from every line it did not.
-    let l = warpmorph::io::lines::LineFile::read(&sample("cat.lines"))
+    let l = warpmorph_core::records::lines::LineFile::read(&sample("cat.lines"))
         .unwrap()
         .segments[0];
     let m = l.p.midpoint(l.q);

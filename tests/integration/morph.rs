@@ -1,10 +1,10 @@
 //! Morph sequences: end frames equal the inputs; in-betweens blend and move as specified.
 
 use crate::common::{on_threads, pattern, random_points, Rng};
-use warpmorph::ease::Ease;
-use warpmorph::geom::Point;
-use warpmorph::mesh::{border_points, Mesh};
-use warpmorph::{BlendSpace, Filter, Morph, MorphMap, MorphSettings, Sampling, Timed};
+use warpmorph_core::ease::Ease;
+use warpmorph_core::geom::Point;
+use warpmorph_core::mesh::{border_points, Mesh};
+use warpmorph_core::{BlendSpace, Filter, Morph, MorphMap, MorphSettings, Sampling, Timed};
 
 fn setup(alpha: bool) -> (image::RgbaImage, image::RgbaImage, Mesh) {
     let (w, h) = (120u32, 90u32);

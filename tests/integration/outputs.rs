@@ -6,7 +6,7 @@ use crate::common::{pattern, sample, write_points};
 use image::{AnimationDecoder, RgbaImage};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use warpmorph::geom::Point;
+use warpmorph_core::geom::Point;
 
 fn ok(out: &std::process::Output) {
     assert!(

@@ -5,8 +5,8 @@
 use crate::common::root;
 use std::path::Path;
 use std::process::Command;
-use warpmorph::geom::Point;
-use warpmorph::physics::{BodyMesh, Rubber, RubberSettings};
+use warpmorph_core::geom::Point;
+use warpmorph_core::physics::{BodyMesh, Rubber, RubberSettings};
 
 fn bin() -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_BIN_EXE_warpmorph"))
@@ -113,7 +113,7 @@ fn a_rigid_motion_of_the_handles_moves_a_drawing_rigidly() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let d = warpmorph::shape::svg::read_svg(&out).unwrap();
+    let d = warpmorph_vector::svg::read_svg(&out).unwrap();
     let corners = [
         (20.0, 20.0),
         (180.0, 20.0),

@@ -6,11 +6,11 @@ use crate::common::{root, Rng};
 use crate::golden::check_golden;
 use std::path::Path;
 use std::process::Command;
-use warpmorph::anim::{
+use warpmorph_anim::{
     compile_str, compile_str_limited, Compiled, FrameEval, Prop, Renderer, SceneGraph,
 };
-use warpmorph::geom::Point;
-use warpmorph::Ease;
+use warpmorph_core::geom::Point;
+use warpmorph_core::Ease;
 
 fn compile(text: &str) -> Compiled {
     compile_str("s.wm", text, &root().join("samples/scenes")).unwrap_or_else(|e| panic!("{e}"))
@@ -327,7 +327,7 @@ fn sample_scenes_match_their_golden_frames() {
         ("panel", 45),
         ("snake", 45),
     ] {
-        let c = warpmorph::anim::compile_file(&root().join(format!("samples/scenes/{name}.wm")))
+        let c = warpmorph_anim::compile_file(&root().join(format!("samples/scenes/{name}.wm")))
             .unwrap_or_else(|e| panic!("{e}"));
         let g = SceneGraph::build(&c.scene, &c.lines);
         let img = Renderer::new(&c.scene, &g, 0.5, true).frame(frame).unwrap();

@@ -4,15 +4,15 @@
 
 use crate::common::root;
 use std::path::Path;
-use warpmorph::anim::{compile_str, Compiled, Renderer, SceneGraph};
-use warpmorph::deform::{Chain, Pull};
-use warpmorph::geom::{Point, Vec2};
-use warpmorph::map::Timed;
-use warpmorph::ops::{Correspond, DeformJob, DeformerSpec, FfdSpec, MorphJob, Output};
-use warpmorph::shape::deform::deform_drawing;
-use warpmorph::shape::tween::{MatchOptions, Tween};
-use warpmorph::shape::{svg, Drawing, Shape};
-use warpmorph::Ease;
+use warpmorph_anim::{compile_str, Compiled, Renderer, SceneGraph};
+use warpmorph_core::deform::{Chain, Pull};
+use warpmorph_core::geom::{Point, Vec2};
+use warpmorph_core::map::Timed;
+use warpmorph_core::Ease;
+use warpmorph_io::inputs::{Correspond, MorphFiles};
+use warpmorph_vector::deform::deform_drawing;
+use warpmorph_vector::tween::{MatchOptions, Tween};
+use warpmorph_vector::{svg, Drawing, Shape};
 
 fn samples() -> std::path::PathBuf {
     root().join("samples")
@@ -128,7 +128,7 @@ fn morph_frames_are_the_morphs_frames_and_its_ends_the_inputs() {
         load(&samples().join("astronaut.png")),
         load(&samples().join("cat.png")),
     );
-    let job = MorphJob {
+    let job = MorphFiles {
         a: samples().join("astronaut.png"),
         b: samples().join("cat.png"),
         correspond: Correspond::Points {
@@ -139,15 +139,14 @@ fn morph_frames_are_the_morphs_frames_and_its_ends_the_inputs() {
         options: Default::default(),
         border: true,
         resize: Default::default(),
-        settings: warpmorph::morph::MorphSettings {
+        settings: warpmorph_core::morph::MorphSettings {
             warp_ease: Ease::Smooth,
             dissolve_ease: "ease-in".parse::<Ease>().unwrap(),
             ..Default::default()
         },
-        output: Output::image("x.png"),
-        max_pixels: warpmorph::io::image::DEFAULT_MAX_PIXELS,
+        max_pixels: warpmorph_io::image::DEFAULT_MAX_PIXELS,
     };
-    let (morph, _) = job.prepare(&warpmorph::ops::Silent).unwrap();
+    let (morph, _) = job.load(&warpmorph_core::Silent).unwrap();
     for k in [0, 4] {
         assert!(frame(&c, k) == a, "frame {k} is the astronaut");
     }
@@ -174,7 +173,7 @@ fn morph_by_lines_is_the_line_morph() {
         "canvas 512 512\nframes 5\nimage p \"../astronaut.png\"\n\
          morph p to \"../cat.png\" lines \"../astronaut.lines\" \"../cat.lines\" from frame 0 to frame 4\n",
     );
-    let job = MorphJob {
+    let job = MorphFiles {
         a: samples().join("astronaut.png"),
         b: samples().join("cat.png"),
         correspond: Correspond::Lines {
@@ -186,10 +185,9 @@ fn morph_by_lines_is_the_line_morph() {
         border: true,
         resize: Default::default(),
         settings: Default::default(),
-        output: Output::image("x.png"),
-        max_pixels: warpmorph::io::image::DEFAULT_MAX_PIXELS,
+        max_pixels: warpmorph_io::image::DEFAULT_MAX_PIXELS,
     };
-    let (morph, _) = job.prepare(&warpmorph::ops::Silent).unwrap();
+    let (morph, _) = job.load(&warpmorph_core::Silent).unwrap();
     assert!(
         frame(&c, 2) == morph.at(0.5),
         "frame 2 is the line morph at 0.5"
@@ -197,20 +195,18 @@ fn morph_by_lines_is_the_line_morph() {
     assert!(frame(&c, 4) == load(&samples().join("cat.png")));
 }
 
-fn deform_image(spec: DeformerSpec) -> image::RgbaImage {
+/// What the `warpmorph` command writes for `args` followed by `-o OUT.png`.
+fn command_image(args: &[&str]) -> image::RgbaImage {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("d.png");
-    let job = DeformJob {
-        input: samples().join("astronaut.png"),
-        deformers: vec![spec],
-        mesh_step: None,
-        tolerance: 0.25,
-        filter: warpmorph::Filter::Bilinear,
-        background: None,
-        output: Output::image(out.clone()),
-        max_pixels: warpmorph::io::image::DEFAULT_MAX_PIXELS,
-    };
-    warpmorph::ops::deform(&job, &warpmorph::ops::Silent).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_warpmorph"))
+        .current_dir(samples())
+        .args(args)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     load(&out)
 }
 
@@ -226,10 +222,13 @@ fn lattice_and_ffd_of_an_image_draw_what_deform_draws() {
     );
     let a = load(&samples().join("astronaut.png"));
     assert!(frame(&c, 0) == a && frame(&c, 2) == a, "at rest, the image");
-    let want = deform_image(DeformerSpec::Lattice {
-        rest: samples().join("astronaut-lattice.txt"),
-        moved: samples().join("astronaut-lattice-moved.txt"),
-    });
+    let want = command_image(&[
+        "deform",
+        "astronaut.png",
+        "--lattice",
+        "astronaut-lattice.txt",
+        "astronaut-lattice-moved.txt",
+    ]);
     let (n, worst) = diff(&frame(&c, 10), &want, 2);
     assert!(n == 0, "{n} values off by more than 2 (worst {worst})");
     // Half way (smooth(0.5) = 0.5): the mean of the rest and moved lattices.
@@ -243,11 +242,14 @@ fn lattice_and_ffd_of_an_image_draw_what_deform_draws() {
         "canvas 512 512\nframes 3\nimage p \"../astronaut.png\"\n\
          ffd f on p frame 150,10,160,0,0,180 grid \"../astronaut-ffd.txt\"\n",
     );
-    let want = deform_image(DeformerSpec::Ffd(FfdSpec {
-        lattice: samples().join("astronaut-ffd.txt"),
-        frame: [150.0, 10.0, 160.0, 0.0, 0.0, 180.0],
-        inner: false,
-    }));
+    let want = command_image(&[
+        "deform",
+        "astronaut.png",
+        "--ffd",
+        "astronaut-ffd.txt",
+        "--frame",
+        "150,10,160,0,0,180",
+    ]);
     let (n, worst) = diff(&frame(&c, 1), &want, 2);
     assert!(n == 0, "{n} values off by more than 2 (worst {worst})");
 }
@@ -259,25 +261,18 @@ fn a_bent_snake_is_what_deform_bends() {
         "canvas 480 240\nframes 20\nshape snake \"../snake.svg\"\nbend b on snake rest \"../snake-spine.txt\"\n\
          set bend b \"../snake-spine-bent.txt\" at frame 19\nset bend b \"../snake-spine.txt\" at frame 4\n",
     );
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("d.png");
-    let job = DeformJob {
-        input: samples().join("snake.svg"),
-        deformers: vec![DeformerSpec::Polyline {
-            rest: samples().join("snake-spine.txt"),
-            moved: samples().join("snake-spine-bent.txt"),
-        }],
-        mesh_step: None,
-        tolerance: 0.05,
-        filter: warpmorph::Filter::Bilinear,
-        background: None,
-        output: Output::image(out.clone()),
-        max_pixels: warpmorph::io::image::DEFAULT_MAX_PIXELS,
-    };
-    warpmorph::ops::deform(&job, &warpmorph::ops::Silent).unwrap();
-    let (n, worst) = diff(&frame(&c, 19), &load(&out), 2);
+    let want = command_image(&[
+        "deform",
+        "snake.svg",
+        "--polyline",
+        "snake-spine.txt",
+        "snake-spine-bent.txt",
+        "--tolerance",
+        "0.05",
+    ]);
+    let (n, worst) = diff(&frame(&c, 19), &want, 2);
     assert!(n == 0, "{n} values off by more than 2 (worst {worst})");
-    let straight = warpmorph::shape::render::render(
+    let straight = warpmorph_vector::render::render(
         &svg::read_svg(&samples().join("snake.svg")).unwrap(),
         None,
     );
@@ -351,7 +346,7 @@ fn node_errors_name_the_line_and_what_is_wrong() {
 /// render; the morph is timed and evaluated on every frame; cached and uncached frames agree.
 #[test]
 fn the_panels_static_nodes_are_evaluated_once() {
-    let c = warpmorph::anim::compile_file(&samples().join("scenes/panel.wm")).unwrap();
+    let c = warpmorph_anim::compile_file(&samples().join("scenes/panel.wm")).unwrap();
     let g = SceneGraph::build(&c.scene, &c.lines);
     let id = |n: &str| c.scene.find(n).unwrap();
     let frames = [0, 9, 10, 30, 45, 80, 89];
@@ -420,23 +415,16 @@ fn a_rubber_sheet_in_a_scene_draws_what_rubber_draws() {
     );
     let a = load(&samples().join("astronaut.png"));
     assert!(frame(&c, 0) == a && frame(&c, 2) == a, "at rest, the image");
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("r.png");
-    let job = warpmorph::ops::RubberJob {
-        input: samples().join("astronaut.png"),
-        rest: samples().join("astronaut-arm-rest.txt"),
-        moved: samples().join("astronaut-arm-raised.txt"),
-        mesh_size: Some(10.0),
-        settings: Default::default(),
-        plate: None,
-        tolerance: 0.25,
-        filter: warpmorph::Filter::Bilinear,
-        background: None,
-        output: Output::image(out.clone()),
-        max_pixels: warpmorph::io::image::DEFAULT_MAX_PIXELS,
-    };
-    warpmorph::ops::rubber(&job, &warpmorph::ops::Silent).unwrap();
-    let (n, worst) = diff(&frame(&c, 10), &load(&out), 2);
+    let want = command_image(&[
+        "rubber",
+        "astronaut.png",
+        "--handles",
+        "astronaut-arm-rest.txt",
+        "astronaut-arm-raised.txt",
+        "--mesh-size",
+        "10",
+    ]);
+    let (n, worst) = diff(&frame(&c, 10), &want, 2);
     assert!(n == 0, "{n} values off by more than 2 (worst {worst})");
     let (g, _) = renderer(&c);
     assert!(g.dot().contains("deformer: rubber arm"));
@@ -504,7 +492,7 @@ fn simulated_slices_from_checkpoints_equal_the_full_render() {
             assert!(a == b, "{name}: {f} differs from the full render");
         }
     }
-    let c = warpmorph::anim::compile_file(&script).unwrap();
+    let c = warpmorph_anim::compile_file(&script).unwrap();
     let (g, _) = renderer(&c);
     let sim = g
         .dot()

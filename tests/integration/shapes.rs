@@ -2,10 +2,11 @@
 
 use crate::cli::{assert_bad, run, s, tmp};
 use crate::common::sample;
-use warpmorph::deform::PolylineDeform;
-use warpmorph::diff::compare;
-use warpmorph::io::points::PointFile;
-use warpmorph::shape::{deform::deform_drawing, render::render, svg, Seg};
+use warpmorph_core::deform::PolylineDeform;
+use warpmorph_core::diff::compare;
+use warpmorph_core::records::points::PointFile;
+use warpmorph_io::ReadRecord;
+use warpmorph_vector::{deform::deform_drawing, render::render, svg, Seg};
 
 fn snake_chain() -> PolylineDeform {
     let rest = PointFile::read(&sample("snake-spine.txt")).unwrap().points;
@@ -123,7 +124,7 @@ fn shapes_are_moved_by_tps_mls_and_spline_warps_too() {
             .chain(sp.segs.iter().map(|g| g.end()))
             .collect();
         // Every method sends a control point exactly to its target.
-        let target = warpmorph::geom::Point::new(60.0, 55.0);
+        let target = warpmorph_core::geom::Point::new(60.0, 55.0);
         let nearest = pts
             .iter()
             .map(|p| p.distance(target))
@@ -157,7 +158,7 @@ fn shapes_are_moved_by_tps_mls_and_spline_warps_too() {
 /// and carry no near-duplicate vertices.
 #[test]
 fn the_bent_snake_has_no_crack_loop_or_duplicate_vertex() {
-    use warpmorph::map::Map;
+    use warpmorph_core::map::Map;
     let deform = snake_chain();
     let rest = PointFile::read(&sample("snake-spine.txt")).unwrap().points;
     for &j in &rest[1..rest.len() - 1] {
@@ -166,7 +167,7 @@ fn the_bent_snake_has_no_crack_loop_or_duplicate_vertex() {
                 .map(|k| {
                     let a = k as f64 * std::f64::consts::TAU / 720.0;
                     deform
-                        .apply(warpmorph::geom::Point::new(
+                        .apply(warpmorph_core::geom::Point::new(
                             j.x + radius * a.cos(),
                             j.y + radius * a.sin(),
                         ))
@@ -202,13 +203,14 @@ fn the_bent_snake_has_no_crack_loop_or_duplicate_vertex() {
                 );
             }
             let n = pts.len() - 1;
-            let cross = |a: warpmorph::geom::Point,
-                         b: warpmorph::geom::Point,
-                         c: warpmorph::geom::Point,
-                         d: warpmorph::geom::Point| {
-                let o = |p: warpmorph::geom::Point,
-                         q: warpmorph::geom::Point,
-                         r: warpmorph::geom::Point| (q - p).cross(r - p);
+            let cross = |a: warpmorph_core::geom::Point,
+                         b: warpmorph_core::geom::Point,
+                         c: warpmorph_core::geom::Point,
+                         d: warpmorph_core::geom::Point| {
+                let o =
+                    |p: warpmorph_core::geom::Point,
+                     q: warpmorph_core::geom::Point,
+                     r: warpmorph_core::geom::Point| (q - p).cross(r - p);
                 o(a, b, c) * o(a, b, d) < 0.0 && o(c, d, a) * o(c, d, b) < 0.0
             };
             for i in 0..n {
@@ -231,13 +233,13 @@ fn the_bent_snake_has_no_crack_loop_or_duplicate_vertex() {
 /// (a translation, which TPS reproduces) draws the image 6 px right and 4 px down.
 #[test]
 fn deformers_resample_raster_images() {
-    use warpmorph::geom::Point;
-    use warpmorph::warp::{Scattered, ScatteredWarp};
+    use warpmorph_core::geom::Point;
+    use warpmorph_core::warp::{Scattered, ScatteredWarp};
     let svg = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"96\" height=\"96\"><image x=\"10\" y=\"10\" width=\"64\" height=\"64\" href=\"{}\"/></svg>",
         sample("cat.png").display()
     );
-    let d = warpmorph::shape::svg::parse_svg(svg.as_bytes(), "img.svg", 1 << 20).unwrap();
+    let d = warpmorph_vector::svg::parse_svg(svg.as_bytes(), "img.svg", 1 << 20).unwrap();
     let from: Vec<Point> = [
         (0.0, 0.0),
         (96.0, 0.0),

@@ -2,11 +2,11 @@
 
 use crate::cli::{assert_bad, run, s, tmp};
 use crate::common::sample;
-use warpmorph::shape::{render::render, svg};
-use warpmorph::Timed;
+use warpmorph_core::Timed;
+use warpmorph_vector::{render::render, svg};
 
 /// The distance from `v` to a polyline (a finely flattened curve).
-fn distance_to_curve(curve: &[warpmorph::geom::Point], v: warpmorph::geom::Point) -> f64 {
+fn distance_to_curve(curve: &[warpmorph_core::geom::Point], v: warpmorph_core::geom::Point) -> f64 {
     curve
         .windows(2)
         .map(|w| v.distance_to_segment(w[0], w[1]))
@@ -75,10 +75,10 @@ fn frames_at_key_times_are_the_keys_and_svg_frames_are_written() {
 fn a_midway_frame_matches_its_golden_image() {
     let k = keys();
     let drawings: Vec<_> = k[..2].iter().map(|p| svg::read_svg(p).unwrap()).collect();
-    let tw = warpmorph::shape::tween::Tween::new(
+    let tw = warpmorph_vector::tween::Tween::new(
         drawings,
         vec![0.0, 1.0],
-        vec![warpmorph::ease::Ease::Linear],
+        vec![warpmorph_core::ease::Ease::Linear],
         Default::default(),
     )
     .unwrap();
@@ -92,10 +92,10 @@ fn a_midway_frame_matches_its_golden_image() {
         .iter()
         .map(|p| svg::read_svg(p).unwrap())
         .collect();
-    let tw = warpmorph::shape::tween::Tween::new(
+    let tw = warpmorph_vector::tween::Tween::new(
         drawings,
         vec![0.0, 1.0],
-        vec![warpmorph::ease::Ease::Linear],
+        vec![warpmorph_core::ease::Ease::Linear],
         Default::default(),
     )
     .unwrap();
@@ -174,16 +174,16 @@ fn align_writes_the_matched_pair() {
         svg::read_svg(&out.join("a.svg")).unwrap(),
         svg::read_svg(&out.join("b.svg")).unwrap(),
     );
-    let count = |d: &warpmorph::shape::Drawing| d.shapes[0].subpaths[0].segs.len();
+    let count = |d: &warpmorph_vector::Drawing| d.shapes[0].subpaths[0].segs.len();
     assert_eq!(count(&a), count(&b));
     assert!(out.join("pair.png").exists());
 }
 
 #[test]
 fn align_shows_exactly_the_pairing_the_tween_interpolates() {
-    use warpmorph::shape::align::align;
-    use warpmorph::shape::tween::{MatchOptions, Tween};
-    use warpmorph::shape::Drawing;
+    use warpmorph_vector::align::align;
+    use warpmorph_vector::tween::{MatchOptions, Tween};
+    use warpmorph_vector::Drawing;
     let k = keys();
     let d: Vec<Drawing> = k.iter().map(|p| svg::read_svg(p).unwrap()).collect();
     // Ids (the dot), different outline counts and a hole (the frame), in both orders.
@@ -193,7 +193,7 @@ fn align_shows_exactly_the_pairing_the_tween_interpolates() {
         let tw = Tween::new(
             vec![a.clone(), b.clone()],
             vec![0.0, 1.0],
-            vec![warpmorph::Ease::Linear],
+            vec![warpmorph_core::Ease::Linear],
             opts,
         )
         .unwrap();
@@ -210,7 +210,7 @@ fn align_shows_exactly_the_pairing_the_tween_interpolates() {
                     for v in std::iter::once(q.start).chain(q.segs.iter().map(|g| g.end())) {
                         let near = distance_to_curve(&curve, v);
                         assert!(
-                            near <= warpmorph::shape::tween::FIT_TOLERANCE + 1e-6,
+                            near <= warpmorph_vector::tween::FIT_TOLERANCE + 1e-6,
                             "{near}"
                         );
                     }
@@ -251,7 +251,7 @@ fn later_keys_of_another_size_are_fitted_to_the_first_canvas_with_a_warning() {
     // The last frame is the second key scaled by 1/2 and centred (vertically: 64 - 48 = 16, so
     // 8 px above and below), on the background.
     let mut key = svg::read_svg(&repro.join("key128x96.svg")).unwrap();
-    key.transform(&warpmorph::geom::Affine::new([
+    key.transform(&warpmorph_core::geom::Affine::new([
         0.5, 0.0, 0.0, 0.0, 0.5, 8.0,
     ]));
     (key.width, key.height) = (64.0, 64.0);
@@ -412,7 +412,7 @@ fn a_motion_path_carries_only_what_moves_and_its_keys_are_exact() {
 /// 10 lines) is refitted: at most 40 segments, every interpolated vertex within 0.1 unit.
 #[test]
 fn in_betweens_of_different_structures_are_compact_smooth_cubics() {
-    use warpmorph::shape::tween::{pair_shapes, MatchOptions, SubPair, Tween};
+    use warpmorph_vector::tween::{pair_shapes, MatchOptions, SubPair, Tween};
     let k = keys();
     let (a, b) = (svg::read_svg(&k[0]).unwrap(), svg::read_svg(&k[1]).unwrap());
     let pairs = pair_shapes(&a, &b, MatchOptions::default());
@@ -422,7 +422,7 @@ fn in_betweens_of_different_structures_are_compact_smooth_cubics() {
     let tween = Tween::new(
         vec![a.clone(), b.clone()],
         vec![0.0, 1.0],
-        vec![warpmorph::ease::Ease::Linear],
+        vec![warpmorph_core::ease::Ease::Linear],
         MatchOptions::default(),
     )
     .unwrap();
@@ -445,7 +445,7 @@ fn in_betweens_of_different_structures_are_compact_smooth_cubics() {
         );
         let mut before = d.clone();
         let pts: Vec<_> = m.a.iter().zip(&m.b).map(|(p, q)| p.lerp(*q, t)).collect();
-        before.shapes[0].subpaths[0] = warpmorph::shape::Subpath::polyline(&pts, true);
+        before.shapes[0].subpaths[0] = warpmorph_vector::Subpath::polyline(&pts, true);
         eprintln!(
             "t = {t}: {} segments (polyline: {}), max deviation {worst:.4}, SVG {} bytes (polyline: {})",
             sp.segs.len(),

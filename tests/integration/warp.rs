@@ -2,11 +2,12 @@
 
 use crate::common::{on_threads, pattern, random_points, Rng};
 use image::{Rgba, RgbaImage};
-use warpmorph::diff::compare;
-use warpmorph::geom::{Affine, Point};
-use warpmorph::mesh::{border_points, Mesh};
-use warpmorph::warp::PiecewiseAffine;
-use warpmorph::{warp_image, EdgeMode, Filter, Sampling, WarpSettings};
+use warpmorph_core::diff::compare;
+use warpmorph_core::geom::{Affine, Point};
+use warpmorph_core::mesh::{border_points, Mesh};
+use warpmorph_core::warp::PiecewiseAffine;
+use warpmorph_core::{warp_image, EdgeMode, Filter, Sampling, WarpSettings};
+use warpmorph_io::ReadRecord;
 
 fn apply(warp: &PiecewiseAffine, img: &RgbaImage, sampling: Sampling) -> RgbaImage {
     let settings = WarpSettings {
@@ -275,15 +276,15 @@ fn points_outside_the_image_rotate_it_exactly() {
 /// count, through the general sampler (alpha, bicubic) too.
 #[test]
 fn dense_fields_draw_what_the_exact_per_pixel_map_draws() {
-    use warpmorph::io::points::PointFile;
-    use warpmorph::warp::mls::MlsKind;
-    use warpmorph::warp::{Scattered, ScatteredWarp};
+    use warpmorph_core::records::points::PointFile;
+    use warpmorph_core::warp::mls::MlsKind;
+    use warpmorph_core::warp::{Scattered, ScatteredWarp};
     let read = |n: &str| {
         let mut p = PointFile::read(&crate::common::sample(n)).unwrap().points;
         p.extend(border_points(512, 512));
         p
     };
-    let img = warpmorph::io::image::load(&crate::common::sample("astronaut.png"))
+    let img = warpmorph_io::image::load(&crate::common::sample("astronaut.png"))
         .unwrap()
         .image;
     let (a, b) = (read("astronaut.txt"), read("cat.txt"));

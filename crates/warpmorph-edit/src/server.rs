@@ -1,0 +1,360 @@
+//! The editor's HTTP server (tiny_http: a small synchronous server, no async runtime, enough
+//! for one local user): bound to 127.0.0.1 only; a random token in the printed URL, exchanged on
+//! the first load for an HttpOnly SameSite=Strict cookie that every later request must carry;
+//! the Host header must name this server (against DNS rebinding) and POSTs must carry its
+//! Origin; only the embedded page, the two images and the JSON API are served; request bodies
+//! are limited; it stops after `idle` without requests.
+
+use super::session::{Kind, MeshView, Pair, Session};
+use serde_json::{json, Value};
+use std::io::Read;
+use std::time::{Duration, Instant};
+use tiny_http::{Header, Method, Request, Response, Server};
+use warpmorph_core::error::Error;
+use warpmorph_core::geom::Point;
+
+static INDEX: &str = include_str!("assets/index.html");
+static APP_JS: &str = include_str!("assets/app.js");
+static APP_CSS: &str = include_str!("assets/app.css");
+
+/// Largest request body accepted, bytes.
+pub const MAX_BODY: usize = 4 << 20;
+
+const COOKIE: &str = "warpmorph_token";
+
+/// A running editor.
+pub struct EditServer {
+    server: Server,
+    port: u16,
+    token: String,
+    session: Session,
+    idle: Duration,
+}
+
+/// 128 random bits as hex, from the system's random source.
+fn random_token() -> String {
+    let mut bytes = [0u8; 16];
+    let filled = std::fs::File::open("/dev/urandom")
+        .and_then(|mut f| f.read_exact(&mut bytes))
+        .is_ok();
+    if !filled {
+        use std::hash::{BuildHasher, Hasher};
+        for chunk in bytes.chunks_mut(8) {
+            let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+            h.write_u128(
+                std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map(|d| d.as_nanos())
+                    .unwrap_or(0),
+            );
+            chunk.copy_from_slice(&h.finish().to_le_bytes());
+        }
+    }
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+fn header(name: &str, value: &str) -> Header {
+    Header::from_bytes(name.as_bytes(), value.as_bytes()).expect("valid header")
+}
+
+fn text(status: u16, body: &str) -> Response<std::io::Cursor<Vec<u8>>> {
+    Response::from_string(body)
+        .with_status_code(status)
+        .with_header(header("Content-Type", "text/plain; charset=utf-8"))
+}
+
+fn json_response(v: &Value) -> Response<std::io::Cursor<Vec<u8>>> {
+    Response::from_string(v.to_string())
+        .with_header(header("Content-Type", "application/json"))
+        .with_header(header("Cache-Control", "no-store"))
+}
+
+fn point_json(p: &Point) -> Value {
+    json!([p.x, p.y])
+}
+
+fn pairs_json(pairs: &[Pair]) -> Value {
+    Value::Array(
+        pairs
+            .iter()
+            .map(|p| json!({"from": p.from, "a": point_json(&p.a), "b": point_json(&p.b)}))
+            .collect(),
+    )
+}
+
+fn mesh_json(m: &MeshView) -> Value {
+    json!({
+        "a": m.a.iter().map(point_json).collect::<Vec<_>>(),
+        "b": m.b.iter().map(point_json).collect::<Vec<_>>(),
+        "triangles": m.triangles,
+        "folds": m.folds,
+        "edges": m.edges,
+    })
+}
+
+fn parse_point(v: &Value) -> Option<Point> {
+    let a = v.as_array()?;
+    (a.len() == 2).then_some(())?;
+    Some(Point::new(a[0].as_f64()?, a[1].as_f64()?))
+}
+
+/// The pairs of a request body (`{"pairs": [{"from": i|null, "a": [x, y], "b": [x, y]}]}`),
+/// or what is wrong with it.
+fn parse_pairs(body: &Value, loaded: usize) -> Result<Vec<Pair>, String> {
+    let list = body
+        .get("pairs")
+        .and_then(Value::as_array)
+        .ok_or("the body has no list of pairs")?;
+    let mut out = Vec::with_capacity(list.len());
+    let (mut last_from, mut new_seen) = (None, false);
+    for (i, p) in list.iter().enumerate() {
+        let from = match p.get("from") {
+            None | Some(Value::Null) => None,
+            Some(v) => Some(
+                v.as_u64()
+                    .map(|x| x as usize)
+                    .filter(|&x| x < loaded)
+                    .ok_or(format!("pair {}: 'from' is not a loaded pair", i + 1))?,
+            ),
+        };
+        match from {
+            Some(f) if new_seen || last_from.is_some_and(|l| f <= l) => {
+                return Err(format!(
+                    "pair {}: loaded pairs come first, in their order, then new ones",
+                    i + 1
+                ))
+            }
+            Some(f) => last_from = Some(f),
+            None => new_seen = true,
+        }
+        let a = p.get("a").and_then(parse_point);
+        let b = p.get("b").and_then(parse_point);
+        match (a, b) {
+            (Some(a), Some(b)) => out.push(Pair { from, a, b }),
+            _ => {
+                return Err(format!(
+                    "pair {}: expected \"a\": [x, y] and \"b\": [x, y]",
+                    i + 1
+                ))
+            }
+        }
+    }
+    Ok(out)
+}
+
+impl EditServer {
+    /// Binds 127.0.0.1:`port` (0: any free port) for `session`.
+    pub fn start(session: Session, port: u16, idle: Duration) -> Result<EditServer, Error> {
+        let server = Server::http(("127.0.0.1", port)).map_err(|e| {
+            warpmorph_core::error::Invalid::Combination(format!(
+                "cannot listen on 127.0.0.1:{port}: {e}"
+            ))
+        })?;
+        let port = server
+            .server_addr()
+            .to_ip()
+            .map(|a| a.port())
+            .unwrap_or(port);
+        Ok(EditServer {
+            server,
+            port,
+            token: random_token(),
+            session,
+            idle,
+        })
+    }
+
+    /// The port listened on.
+    pub fn port(&self) -> u16 {
+        self.port
+    }
+
+    /// The address to open, token included.
+    pub fn url(&self) -> String {
+        format!("http://127.0.0.1:{}/?token={}", self.port, self.token)
+    }
+
+    /// Serves until `idle` passes without a request.
+    pub fn run(mut self) {
+        let mut last = Instant::now();
+        loop {
+            match self.server.recv_timeout(Duration::from_millis(500)) {
+                Ok(Some(req)) => {
+                    last = Instant::now();
+                    self.handle(req);
+                }
+                Ok(None) => {
+                    if last.elapsed() >= self.idle {
+                        return;
+                    }
+                }
+                Err(_) => return,
+            }
+        }
+    }
+
+    fn allowed_host(&self, host: &str) -> bool {
+        host == format!("127.0.0.1:{}", self.port) || host == format!("localhost:{}", self.port)
+    }
+
+    fn handle(&mut self, mut req: Request) {
+        let response = self.respond(&mut req);
+        let _ = req.respond(response);
+    }
+
+    fn respond(&mut self, req: &mut Request) -> Response<std::io::Cursor<Vec<u8>>> {
+        let headers: Vec<(String, String)> = req
+            .headers()
+            .iter()
+            .map(|h| {
+                (
+                    h.field.as_str().as_str().to_ascii_lowercase(),
+                    h.value.as_str().to_string(),
+                )
+            })
+            .collect();
+        let get = |name: &str| {
+            let name = name.to_ascii_lowercase();
+            headers
+                .iter()
+                .find(|(k, _)| *k == name)
+                .map(|(_, v)| v.clone())
+        };
+        let host = get("Host").unwrap_or_default();
+        if !self.allowed_host(&host) {
+            return text(403, "forbidden: unknown Host");
+        }
+        let url = req.url().to_string();
+        let (path, query) = url.split_once('?').unwrap_or((&url, ""));
+        if path.contains("..") || path.contains('\\') || path.contains("%2") {
+            return text(400, "bad path");
+        }
+        let cookie_ok = get("Cookie").is_some_and(|c| {
+            c.split(';')
+                .filter_map(|kv| kv.trim().split_once('='))
+                .any(|(k, v)| k == COOKIE && v == self.token)
+        });
+        // The first load: the token in the URL becomes the cookie, and the URL loses it.
+        if *req.method() == Method::Get && path == "/" {
+            let token = query
+                .split('&')
+                .filter_map(|kv| kv.split_once('='))
+                .find(|(k, _)| *k == "token")
+                .map(|(_, v)| v);
+            if token == Some(self.token.as_str()) {
+                return Response::from_string("")
+                    .with_status_code(303)
+                    .with_header(header("Location", "/"))
+                    .with_header(header(
+                        "Set-Cookie",
+                        &format!("{COOKIE}={}; HttpOnly; SameSite=Strict; Path=/", self.token),
+                    ));
+            }
+        }
+        if !cookie_ok {
+            return text(
+                403,
+                "forbidden: open the address warpmorph edit printed (with its token)",
+            );
+        }
+        if *req.method() == Method::Post {
+            let origin = get("Origin").unwrap_or_default();
+            let ok = origin
+                .strip_prefix("http://")
+                .is_some_and(|h| self.allowed_host(h));
+            if !ok {
+                return text(403, "forbidden: foreign Origin");
+            }
+        }
+        match (req.method(), path) {
+            (Method::Get, "/") => Response::from_string(INDEX)
+                .with_header(header("Content-Type", "text/html; charset=utf-8"))
+                .with_header(header(
+                    "Content-Security-Policy",
+                    "default-src 'self'; img-src 'self' blob:",
+                )),
+            (Method::Get, "/app.js") => Response::from_string(APP_JS)
+                .with_header(header("Content-Type", "text/javascript; charset=utf-8")),
+            (Method::Get, "/app.css") => {
+                Response::from_string(APP_CSS).with_header(header("Content-Type", "text/css"))
+            }
+            (Method::Get, "/image/a") | (Method::Get, "/image/b") => {
+                match self.session.image_png(usize::from(path.ends_with('b'))) {
+                    Ok(bytes) => {
+                        Response::from_data(bytes).with_header(header("Content-Type", "image/png"))
+                    }
+                    Err(e) => text(500, &e.to_string()),
+                }
+            }
+            (Method::Get, "/api/state") => {
+                let (w, h) = self.session.size();
+                let [fa, fb] = self.session.files();
+                let (kind, cols, rows) = match self.session.kind() {
+                    Kind::Points => ("points", 0, 0),
+                    Kind::Grid { cols, rows } => ("grid", cols, rows),
+                    Kind::Lines => ("lines", 0, 0),
+                };
+                json_response(&json!({
+                    "kind": kind,
+                    "cols": cols,
+                    "rows": rows,
+                    "width": w,
+                    "height": h,
+                    "files": [fa.display().to_string(), fb.display().to_string()],
+                    "pairs": pairs_json(self.session.pairs()),
+                }))
+            }
+            (Method::Post, "/api/mesh")
+            | (Method::Post, "/api/preview")
+            | (Method::Post, "/api/save") => {
+                let body = match read_body(req) {
+                    Ok(b) => b,
+                    Err(r) => return r,
+                };
+                let pairs = match parse_pairs(&body, self.session.pairs().len()) {
+                    Ok(p) => p,
+                    Err(e) => return text(400, &e),
+                };
+                match path {
+                    "/api/mesh" => match self.session.mesh(&pairs) {
+                        Ok(m) => json_response(&mesh_json(&m)),
+                        Err(e) => json_response(&json!({"error": e.to_string()})),
+                    },
+                    "/api/preview" => {
+                        let t = body.get("t").and_then(Value::as_f64).unwrap_or(0.5);
+                        match self.session.preview(&pairs, t) {
+                            Ok(png) => Response::from_data(png)
+                                .with_header(header("Content-Type", "image/png"))
+                                .with_header(header("Cache-Control", "no-store")),
+                            Err(e) => text(422, &e.to_string()),
+                        }
+                    }
+                    _ => match self.session.save(&pairs) {
+                        Ok(()) => json_response(
+                            &json!({"saved": true, "pairs": pairs_json(self.session.pairs())}),
+                        ),
+                        Err(e) => text(422, &e.to_string()),
+                    },
+                }
+            }
+            _ => text(404, "not found"),
+        }
+    }
+}
+
+/// A request's JSON body, at most [`MAX_BODY`] bytes.
+fn read_body(req: &mut Request) -> Result<Value, Response<std::io::Cursor<Vec<u8>>>> {
+    if req.body_length().is_some_and(|n| n > MAX_BODY) {
+        return Err(text(413, "request too large"));
+    }
+    let mut buf = Vec::new();
+    let n = req
+        .as_reader()
+        .take(MAX_BODY as u64 + 1)
+        .read_to_end(&mut buf)
+        .map_err(|_| text(400, "unreadable body"))?;
+    if n > MAX_BODY {
+        return Err(text(413, "request too large"));
+    }
+    serde_json::from_slice(&buf).map_err(|e| text(400, &format!("bad JSON: {e}")))
+}
