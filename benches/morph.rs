@@ -13,9 +13,7 @@ use std::path::Path;
 use std::time::Duration;
 use warpmorph_core::mesh::{border_points, Mesh};
 use warpmorph_core::records::points::PointFile;
-use warpmorph_core::{
-    warp_image_into, Morph, MorphMap, MorphSettings, Source, Timed, WarpSettings,
-};
+use warpmorph_core::{warp_image_into, Morph, MorphSettings, Source, Timed, WarpSettings};
 use warpmorph_io::image::{encode_png, load};
 
 fn scaled(name: &str, size: u32) -> (image::RgbaImage, Vec<warpmorph_core::geom::Point>) {
@@ -36,7 +34,7 @@ fn morph_frame(c: &mut Criterion) {
         let (a, pa) = scaled("astronaut", size);
         let (b, pb) = scaled("cat", size);
         let mesh = Mesh::for_morph(pa, pb).unwrap();
-        let m = Morph::new(a, b, MorphMap::Mesh(mesh), MorphSettings::default()).unwrap();
+        let m = Morph::new(a, b, mesh, MorphSettings::default()).unwrap();
         for threads in [1usize, 2] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -45,11 +43,11 @@ fn morph_frame(c: &mut Criterion) {
             g.bench_with_input(
                 BenchmarkId::new(format!("{size}px"), format!("{threads}t")),
                 &threads,
-                |bench, _| bench.iter(|| pool.install(|| m.at(0.5))),
+                |bench, _| bench.iter(|| pool.install(|| m.at(0.5).unwrap())),
             );
         }
         if size == 1024 {
-            let frame = m.at(0.5);
+            let frame = m.at(0.5).unwrap();
             g.bench_function("png_encode_1024px_rgb", |bench| {
                 bench.iter(|| encode_png(&frame, false).unwrap())
             });

@@ -18,7 +18,7 @@ use std::path::Path;
 use std::time::Instant;
 use warpmorph_core::mesh::{border_points, Mesh};
 use warpmorph_core::records::points::PointFile;
-use warpmorph_core::{Morph, MorphMap, MorphSettings, Timed};
+use warpmorph_core::{Morph, MorphSettings};
 use warpmorph_io::animated::{gif, video::VideoSpec, Animated, Outputs};
 use warpmorph_io::image::{encode_png, load};
 use warpmorph_io::sequence::{write, Sequence};
@@ -89,7 +89,7 @@ fn main() {
     let (a, pa) = scaled("astronaut");
     let (b, pb) = scaled("cat");
     let mesh = Mesh::for_morph(pa, pb).unwrap();
-    let m = Morph::new(a, b, MorphMap::Mesh(mesh), MorphSettings::default()).unwrap();
+    let m = Morph::new(a, b, mesh, MorphSettings::default()).unwrap();
     let t = |k: usize| k as f64 / (FRAMES - 1) as f64;
     let threads = rayon::current_num_threads();
     println!("sample morph {SIZE}², {FRAMES} frames, {threads} threads (median of 3)");
@@ -98,13 +98,16 @@ fn main() {
     let render = median(|| {
         timed(|| {
             for chunk in (0..FRAMES).collect::<Vec<_>>().chunks(2 * threads) {
-                let v: Vec<RgbaImage> = chunk.par_iter().map(|&k| m.at(t(k))).collect();
+                let v: Vec<RgbaImage> = chunk.par_iter().map(|&k| m.at(t(k)).unwrap()).collect();
                 std::hint::black_box(v);
             }
         })
     });
     println!("render alone:               {:7.3} s", render);
-    let frames: Vec<RgbaImage> = (0..FRAMES).into_par_iter().map(|k| m.at(t(k))).collect();
+    let frames: Vec<RgbaImage> = (0..FRAMES)
+        .into_par_iter()
+        .map(|k| m.at(t(k)).unwrap())
+        .collect();
     let dir = tempfile::tempdir().unwrap();
 
     let have_ffmpeg = std::process::Command::new("ffmpeg")
@@ -130,7 +133,7 @@ fn main() {
         *seq.outputs = outputs.clone();
         let both = median(|| {
             timed(|| {
-                write::<warpmorph_core::Error>(&seq, |k| Ok(m.at(seq.time(k)).into()), &|_| {})
+                write::<warpmorph_core::Error>(&seq, |k| Ok(m.at(seq.time(k))?.into()), &|_| {})
                     .unwrap();
             })
         });

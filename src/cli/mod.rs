@@ -120,36 +120,20 @@ impl SamplingArgs {
     }
 }
 
-/// How the correspondences move the pixels.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MethodName {
-    /// Delaunay triangles of the points, each warped affinely (seam-free, exact at the points).
-    Triangles,
-    /// A spline (Catmull-Rom) through a control grid: a smooth field (grid files, not points).
-    Mesh,
-    /// Thin-plate spline through the points: the smoothest interpolating field.
-    Tps,
-    /// Moving least squares, local affine maps.
-    MlsAffine,
-    /// Moving least squares, local similarities.
-    MlsSimilarity,
-    /// Moving least squares, local rotations (as rigid as possible).
-    MlsRigid,
-    /// Beier–Neely feature lines (line files: --from-lines/--to-lines, --lines-a/--lines-b).
-    Lines,
-}
+/// A `--method` value: one of the library's methods, listed by their own names and lines
+/// ([`Method::ALL`]), so the command line never mirrors them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MethodName(pub Method);
 
-impl From<MethodName> for Method {
-    fn from(m: MethodName) -> Method {
-        match m {
-            MethodName::Triangles => Method::Triangles,
-            MethodName::Mesh => Method::Mesh,
-            MethodName::Tps => Method::Tps,
-            MethodName::MlsAffine => Method::MlsAffine,
-            MethodName::MlsSimilarity => Method::MlsSimilarity,
-            MethodName::MlsRigid => Method::MlsRigid,
-            MethodName::Lines => Method::Lines,
-        }
+impl clap::ValueEnum for MethodName {
+    fn value_variants<'a>() -> &'a [Self] {
+        static ALL: std::sync::LazyLock<Vec<MethodName>> =
+            std::sync::LazyLock::new(|| Method::ALL.into_iter().map(MethodName).collect());
+        &ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.about()))
     }
 }
 
@@ -217,7 +201,7 @@ pub struct MethodArgs {
 impl MethodArgs {
     /// The method asked for.
     pub fn method(&self) -> Option<Method> {
-        self.method.map(Method::from)
+        self.method.map(|m| m.0)
     }
 
     /// Warns of the options that the method (resolved as the job will resolve it) does not

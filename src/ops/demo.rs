@@ -65,7 +65,7 @@ fn morph_part(out: &Path, report: &dyn Report) -> Result<DemoPart, Error> {
         out.join("morph-sheet.png"),
     );
     let seq = sequence(30, dir.clone(), gif.clone(), Some(sheet.clone()));
-    write_frames(&seq, report, |k| Ok(morph.at(seq.time(k)).into()))?;
+    write_frames(&seq, report, |k| Ok(morph.at(seq.time(k))?.into()))?;
     Ok(DemoPart {
         what: "the astronaut morphed into the cat (30 frames of 512x512)",
         wrote: vec![dir, gif, sheet],

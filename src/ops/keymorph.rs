@@ -9,10 +9,10 @@ use warpmorph_core::ease::Ease;
 use warpmorph_core::error::{Error, Invalid, Warning};
 use warpmorph_core::keys::{key_frames, key_times, segment_eases};
 use warpmorph_core::mesh::{border_points, Correspondence, Mesh};
-use warpmorph_core::morph::{KeyMorph, Morph, MorphMap, MorphSettings};
+use warpmorph_core::morph::{KeyMorph, Morph, MorphGeometry, MorphSettings};
 use warpmorph_core::raster::{BlendSpace, EdgeMode, Sampling};
 use warpmorph_core::records::points::PointFile;
-use warpmorph_core::warp::ScatteredWarp;
+use warpmorph_core::warp::ScatteredMorph;
 use warpmorph_io::inputs::load_onto;
 use warpmorph_io::ReadRecord;
 
@@ -133,17 +133,12 @@ pub fn key_morph(job: &KeyMorphJob, report: &dyn Report) -> Result<Done, Error> 
                 .map(|c| c.with_border_where(border, keep))
         })
         .collect::<Result<_, _>>()?;
-    let maps: Vec<MorphMap> = match scattered {
+    let maps: Vec<Box<dyn MorphGeometry>> = match scattered {
         Some(method) => pairs
             .iter()
             .map(|c| {
-                ScatteredWarp::new(c.a.clone(), c.b.clone(), method)?;
-                Ok(MorphMap::Scattered {
-                    a: c.a.clone(),
-                    b: c.b.clone(),
-                    method,
-                    step: job.options.step,
-                })
+                let m = ScatteredMorph::new(c.a.clone(), c.b.clone(), method, job.options.step)?;
+                Ok(Box::new(m) as Box<dyn MorphGeometry>)
             })
             .collect::<Result<_, Error>>()?,
         None => {
@@ -172,7 +167,7 @@ pub fn key_morph(job: &KeyMorphJob, report: &dyn Report) -> Result<Done, Error> 
                             f[0].name, f[1].name
                         )));
                     }
-                    MorphMap::Mesh(mesh)
+                    Box::new(mesh) as Box<dyn MorphGeometry>
                 })
                 .collect()
         }
@@ -193,7 +188,7 @@ pub fn key_morph(job: &KeyMorphJob, report: &dyn Report) -> Result<Done, Error> 
         })
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| Invalid::Combination(e.to_string()))?;
-    let morph = KeyMorph::new(segments, times);
+    let morph = KeyMorph::new(segments, times).map_err(|e| Invalid::Combination(e.to_string()))?;
     let encoding = output.encoding(alpha)?;
-    super::emit(&output, encoding, report, |t| Ok(morph.at(t).into()))
+    super::emit(&output, encoding, report, |t| Ok(morph.at(t)?.into()))
 }

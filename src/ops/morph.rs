@@ -3,7 +3,6 @@
 use super::{Correspond, Done, Method, MethodOptions, Output, Report, Resize};
 use std::path::PathBuf;
 use warpmorph_core::error::{Error, Invalid};
-use warpmorph_core::map::Timed;
 use warpmorph_core::morph::{Morph, MorphSettings};
 use warpmorph_io::inputs::MorphFiles;
 
@@ -60,5 +59,5 @@ pub fn morph(job: &MorphJob, report: &dyn Report) -> Result<Done, Error> {
     super::check_output(&job.output, false)?;
     let (morph, alpha) = job.prepare(report)?;
     let encoding = job.output.encoding(alpha)?;
-    super::emit(&job.output, encoding, report, |t| Ok(morph.at(t).into()))
+    super::emit(&job.output, encoding, report, |t| Ok(morph.at(t)?.into()))
 }

@@ -9,8 +9,9 @@ use warpmorph_core::records::points::PointFile;
 use warpmorph_core::warp::mls::MlsKind;
 use warpmorph_core::warp::scattered::{field_plan, Scattered, ScatteredMap, ScatteredWarp};
 use warpmorph_core::warp::spline::sampled_mesh;
+use warpmorph_core::warp::ScatteredMorph;
 use warpmorph_core::warp::{PiecewiseAffine, SplineWarp};
-use warpmorph_core::{warp_image, Morph, MorphMap, MorphSettings, Timed, WarpSettings};
+use warpmorph_core::{warp_image, Morph, MorphGeometry, MorphSettings, WarpSettings};
 use warpmorph_io::image::load;
 use warpmorph_io::ReadRecord;
 
@@ -116,23 +117,21 @@ fn morph_ends_are_the_inputs_for_every_method() {
     let a = load(&sample("astronaut.png")).unwrap().image;
     let b = load(&sample("cat.png")).unwrap().image;
     let (pa, pb) = sample_points();
-    let mut maps: Vec<MorphMap> = METHODS
+    let mut maps: Vec<Box<dyn MorphGeometry>> = METHODS
         .iter()
-        .map(|&method| MorphMap::Scattered {
-            a: pa.clone(),
-            b: pb.clone(),
-            method,
-            step: Some(8),
+        .map(|&method| {
+            let m = ScatteredMorph::new(pa.clone(), pb.clone(), method, Some(8)).unwrap();
+            Box::new(m) as Box<dyn MorphGeometry>
         })
         .collect();
     let (ga, gb) = (grid("astronaut-grid.txt"), grid("cat-grid.txt"));
-    maps.push(MorphMap::Mesh(sampled_mesh(&ga, &gb, 8)));
+    maps.push(Box::new(sampled_mesh(&ga, &gb, 8)));
     for map in maps {
         let m = Morph::new(a.clone(), b.clone(), map, MorphSettings::default()).unwrap();
-        assert!(m.at(0.0) == a);
-        assert!(m.at(1.0) == b);
-        let one = on_threads(1, || m.at(0.4));
-        let two = on_threads(2, || m.at(0.4));
+        assert!(m.at(0.0).unwrap() == a);
+        assert!(m.at(1.0).unwrap() == b);
+        let one = on_threads(1, || m.at(0.4).unwrap());
+        let two = on_threads(2, || m.at(0.4).unwrap());
         assert!(one == two);
     }
 }

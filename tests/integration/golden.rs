@@ -17,7 +17,8 @@ use warpmorph_core::diff::{compare, heatmap};
 use warpmorph_core::geom::Point;
 use warpmorph_core::mesh::{border_points, Mesh};
 use warpmorph_core::records::points::PointFile;
-use warpmorph_core::{warp_image, Morph, MorphMap, MorphSettings, Timed, WarpSettings};
+use warpmorph_core::warp::ScatteredMorph;
+use warpmorph_core::{warp_image, Morph, MorphSettings, WarpSettings};
 use warpmorph_io::image::{load, save_png};
 use warpmorph_io::ReadRecord;
 
@@ -135,11 +136,11 @@ fn sample_morph_midpoint_matches_its_golden_frame() {
     let m = Morph::new(
         image("astronaut.png"),
         image("cat.png"),
-        MorphMap::Mesh(sample_mesh()),
+        sample_mesh(),
         MorphSettings::default(),
     )
     .unwrap();
-    check_golden("morph_astronaut_cat_t050", &m.at(0.5), 0);
+    check_golden("morph_astronaut_cat_t050", &m.at(0.5).unwrap(), 0);
 }
 
 #[test]
@@ -154,8 +155,8 @@ fn a_morph_with_alpha_in_linear_light_matches_its_golden_frame() {
         blend: warpmorph_core::BlendSpace::Linear,
         ..MorphSettings::default()
     };
-    let m = Morph::new(a, image("cat.png"), MorphMap::Mesh(sample_mesh()), settings).unwrap();
-    check_golden("morph_alpha_linear_t040", &m.at(0.4), 1);
+    let m = Morph::new(a, image("cat.png"), sample_mesh(), settings).unwrap();
+    check_golden("morph_alpha_linear_t040", &m.at(0.4).unwrap(), 1);
 }
 
 #[test]
@@ -185,12 +186,13 @@ fn sample_grid_warp_and_tps_morph_match_their_golden_images() {
     let warped = warp_image(&image("astronaut.png"), &warp, &WarpSettings::default()).unwrap();
     check_golden("mesh_warp_astronaut_to_cat_grid", &warped, 0);
 
-    let map = MorphMap::Scattered {
-        a: points("astronaut.txt"),
-        b: points("cat.txt"),
-        method: Scattered::Tps { smooth: 0.0 },
-        step: None,
-    };
+    let map = ScatteredMorph::new(
+        points("astronaut.txt"),
+        points("cat.txt"),
+        Scattered::Tps { smooth: 0.0 },
+        None,
+    )
+    .unwrap();
     let m = Morph::new(
         image("astronaut.png"),
         image("cat.png"),
@@ -198,7 +200,7 @@ fn sample_grid_warp_and_tps_morph_match_their_golden_images() {
         MorphSettings::default(),
     )
     .unwrap();
-    check_golden("tps_morph_astronaut_cat_t050", &m.at(0.5), 1);
+    check_golden("tps_morph_astronaut_cat_t050", &m.at(0.5).unwrap(), 1);
 }
 
 /// The astronaut shrunk towards its centre by a thin-plate spline, so that the frame's edges

@@ -8,11 +8,11 @@
 use crate::common::{pattern, random_points, Rng};
 use image::RgbaImage;
 use warpmorph_core::geom::{Grid, Point};
-use warpmorph_core::map::Timed;
 use warpmorph_core::mesh::{border_points, delaunay};
-use warpmorph_core::morph::{MorphMap, MorphSettings};
+use warpmorph_core::morph::{MorphGeometry, MorphSettings};
 use warpmorph_core::warp::mls::MlsKind;
 use warpmorph_core::warp::Scattered;
+use warpmorph_core::warp::ScatteredMorph;
 use warpmorph_core::{draw_blend, BlendSpace, EdgeMode, Filter, Layer, Morph, Sampling, Source};
 
 fn normalised(img: &RgbaImage) -> RgbaImage {
@@ -82,7 +82,7 @@ fn morphs_of_an_image_into_itself_are_the_image_at_every_time_and_method() {
     let mut pts = random_points(&mut rng, 12, w, h, 4.0);
     pts.extend(border_points(w, h));
     let grid = Grid::regular(w, h, 4, 3);
-    let mut maps: Vec<MorphMap> = [
+    let mut maps: Vec<(String, Box<dyn MorphGeometry>)> = [
         Scattered::Tps { smooth: 0.0 },
         Scattered::Mls {
             kind: MlsKind::Rigid,
@@ -94,30 +94,24 @@ fn morphs_of_an_image_into_itself_are_the_image_at_every_time_and_method() {
         },
     ]
     .into_iter()
-    .map(|method| MorphMap::Scattered {
-        a: pts.clone(),
-        b: pts.clone(),
-        method,
-        step: None,
+    .map(|method| {
+        let m = ScatteredMorph::new(pts.clone(), pts.clone(), method, None).unwrap();
+        (format!("{method}"), Box::new(m) as Box<dyn MorphGeometry>)
     })
     .collect();
-    maps.push(MorphMap::Mesh(warpmorph_core::warp::spline::sampled_mesh(
-        &grid, &grid, 5,
-    )));
-    maps.push(MorphMap::Mesh(
-        warpmorph_core::mesh::Mesh::for_morph(pts.clone(), pts.clone()).unwrap(),
+    maps.push((
+        "grid".into(),
+        Box::new(warpmorph_core::warp::spline::sampled_mesh(&grid, &grid, 5)),
     ));
-    for map in maps {
-        let m = Morph::new(
-            img.clone(),
-            img.clone(),
-            map.clone(),
-            MorphSettings::default(),
-        )
-        .unwrap();
+    maps.push((
+        "triangles".into(),
+        Box::new(warpmorph_core::mesh::Mesh::for_morph(pts.clone(), pts.clone()).unwrap()),
+    ));
+    for (name, map) in maps {
+        let m = Morph::new(img.clone(), img.clone(), map, MorphSettings::default()).unwrap();
         for t in [0.25, 0.5, 0.9] {
-            let f = m.at(t);
-            assert!(f == img, "{map:?} t = {t}: {}", first_difference(&f, &img));
+            let f = m.at(t).unwrap();
+            assert!(f == img, "{name} t = {t}: {}", first_difference(&f, &img));
         }
     }
 }

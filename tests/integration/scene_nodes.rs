@@ -154,7 +154,10 @@ fn morph_frames_are_the_morphs_frames_and_its_ends_the_inputs() {
         assert!(frame(&c, k) == b, "frame {k} is the cat");
     }
     for (k, t) in [(6, 0.25), (8, 0.5), (11, 0.875)] {
-        assert!(frame(&c, k) == morph.at(t), "frame {k} is the morph at {t}");
+        assert!(
+            frame(&c, k) == morph.at(t).unwrap(),
+            "frame {k} is the morph at {t}"
+        );
     }
     let (g, _) = renderer(&c);
     let m = g
@@ -189,7 +192,7 @@ fn morph_by_lines_is_the_line_morph() {
     };
     let (morph, _) = job.load(&warpmorph_core::Silent).unwrap();
     assert!(
-        frame(&c, 2) == morph.at(0.5),
+        frame(&c, 2) == morph.at(0.5).unwrap(),
         "frame 2 is the line morph at 0.5"
     );
     assert!(frame(&c, 4) == load(&samples().join("cat.png")));

@@ -381,7 +381,11 @@ impl std::fmt::Debug for MorphStep {
 
 /// The pixels of an image object at `frame`, through its morphs (in frame order, none
 /// overlapping): the image before the first, each morph's target after it.
-pub fn morphed(defined: &Arc<RgbaImage>, morphs: &[MorphStep], frame: f64) -> Arc<RgbaImage> {
+pub fn morphed(
+    defined: &Arc<RgbaImage>,
+    morphs: &[MorphStep],
+    frame: f64,
+) -> Result<Arc<RgbaImage>, warpmorph_core::MapError> {
     let mut now = defined.clone();
     for m in morphs {
         if frame <= m.a {
@@ -391,7 +395,7 @@ pub fn morphed(defined: &Arc<RgbaImage>, morphs: &[MorphStep], frame: f64) -> Ar
             now = m.end.clone();
             continue;
         }
-        return Arc::new(m.morph.at((frame - m.a) / (m.b - m.a)));
+        return Ok(Arc::new(m.morph.at((frame - m.a) / (m.b - m.a))?));
     }
-    now
+    Ok(now)
 }

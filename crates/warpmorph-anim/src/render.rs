@@ -243,7 +243,7 @@ impl<'a> Renderer<'a> {
                 size,
                 ..
             } => {
-                let px = morphed(pixels, &o.morphs, ev.frame());
+                let px = morphed(pixels, &o.morphs, ev.frame()).map_err(deform_error)?;
                 let chain = self.chain(ev, id)?;
                 match self
                     .raster(&px, *centre, *size, self.to_canvas(ev, id), chain.as_ref())

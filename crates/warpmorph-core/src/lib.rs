@@ -13,17 +13,17 @@
 //! Morphing two images in a few lines:
 //!
 //! ```
-//! use warpmorph_core::{geom::Point, Morph, MorphSettings, Timed};
+//! use warpmorph_core::{geom::Point, Morph, MorphSettings};
 //! let a = image::RgbaImage::from_fn(64, 48, |x, _| image::Rgba([(x * 4) as u8, 0, 0, 255]));
 //! let b = image::RgbaImage::from_fn(64, 48, |_, y| image::Rgba([0, (y * 5) as u8, 0, 255]));
 //! // The same features in both images, in the same order.
 //! let pa = [Point::new(20.0, 20.0), Point::new(40.0, 18.0), Point::new(31.0, 35.0)];
 //! let pb = [Point::new(24.0, 22.0), Point::new(44.0, 20.0), Point::new(30.0, 30.0)];
 //! let morph = Morph::from_points(a.clone(), b.clone(), &pa, &pb, MorphSettings::default()).unwrap();
-//! let middle = morph.at(0.5);
+//! let middle = morph.at(0.5).unwrap();
 //! assert_eq!(middle.dimensions(), (64, 48));
 //! // The ends are the inputs, byte for byte.
-//! assert!(morph.at(0.0) == a && morph.at(1.0) == b);
+//! assert!(morph.at(0.0).unwrap() == a && morph.at(1.0).unwrap() == b);
 //! ```
 
 #![deny(missing_docs)]
@@ -56,7 +56,7 @@ pub use deform::Chain;
 pub use ease::Ease;
 pub use error::{Error, Invalid, Warning};
 pub use map::{DenseMap, Map, MapError, Plan, Timed};
-pub use morph::{Morph, MorphError, MorphMap, MorphSettings};
+pub use morph::{MapPair, Morph, MorphError, MorphGeometry, MorphSettings};
 pub use raster::{
     draw, draw_blend, draw_dense, draw_dense_blend, draw_layer, warp_image, warp_image_into,
     BlendSpace, DestMesh, EdgeMode, Filter, Layer, Sampling, Source, WarpSettings,

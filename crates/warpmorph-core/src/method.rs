@@ -62,7 +62,18 @@ impl Default for MethodOptions {
 }
 
 impl Method {
-    /// Every method's name, as the command line and scene scripts write it.
+    /// Every method, in the order the command line lists them.
+    pub const ALL: [Method; 7] = [
+        Method::Triangles,
+        Method::Mesh,
+        Method::Tps,
+        Method::MlsAffine,
+        Method::MlsSimilarity,
+        Method::MlsRigid,
+        Method::Lines,
+    ];
+
+    /// Every method's name, as the command line and scene scripts write them.
     pub const NAMES: [&'static str; 7] = [
         "triangles",
         "mesh",
@@ -74,17 +85,45 @@ impl Method {
     ];
 
     /// The method named `s` (one of [`Method::NAMES`]).
+    ///
+    /// ```
+    /// use warpmorph_core::method::Method;
+    /// assert_eq!(Method::parse("mls-rigid"), Some(Method::MlsRigid));
+    /// assert_eq!(Method::parse("spline"), None);
+    /// assert!(Method::ALL.iter().all(|m| Method::parse(m.name()) == Some(*m)));
+    /// ```
     pub fn parse(s: &str) -> Option<Method> {
-        let all = [
-            Method::Triangles,
-            Method::Mesh,
-            Method::Tps,
-            Method::MlsAffine,
-            Method::MlsSimilarity,
-            Method::MlsRigid,
-            Method::Lines,
-        ];
-        Method::NAMES.iter().position(|n| *n == s).map(|i| all[i])
+        Method::NAMES
+            .iter()
+            .position(|n| *n == s)
+            .map(|i| Method::ALL[i])
+    }
+
+    /// Its name (one of [`Method::NAMES`]).
+    pub fn name(self) -> &'static str {
+        Method::NAMES[Method::ALL
+            .iter()
+            .position(|m| *m == self)
+            .expect("every method is listed")]
+    }
+
+    /// What it does, in a line (the command line's help shows it).
+    pub fn about(self) -> &'static str {
+        match self {
+            Method::Triangles => {
+                "Delaunay triangles of the points, each warped affinely (seam-free, exact at the points)"
+            }
+            Method::Mesh => {
+                "A spline (Catmull-Rom) through a control grid: a smooth field (grid files, not points)"
+            }
+            Method::Tps => "Thin-plate spline through the points: the smoothest interpolating field",
+            Method::MlsAffine => "Moving least squares, local affine maps",
+            Method::MlsSimilarity => "Moving least squares, local similarities",
+            Method::MlsRigid => "Moving least squares, local rotations (as rigid as possible)",
+            Method::Lines => {
+                "Beier–Neely feature lines (line files: --from-lines/--to-lines, --lines-a/--lines-b)"
+            }
+        }
     }
 
     /// The method to use: the one asked for (checked against the inputs), else triangles for
@@ -218,8 +257,8 @@ pub fn morph_map(
     images: (&image::RgbaImage, &image::RgbaImage),
     names: Names,
     report: &dyn crate::Report,
-) -> Result<(crate::MorphMap, bool), crate::Error> {
-    use crate::morph::{FlowMorph, MorphMap};
+) -> Result<(Box<dyn crate::morph::MorphGeometry>, bool), crate::Error> {
+    use crate::flow::FlowMorph;
     use crate::warp::spline::{sampled_mesh, subdivisions, GRID_MESH_TOLERANCE};
     let scattered = method.scattered(options)?;
     let size = images.0.dimensions();
@@ -228,10 +267,7 @@ pub fn morph_map(
             warn_folded_cells(&ga, &gb, report);
             let covers = ga.grid.on_border(size.0, size.1) && gb.grid.on_border(size.0, size.1);
             let sub = subdivisions(&ga.grid, &gb.grid, GRID_MESH_TOLERANCE);
-            (
-                MorphMap::Mesh(sampled_mesh(&ga.grid, &gb.grid, sub)),
-                covers,
-            )
+            (Box::new(sampled_mesh(&ga.grid, &gb.grid, sub)), covers)
         }
         Pairs::Flow => {
             let (w, h) = size;
@@ -245,7 +281,7 @@ pub fn morph_map(
             let settings = crate::flow::FlowSettings::default();
             let (fa, fb) = crate::flow::optical_flow_both(images.0, images.1, &settings)
                 .map_err(|e| Invalid::Combination(e.to_string()))?;
-            let fm = FlowMorph::new(fa, fb, 2);
+            let fm = FlowMorph::new(fa, fb, 2).map_err(|e| Invalid::Combination(e.to_string()))?;
             let bad = fm.inconsistent();
             if bad > 0.3 {
                 report.warn(&crate::Warning::Note(format!(
@@ -255,18 +291,12 @@ pub fn morph_map(
                     names.b
                 )));
             }
-            (MorphMap::Flow(Box::new(fm)), true)
+            (Box::new(fm), true)
         }
         Pairs::Lines(la, lb) => {
-            crate::warp::lines::check_lines(&la.segments, &lb.segments, &options.lines)?;
-            (
-                MorphMap::Lines {
-                    a: la.segments,
-                    b: lb.segments,
-                    params: options.lines,
-                },
-                true,
-            )
+            let lines =
+                crate::warp::lines::LinesMorph::new(la.segments, lb.segments, options.lines)?;
+            (Box::new(lines), true)
         }
         Pairs::Points(mut c) => {
             if border {
@@ -274,17 +304,9 @@ pub fn morph_map(
             }
             match scattered {
                 Some(method) => {
-                    // Both directions are fitted by the frames; check both now.
-                    crate::warp::ScatteredWarp::new(c.a.clone(), c.b.clone(), method)?;
-                    (
-                        MorphMap::Scattered {
-                            a: c.a,
-                            b: c.b,
-                            method,
-                            step: options.step,
-                        },
-                        true,
-                    )
+                    // Both directions are fitted by the frames; checked now.
+                    let m = crate::warp::ScatteredMorph::new(c.a, c.b, method, options.step)?;
+                    (Box::new(m), true)
                 }
                 None => {
                     let mesh = c.morph_mesh()?;
@@ -295,7 +317,7 @@ pub fn morph_map(
                             second: "B",
                         });
                     }
-                    (MorphMap::Mesh(mesh), border)
+                    (Box::new(mesh), border)
                 }
             }
         }

@@ -7,11 +7,11 @@ use warpmorph_core::error::{Error, Invalid};
 use warpmorph_core::geom::Grid;
 use warpmorph_core::geom::Point;
 use warpmorph_core::mesh::{Correspondence, Mesh};
-use warpmorph_core::morph::{Morph, MorphMap, MorphSettings};
+use warpmorph_core::morph::{Morph, MorphGeometry, MorphSettings};
 use warpmorph_core::records::grid::{edited_grid_text, GridFile};
 use warpmorph_core::records::lines::{edited_lines_text, LineFile, Segment};
 use warpmorph_core::records::points::{edited_text, Edited, PointFile};
-use warpmorph_core::warp::lines::LineParams;
+use warpmorph_core::warp::lines::{LineParams, LinesMorph};
 use warpmorph_core::warp::spline::{sampled_mesh, subdivisions, GRID_MESH_TOLERANCE};
 use warpmorph_io::image::{encode, Encoding, Loaded};
 
@@ -396,26 +396,22 @@ impl Session {
         }
         let in_alpha = self.a.has_alpha || self.b.has_alpha;
         let (w, h) = self.size();
-        let (map, alpha) = match self.kind {
+        let (map, alpha): (Box<dyn MorphGeometry>, bool) = match self.kind {
             Kind::Points => {
                 let mesh = self.correspondence(pairs)?.morph_mesh()?;
-                (MorphMap::Mesh(mesh), in_alpha)
+                (Box::new(mesh), in_alpha)
             }
             Kind::Grid { .. } => {
                 let (ga, gb) = self.grids(pairs)?;
                 let covers = ga.on_border(w, h) && gb.on_border(w, h);
                 let sub = subdivisions(&ga, &gb, GRID_MESH_TOLERANCE);
-                (
-                    MorphMap::Mesh(sampled_mesh(&ga, &gb, sub)),
-                    in_alpha || !covers,
-                )
+                (Box::new(sampled_mesh(&ga, &gb, sub)), in_alpha || !covers)
             }
             Kind::Lines => {
                 let (a, b) = self.segments(pairs)?;
-                let params = LineParams::default();
-                warpmorph_core::warp::lines::check_lines(&a, &b, &params)
+                let lines = LinesMorph::new(a, b, LineParams::default())
                     .map_err(|e| Invalid::Combination(e.to_string()))?;
-                (MorphMap::Lines { a, b, params }, in_alpha)
+                (Box::new(lines), in_alpha)
             }
         };
         let morph = Morph::new(
@@ -425,7 +421,7 @@ impl Session {
             MorphSettings::default(),
         )
         .map_err(|e| Invalid::Combination(e.to_string()))?;
-        let frame = warpmorph_core::map::Timed::at(&morph, t);
+        let frame = morph.at(t)?;
         encode(&frame, Encoding::png(alpha))
             .map_err(|e| Invalid::Combination(format!("the frame cannot be encoded: {e}")).into())
     }

@@ -2,9 +2,11 @@
 //! (Middlebury colour wheel), `.flo` files, forward-backward consistency.
 
 mod dis;
+mod morph;
 mod plane;
 
 pub use dis::{dis_flow, dis_flow_both, FlowSettings, Pyramid};
+pub use morph::FlowMorph;
 pub use plane::Plane;
 
 use image::RgbaImage;
@@ -37,6 +39,16 @@ pub enum FlowError {
     /// Too small to hold a patch.
     #[error("the images are {}x{}: optical flow needs at least 8x8 pixels", .0.0, .0.1)]
     TooSmall((u32, u32)),
+    /// A field whose components do not fill its size.
+    #[error("a flow field of {w}x{h} needs {} components a direction, found {len}", w * h)]
+    Field {
+        /// Its width.
+        w: usize,
+        /// Its height.
+        h: usize,
+        /// Components it has (the fewer of the two directions).
+        len: usize,
+    },
 }
 
 impl Flow {

@@ -239,6 +239,43 @@ fn check_lengths(a: &[Point], b: &[Point]) -> Result<(), MeshError> {
     Ok(())
 }
 
+/// A triangle mesh morphs piecewise affinely: at time t both images are drawn through the mesh
+/// at [`Mesh::points_at`], A reading at `points_a` and B at `points_b`, in one pass.
+impl crate::morph::MorphGeometry for Mesh {
+    fn kind(&self) -> &'static str {
+        "triangles"
+    }
+
+    fn plan(
+        &self,
+        t: f64,
+        _size: (u32, u32),
+        _need: crate::morph::Need,
+    ) -> Result<crate::raster::PairPlan<'_>, crate::map::MapError> {
+        use std::borrow::Cow;
+        Ok(crate::raster::PairPlan::Shared {
+            dst: Cow::Owned(self.points_at(t)),
+            triangles: Cow::Borrowed(&self.triangles),
+            lattice: None,
+            src_a: Cow::Borrowed(&self.points_a),
+            src_b: Cow::Borrowed(&self.points_b),
+        })
+    }
+
+    /// The ends are the inputs themselves when the mesh holds the frame's corners (as with
+    /// border points): drawn through a mesh that folds over, the identity would leave the folded
+    /// triangles' gaps.
+    fn ends_are_inputs(&self, (w, h): (u32, u32)) -> (bool, bool) {
+        let (w, h) = (w as f64 - 1.0, h as f64 - 1.0);
+        let framed = |pts: &[Point]| {
+            [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
+                .iter()
+                .all(|&(x, y)| pts.contains(&Point::new(x, y)))
+        };
+        (framed(&self.points_a), framed(&self.points_b))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

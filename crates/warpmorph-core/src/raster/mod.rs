@@ -17,10 +17,12 @@ mod lattice;
 mod listed;
 mod mesh_driver;
 mod painter;
+mod pair;
 mod rasterize;
 mod sample;
 mod srgb;
 
+pub use pair::{draw_pair, Drawing, PairPlan};
 pub use sample::{EdgeMode, Filter};
 
 /// An sRGB-encoded value in [0, 1] to linear light.

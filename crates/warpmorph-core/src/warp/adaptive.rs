@@ -45,6 +45,12 @@ pub trait Field: Sync {
     fn eval(&self, p: Point) -> Point;
 }
 
+impl<F: Field + ?Sized> Field for &F {
+    fn eval(&self, p: Point) -> Point {
+        (**self).eval(p)
+    }
+}
+
 impl Field for ScatteredMap {
     fn eval(&self, p: Point) -> Point {
         ScatteredMap::eval(self, p)

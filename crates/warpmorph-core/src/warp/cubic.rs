@@ -47,8 +47,8 @@ fn catmull_rom(t: f64) -> [f64; 4] {
 
 /// A field's exact values on a node lattice, read at every pixel of a target (see the module
 /// documentation).
-pub struct CubicField<'a> {
-    field: &'a dyn Field,
+pub struct CubicField<F> {
+    field: F,
     /// Target size, pixels.
     size: (usize, usize),
     /// Nodes per lattice row.
@@ -62,11 +62,11 @@ pub struct CubicField<'a> {
     coarse: Vec<[f64; 4]>,
 }
 
-impl<'a> CubicField<'a> {
+impl<F: Field> CubicField<F> {
     /// The lattice of `field` over a `width` x `height` target, nodes every `step` pixels
     /// ([`STEP`] or [`SMOOTH_STEP`]; evaluated in parallel, the same values whatever the thread
     /// count).
-    pub fn new(field: &'a dyn Field, (width, height): (u32, u32), step: usize) -> CubicField<'a> {
+    pub fn new(field: F, (width, height): (u32, u32), step: usize) -> CubicField<F> {
         assert!(step >= 1, "a node spacing of at least one pixel");
         let (w, h) = (width.max(1) as usize, height.max(1) as usize);
         // The coarse stencil of the last pixel reaches node 2·((w - 1) / 8) + 6 <= (w - 1) / 4 + 6.
@@ -186,7 +186,7 @@ struct Scratch {
     estimate: Vec<f64>,
 }
 
-impl DenseMap for CubicField<'_> {
+impl<F: Field> DenseMap for CubicField<F> {
     fn fill_rows(&self, width: usize, y0: usize, rows: usize, xs: &mut [f32], ys: &mut [f32]) {
         assert_eq!(width, self.size.0, "a dense field is made for one width");
         let mut scratch = Scratch::default();
@@ -220,7 +220,11 @@ mod tests {
     use crate::warp::scattered::{Scattered, ScatteredMap};
 
     /// The dense positions of `f` over a `w` x `h` target, in bands of `band` rows.
-    fn positions(f: &CubicField, (w, h): (usize, usize), band: usize) -> Vec<(f32, f32)> {
+    fn positions<F: Field>(
+        f: &CubicField<F>,
+        (w, h): (usize, usize),
+        band: usize,
+    ) -> Vec<(f32, f32)> {
         let mut out = Vec::new();
         for y0 in (0..h).step_by(band) {
             let n = band.min(h - y0);

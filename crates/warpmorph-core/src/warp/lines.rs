@@ -305,6 +305,73 @@ pub fn check_lines(
     Ok(())
 }
 
+/// The Beier–Neely morph of feature lines: `a[i]` in A is `b[i]` in B; in between, the lines
+/// move by their midpoints, lengths and angles ([`lines_at`]), and both sides are drawn on one
+/// adaptive mesh, within [`FIELD_TOLERANCE`] of their exact fields.
+#[derive(Clone, Debug)]
+pub struct LinesMorph {
+    a: Vec<Segment>,
+    b: Vec<Segment>,
+    params: LineParams,
+}
+
+impl LinesMorph {
+    /// The morph of lines `a` into lines `b` (one count) with the weights `params`.
+    ///
+    /// ```
+    /// use warpmorph_core::geom::{Point, Segment};
+    /// use warpmorph_core::warp::lines::{LineParams, LinesMorph};
+    /// let a = vec![Segment::new(Point::new(2.0, 2.0), Point::new(8.0, 2.0))];
+    /// let b = vec![Segment::new(Point::new(2.0, 4.0), Point::new(8.0, 4.0))];
+    /// assert!(LinesMorph::new(a.clone(), b, LineParams::default()).is_ok());
+    /// assert!(LinesMorph::new(a, Vec::new(), LineParams::default()).is_err());
+    /// ```
+    pub fn new(
+        a: Vec<Segment>,
+        b: Vec<Segment>,
+        params: LineParams,
+    ) -> Result<LinesMorph, LinesWarpError> {
+        check_lines(&a, &b, &params)?;
+        Ok(LinesMorph { a, b, params })
+    }
+}
+
+impl crate::morph::MorphGeometry for LinesMorph {
+    fn kind(&self) -> &'static str {
+        "lines"
+    }
+
+    fn plan(
+        &self,
+        t: f64,
+        size: (u32, u32),
+        need: crate::morph::Need,
+    ) -> Result<crate::raster::PairPlan<'_>, MapError> {
+        use std::borrow::Cow;
+        let dst = lines_at(&self.a, &self.b, t);
+        let fa = need.a.then(|| LineField::new(&dst, &self.a, self.params));
+        let fb = need.b.then(|| LineField::new(&dst, &self.b, self.params));
+        let fields: Vec<&LineField> = [fa.as_ref(), fb.as_ref()].into_iter().flatten().collect();
+        let mut plans = line_plans(&fields, size).into_iter();
+        let mut take =
+            |f: &Option<LineField>| f.as_ref().and_then(|_| plans.next()).unwrap_or_default();
+        let (mut sa, mut sb) = (take(&fa), take(&fb));
+        // Both plans share one mesh; the one that was made carries it.
+        let shared = if sa.dst.is_empty() { &mut sb } else { &mut sa };
+        let (dst, triangles) = (
+            std::mem::take(&mut shared.dst),
+            std::mem::take(&mut shared.triangles),
+        );
+        Ok(crate::raster::PairPlan::Shared {
+            dst: Cow::Owned(dst),
+            triangles: Cow::Owned(triangles),
+            lattice: None,
+            src_a: Cow::Owned(sa.src),
+            src_b: Cow::Owned(sb.src),
+        })
+    }
+}
+
 /// A feature-line warp: the image moves so that each `from` line lands on its `to` line.
 #[derive(Clone, Debug)]
 pub struct LinesWarp {

@@ -12,5 +12,5 @@ pub mod spline;
 pub mod tps;
 
 pub use piecewise::PiecewiseAffine;
-pub use scattered::{Scattered, ScatteredError, ScatteredMap, ScatteredWarp};
+pub use scattered::{Scattered, ScatteredError, ScatteredMap, ScatteredMorph, ScatteredWarp};
 pub use spline::{SplineSurface, SplineWarp};

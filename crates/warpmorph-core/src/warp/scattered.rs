@@ -235,6 +235,105 @@ impl Timed for ScatteredWarp {
     }
 }
 
+/// The morph of two point sets by a scattered-point interpolation: at time t the points are
+/// P(t) = (1 - t)·a + t·b, and each side is drawn through the map fitted from P(t) back onto its
+/// own points: a dense field within [`super::adaptive::FIELD_TOLERANCE`] of the exact one, or
+/// sampled on nodes `step` pixels apart when a step is given.
+#[derive(Clone, Debug)]
+pub struct ScatteredMorph {
+    a: Vec<Point>,
+    b: Vec<Point>,
+    method: Scattered,
+    step: Option<usize>,
+}
+
+impl ScatteredMorph {
+    /// The morph of `a` (in A) into `b` (the same points in B) by `method`; both directions
+    /// are fitted here, so points that cannot be fitted are refused now.
+    ///
+    /// ```
+    /// use warpmorph_core::geom::Point;
+    /// use warpmorph_core::warp::{Scattered, ScatteredMorph};
+    /// let a = vec![Point::new(0.0, 0.0), Point::new(9.0, 0.0), Point::new(0.0, 9.0), Point::new(9.0, 9.0)];
+    /// let b = vec![Point::new(1.0, 0.0), Point::new(9.0, 1.0), Point::new(0.0, 8.0), Point::new(8.0, 8.0)];
+    /// assert!(ScatteredMorph::new(a.clone(), b, Scattered::Tps { smooth: 0.0 }, None).is_ok());
+    /// assert!(ScatteredMorph::new(a, Vec::new(), Scattered::Tps { smooth: 0.0 }, None).is_err());
+    /// ```
+    pub fn new(
+        a: Vec<Point>,
+        b: Vec<Point>,
+        method: Scattered,
+        step: Option<usize>,
+    ) -> Result<ScatteredMorph, ScatteredError> {
+        ScatteredWarp::new(a.clone(), b.clone(), method)?;
+        Ok(ScatteredMorph { a, b, method, step })
+    }
+}
+
+impl crate::morph::MorphGeometry for ScatteredMorph {
+    fn kind(&self) -> &'static str {
+        match self.method {
+            Scattered::Tps { .. } => "tps",
+            Scattered::Mls { .. } => "mls",
+        }
+    }
+
+    fn plan(
+        &self,
+        t: f64,
+        size: (u32, u32),
+        need: crate::morph::Need,
+    ) -> Result<crate::raster::PairPlan<'_>, MapError> {
+        use crate::raster::{Drawing, PairPlan};
+        use std::borrow::Cow;
+        let (a, b, method) = (&self.a, &self.b, self.method);
+        let dst: Vec<Point> = a.iter().zip(b).map(|(p, q)| p.lerp(*q, t)).collect();
+        if self.step.is_none() {
+            // Each field read at every pixel, within FIELD_TOLERANCE of the exact one.
+            let fa = need.a.then(|| ScatteredMap::fit(method, &dst, a).ok());
+            let fb = need.b.then(|| ScatteredMap::fit(method, &dst, b).ok());
+            if !matches!(fa, Some(None)) && !matches!(fb, Some(None)) {
+                let dense = |m: ScatteredMap| -> Drawing<'static> {
+                    Drawing::Dense(Box::new(super::cubic::CubicField::new(
+                        m,
+                        size,
+                        method.dense_step(),
+                    )))
+                };
+                return Ok(PairPlan::Apart {
+                    a: fa.flatten().map(dense),
+                    b: fb.flatten().map(dense),
+                    seen: None,
+                });
+            }
+        }
+        let nodes = ImageMesh::new(
+            size.0 as usize,
+            size.1 as usize,
+            self.step.unwrap_or(method.default_step()),
+        );
+        let field = |src: &[Point]| -> Vec<Point> {
+            // A fit can only fail where P(t) degenerates (all points on a line): hold still
+            // there.
+            let map = ScatteredMap::fit(method, &dst, src).ok();
+            nodes
+                .points
+                .par_iter()
+                .map(|&p| map.as_ref().map_or(p, |m| m.eval(p)))
+                .collect()
+        };
+        let src_a = if need.a { field(a) } else { Vec::new() };
+        let src_b = if need.b { field(b) } else { Vec::new() };
+        Ok(PairPlan::Shared {
+            lattice: Some((nodes.cols, nodes.rows)),
+            dst: Cow::Owned(nodes.points),
+            triangles: Cow::Owned(nodes.triangles),
+            src_a: Cow::Owned(src_a),
+            src_b: Cow::Owned(src_b),
+        })
+    }
+}
+
 impl FromStr for Scattered {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
