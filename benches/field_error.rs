@@ -10,6 +10,7 @@
 mod fields;
 
 use warpmorph_core::geom::Point;
+use warpmorph_core::map::DenseMap;
 use warpmorph_core::map::{interpolation_error, pixel_errors};
 use warpmorph_core::mesh::border_points;
 use warpmorph_core::records::lines::{LineFile, Segment};
@@ -19,7 +20,6 @@ use warpmorph_core::warp::cubic::CubicField;
 use warpmorph_core::warp::lines::{line_plans, lines_at, LineField, LineParams};
 use warpmorph_core::warp::mls::MlsKind;
 use warpmorph_core::warp::scattered::{field_plan, Scattered, ScatteredMap};
-use warpmorph_core::DenseMap;
 use warpmorph_io::ReadRecord;
 
 fn main() {
@@ -48,12 +48,12 @@ fn main() {
             } else {
                 field_plan(&exact, (512, 512), step)
             };
-            let mesh_max = interpolation_error(&plan.dst, &plan.src, &plan.triangles, |p| {
+            let mesh_max = interpolation_error(plan.dst(), plan.src(), plan.triangles(), |p| {
                 Some(exact.eval(p))
             });
             // Every pixel: the drawn position (linear in its triangle) against the exact one.
             let mut e: Vec<f64> =
-                pixel_errors((512, 512), &plan.dst, &plan.src, &plan.triangles, |p| {
+                pixel_errors((512, 512), plan.dst(), plan.src(), plan.triangles(), |p| {
                     exact.eval(p)
                 })
                 .into_iter()
@@ -63,7 +63,7 @@ fn main() {
             println!(
                 "{m} {}: {} nodes, mesh bound {mesh_max:.3} px; pixels max {:.3}, 99.9% {:.3}, 99% {:.3}, mean {:.4}",
                 if step == 0 { "quadtree".to_string() } else { format!("step {step:2}") },
-                plan.dst.len(),
+                plan.dst().len(),
                 e[e.len() - 1],
                 e[e.len() * 999 / 1000],
                 e[e.len() * 99 / 100],
@@ -136,16 +136,16 @@ fn line_error(field: &LineField, size: (u32, u32)) -> (usize, f64, f64) {
     let plan = line_plans(&[field], size).remove(0);
     let mut e: Vec<f64> = pixel_errors(
         (size.0 as usize, size.1 as usize),
-        &plan.dst,
-        &plan.src,
-        &plan.triangles,
+        plan.dst(),
+        plan.src(),
+        plan.triangles(),
         |p| field.eval(p),
     )
     .into_iter()
     .flatten()
     .collect();
     e.sort_by(f64::total_cmp);
-    (plan.dst.len(), e[e.len() - 1], e[e.len() * 999 / 1000])
+    (plan.dst().len(), e[e.len() - 1], e[e.len() * 999 / 1000])
 }
 
 fn lines(root: &std::path::Path) {

@@ -71,15 +71,16 @@ fn dense_warps(c: &mut Criterion) {
     let mut g = c.benchmark_group("warp_1024px_1t");
     g.sample_size(10).measurement_time(Duration::from_secs(4));
 
-    let rest = Grid::regular(size, size, 9, 9);
-    let mut moved = rest.clone();
+    let rest = Grid::regular(size, size, 9, 9).unwrap();
+    let mut points = rest.points().to_vec();
     for j in 1..8 {
         for i in 1..8 {
-            let p = moved.points[j * 9 + i];
-            moved.points[j * 9 + i] =
+            let p = points[j * 9 + i];
+            points[j * 9 + i] =
                 Point::new(p.x + 20.0 * (j as f64).sin(), p.y + 15.0 * (i as f64).cos());
         }
     }
+    let moved = Grid::new(9, 9, points).unwrap();
     // The image is decoded from a file without alpha, as `warpmorph warp` knows: the engine
     // need not scan it.
     let settings = WarpSettings::default();
@@ -233,7 +234,7 @@ fn dense_warps(c: &mut Criterion) {
         &warpmorph_core::map::PlanRequest::same_size(size, size),
     )
     .unwrap();
-    eprintln!("ffd bench: mesh of {} nodes", plan.dst.len());
+    eprintln!("ffd bench: mesh of {} nodes", plan.dst().len());
     g.bench_function("ffd_5x5_end_to_end", |b| {
         b.iter(|| pool.install(|| warp_into(&ffd, &settings)))
     });
@@ -426,7 +427,10 @@ fn physics(c: &mut Criterion) {
     let pose_frame = |mesh: &BodyMesh, sheet: &Rubber| {
         let pose = sheet.solve(&moved);
         let carry = Carry::new(mesh.points.clone(), pose.points, mesh.triangles.clone());
-        let plan = carry.plan(&PlanRequest::same_size(1024, 1024)).unwrap();
+        let plan = carry
+            .unwrap()
+            .plan(&PlanRequest::same_size(1024, 1024))
+            .unwrap();
         let mut out = image::RgbaImage::new(1024, 1024);
         warpmorph_core::raster::draw(&source, &plan, Default::default(), &mut out);
         out
@@ -465,7 +469,7 @@ fn physics(c: &mut Criterion) {
         eprintln!(
             "simulate: {} vertices, {} constraints",
             mesh.points.len(),
-            sim.links.len()
+            sim.links().len()
         );
         g.bench_function("simulate_frame_20k_constraints_10_substeps", |b| {
             b.iter(|| sim.step().unwrap())

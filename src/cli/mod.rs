@@ -26,7 +26,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use warpmorph_core::Warning;
+use warpmorph_core::error::Warning;
 use warpmorph_io::animated::gif::{GifOptions, GifPalette};
 use warpmorph_io::animated::sheet::SheetSpec;
 use warpmorph_io::animated::video::VideoSpec;
@@ -588,10 +588,10 @@ pub fn run_job<T: Send>(
 
 /// Whether `e` is a point outside a lattice.
 fn outside_lattice(e: &warpmorph_core::Error) -> bool {
-    fn map(m: &warpmorph_core::MapError) -> bool {
+    fn map(m: &warpmorph_core::map::MapError) -> bool {
         match m {
-            warpmorph_core::MapError::InChain { source, .. } => map(source),
-            warpmorph_core::MapError::Outside { domain, .. } => {
+            warpmorph_core::map::MapError::InChain { source, .. } => map(source),
+            warpmorph_core::map::MapError::Outside { domain, .. } => {
                 *domain == warpmorph_core::deform::lattice::OUTSIDE_LATTICE
             }
             _ => false,
@@ -619,7 +619,7 @@ fn flag_of(what: &str) -> Option<&'static str> {
 /// A library error in the command line's terms: the flags it is about, and the hints that go
 /// with it.
 pub fn explain(e: warpmorph_core::Error) -> anyhow::Error {
-    use warpmorph_core::{Error, Invalid};
+    use warpmorph_core::error::{Error, Invalid};
     match &e {
         Error::Invalid(Invalid::ImageSizes { .. }) => anyhow::anyhow!("{e} (--resize)"),
         Error::Invalid(Invalid::Number {

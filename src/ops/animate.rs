@@ -2,7 +2,8 @@
 
 use super::{write_frames, Done, Report};
 use std::path::{Path, PathBuf};
-use warpmorph_anim::{compile_file, Compiled, Kind, Renderer, SceneGraph};
+use warpmorph_anim::scene::Kind;
+use warpmorph_anim::{compile_file, Compiled, Renderer, SceneGraph};
 use warpmorph_core::error::{Error, Invalid};
 use warpmorph_io::sequence::{Frame, Sequence};
 
@@ -48,7 +49,9 @@ pub struct LoadedScene {
 pub fn load_scene(script: &Path, report: &dyn Report) -> Result<LoadedScene, Error> {
     let compiled = compile_file(script)?;
     for w in &compiled.warnings {
-        report.warn(&warpmorph_core::Warning::Note(format!("{w} (not drawn)")));
+        report.warn(&warpmorph_core::error::Warning::Note(format!(
+            "{w} (not drawn)"
+        )));
     }
     let graph = SceneGraph::build(&compiled.scene, &compiled.lines);
     Ok(LoadedScene { compiled, graph })

@@ -126,8 +126,13 @@ fn build_chain(
                 let [x0, y0, sx, sy, tx, ty] = f.frame;
                 let frame = Frame::new(Point::new(x0, y0), Vec2::new(sx, sy), Vec2::new(tx, ty))
                     .map_err(|x| e(x.into()))?;
-                let ffd = Ffd::new(frame, g.grid.cols - 1, g.grid.rows - 1, g.grid.points)
-                    .map_err(|x| e(x.into()))?;
+                let ffd = Ffd::new(
+                    frame,
+                    g.grid.cols() - 1,
+                    g.grid.rows() - 1,
+                    g.grid.into_points(),
+                )
+                .map_err(|x| e(x.into()))?;
                 if f.inner {
                     match last_ffd.take() {
                         Some((k, parent)) => last_ffd = Some((k, parent.with_child(ffd))),
@@ -150,7 +155,7 @@ fn build_chain(
             DeformerSpec::Lattice { rest, moved } => {
                 let (r, m) = (GridFile::read(rest)?, GridFile::read(moved)?);
                 r.check_same_size(&m)?;
-                chain.push(Box::new(Lattice::new(r.grid, m.grid)));
+                chain.push(Box::new(Lattice::new(r.grid, m.grid)?));
             }
             DeformerSpec::Polyline { rest, moved } => {
                 let (r, m) = (PointFile::read(rest)?, PointFile::read(moved)?);
@@ -266,7 +271,7 @@ pub fn deform(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
     if folds > 0 {
         report.warn(&Warning::FoldedTriangles {
             count: folds,
-            total: plan.triangles.len(),
+            total: plan.triangles().len(),
             remedy: "for a pull: a larger range, a smaller displacement or power 1 softens it",
         });
     }

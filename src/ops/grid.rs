@@ -17,7 +17,7 @@ pub fn write_grid(image: &Path, cols: usize, rows: usize, output: &Path) -> Resu
         ))
         .into());
     }
-    let g = Grid::regular(w, h, cols, rows);
+    let g = Grid::regular(w, h, cols, rows)?;
     warpmorph_io::atomic::write_atomic(output, grid_text(&g).as_bytes()).map_err(|e| {
         warpmorph_io::image::ImageIoError::Write {
             file: warpmorph_core::fmt::display_name(output),

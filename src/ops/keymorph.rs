@@ -156,20 +156,16 @@ pub fn key_morph(job: &KeyMorphJob, report: &dyn Report) -> Result<Done, Error> 
                 .iter()
                 .zip(files.windows(2))
                 .map(|(c, f)| {
-                    let mesh = Mesh {
-                        points_a: c.a.clone(),
-                        points_b: c.b.clone(),
-                        triangles: triangles.clone(),
-                    };
+                    let mesh = Mesh::new(c.a.clone(), c.b.clone(), triangles.clone())?;
                     for points in c.fold_overs(&mesh) {
                         report.warn(&Warning::Note(format!(
                             "the triangle of {points} turns over between {} and {} (a fold-over: the warp overlaps itself there)",
                             f[0].name, f[1].name
                         )));
                     }
-                    Box::new(mesh) as Box<dyn MorphGeometry>
+                    Ok(Box::new(mesh) as Box<dyn MorphGeometry>)
                 })
-                .collect()
+                .collect::<Result<_, Error>>()?
         }
     };
     let covers = scattered.is_some() || job.border;

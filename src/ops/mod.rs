@@ -33,7 +33,7 @@ pub use simulate::{simulate, SimulateJob};
 pub use tween::{align, tween, AlignJob, TweenJob};
 pub use warp::{warp, WarpJob};
 pub use warpmorph_core::method::{Inputs, Method, MethodOptions};
-pub use warpmorph_core::{Report, Silent};
+pub use warpmorph_core::report::{Report, Silent};
 pub use warpmorph_io::image::Loaded;
 pub use warpmorph_io::inputs::{Correspond, Resize};
 

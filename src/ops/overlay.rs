@@ -97,8 +97,8 @@ fn points_overlay(
     };
     let (out, unnumbered) = draw_overlay(
         &img.image,
-        &mesh.points_a,
-        &mesh.triangles,
+        mesh.points_a(),
+        mesh.triangles(),
         labelled,
         &folds,
         job.labels,

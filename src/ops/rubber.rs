@@ -144,7 +144,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
                 mesh.points.clone(),
                 poser.pose(&mesh, &handles_at(t))?,
                 mesh.triangles.clone(),
-            ))
+            )?)
         };
         let full = carry(1.0)?;
         if full.flipped() > 0 && !still {
@@ -205,7 +205,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
             mesh.points.clone(),
             poser.pose(&mesh, &handles_at(t))?,
             mesh.triangles.clone(),
-        );
+        )?;
         let plan = carry.plan(&request)?;
         let mut out = RgbaImage::new(w, h);
         draw(&source, &plan, sampling, &mut out);

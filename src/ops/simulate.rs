@@ -173,7 +173,7 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
     for _ in 0..last {
         sim.step()
             .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
-        states.push(sim.x.clone());
+        states.push(sim.positions().to_vec());
     }
     let pad = job.pad as f64;
     let (cw, ch) = (w + 2 * job.pad, h + 2 * job.pad);
@@ -197,11 +197,10 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
                     mesh.points.clone(),
                     states[k].clone(),
                     mesh.triangles.clone(),
-                );
-                let mut plan = carry.plan(&PlanRequest::same_size(w, h))?;
-                for p in &mut plan.dst {
-                    *p += shift;
-                }
+                )?;
+                let plan = carry
+                    .plan(&PlanRequest::same_size(w, h))?
+                    .map_positions(|p| p + shift, |p| p);
                 draw(&source, &plan, sampling, &mut out);
                 Ok(out.into())
             })
@@ -223,7 +222,7 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
                         mesh.points.clone(),
                         states[k].clone(),
                         mesh.triangles.clone(),
-                    );
+                    )?;
                     deform_drawing(&d, &carry, job.tolerance)
                         .map_err(|e| Error::from(e).within(name.clone()))?
                 };

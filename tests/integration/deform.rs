@@ -141,7 +141,8 @@ fn sample_lattice_and_ffd_match_their_golden_images() {
     let lat = Lattice::new(
         grid("astronaut-lattice.txt"),
         grid("astronaut-lattice-moved.txt"),
-    );
+    )
+    .unwrap();
     let frame = Frame::new(
         Point::new(150.0, 10.0),
         Vec2::new(160.0, 0.0),
@@ -149,7 +150,7 @@ fn sample_lattice_and_ffd_match_their_golden_images() {
     )
     .unwrap();
     let g = grid("astronaut-ffd.txt");
-    let ffd = Ffd::new(frame, g.cols - 1, g.rows - 1, g.points).unwrap();
+    let ffd = Ffd::new(frame, g.cols() - 1, g.rows() - 1, g.points().to_vec()).unwrap();
     let maps: [(&str, Box<dyn Map>); 2] = [
         ("deform_lattice", Box::new(lat)),
         ("deform_ffd", Box::new(ffd)),

@@ -47,8 +47,8 @@ fn sample_points() -> (Vec<Point>, Vec<Point>) {
 #[test]
 fn identity_grids_and_equal_point_sets_return_the_input_bit_for_bit() {
     let img = pattern(90, 70, true);
-    let g = Grid::regular(90, 70, 5, 4);
-    let mesh = sampled_mesh(&g, &g, 6);
+    let g = Grid::regular(90, 70, 5, 4).unwrap();
+    let mesh = sampled_mesh(&g, &g, 6).unwrap();
     let s = WarpSettings::default();
     assert!(warp_image(&img, &PiecewiseAffine::new(mesh), &s).unwrap() == img);
     assert!(warp_image(&img, &SplineWarp::new(g.clone(), g).unwrap(), &s).unwrap() == img);
@@ -71,7 +71,7 @@ fn coarse_fields_stay_close_to_the_exact_map() {
         let exact = ScatteredMap::fit(m, &mid, &a).unwrap();
         let plan = field_plan(&exact, (512, 512), step);
         // Measured on the drawn mesh itself: its triangles' edge midpoints and centroids.
-        let worst = interpolation_error(&plan.dst, &plan.src, &plan.triangles, |p| {
+        let worst = interpolation_error(plan.dst(), plan.src(), plan.triangles(), |p| {
             Some(exact.eval(p))
         });
         println!("{m}: largest position error at step {step}: {worst:.4} px");
@@ -125,7 +125,7 @@ fn morph_ends_are_the_inputs_for_every_method() {
         })
         .collect();
     let (ga, gb) = (grid("astronaut-grid.txt"), grid("cat-grid.txt"));
-    maps.push(Box::new(sampled_mesh(&ga, &gb, 8)));
+    maps.push(Box::new(sampled_mesh(&ga, &gb, 8).unwrap()));
     for map in maps {
         let m = Morph::new(a.clone(), b.clone(), map, MorphSettings::default()).unwrap();
         assert!(m.at(0.0).unwrap() == a);
@@ -147,15 +147,15 @@ fn the_rendered_mesh_warp_follows_the_spline_within_a_tenth_of_a_pixel() {
     let warp = SplineWarp::new(ga.clone(), gb.clone()).unwrap();
     let plan = warp.plan(&PlanRequest::same_size(512, 512)).unwrap();
     let sub = warpmorph_core::warp::spline::subdivisions(&ga, &gb, GRID_MESH_TOLERANCE);
-    let nu = (ga.cols - 1) * sub + 1;
-    let params: Vec<Point> = (0..plan.dst.len())
+    let nu = (ga.cols() - 1) * sub + 1;
+    let params: Vec<Point> = (0..plan.dst().len())
         .map(|k| Point::new((k % nu) as f64 / sub as f64, (k / nu) as f64 / sub as f64))
         .collect();
     for (surface, values) in [
-        (SplineSurface::new(ga), &plan.src),
-        (SplineSurface::new(gb), &plan.dst),
+        (SplineSurface::new(ga), &plan.src()),
+        (SplineSurface::new(gb), &plan.dst()),
     ] {
-        let e = interpolation_error(&params, values, &plan.triangles, |p| {
+        let e = interpolation_error(&params, values, plan.triangles(), |p| {
             Some(surface.eval(p.x, p.y))
         });
         assert!(e <= GRID_MESH_TOLERANCE, "{e}");
@@ -387,9 +387,9 @@ fn adaptive_fields_stay_within_a_tenth_of_a_pixel_everywhere() {
             let plan = adaptive_plans(&[&exact], dst, (512, 512), FIELD_TOLERANCE).remove(0);
             let errors = warpmorph_core::map::pixel_errors(
                 (512, 512),
-                &plan.dst,
-                &plan.src,
-                &plan.triangles,
+                plan.dst(),
+                plan.src(),
+                plan.triangles(),
                 |p| exact.eval(p),
             );
             let seen: Vec<bool> = errors.iter().map(Option::is_some).collect();
@@ -400,7 +400,7 @@ fn adaptive_fields_stay_within_a_tenth_of_a_pixel_everywhere() {
             );
             println!(
                 "{name} {m}: {} nodes, largest error {worst:.4} px",
-                plan.dst.len()
+                plan.dst().len()
             );
             assert!(worst <= FIELD_TOLERANCE, "{name} {m}: {worst} px");
         }

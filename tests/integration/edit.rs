@@ -296,7 +296,7 @@ fn tokens_hosts_origins_paths_and_sizes_are_guarded() {
         body.as_bytes(),
     );
     assert_eq!(foreign.status, 403, "a POST from another origin");
-    let big = vec![b' '; warpmorph_edit::server::MAX_BODY + 10];
+    let big = vec![b' '; warpmorph_edit::MAX_BODY + 10];
     let origin = format!("http://127.0.0.1:{port}");
     let r = http(
         port,

@@ -25,12 +25,8 @@ fn moved(img: &RgbaImage, disp: impl Fn(Point) -> (f64, f64)) -> RgbaImage {
             x
         })
         .collect();
-    let plan = warpmorph_core::map::Plan {
-        dst: mesh.points.clone(),
-        src: from,
-        triangles: mesh.triangles.clone(),
-        lattice: Some((mesh.cols, mesh.rows)),
-    };
+    let plan = warpmorph_core::map::Plan::lattice(mesh.cols, mesh.rows, mesh.points.clone(), from)
+        .unwrap();
     let mut out = RgbaImage::new(w, h);
     let sampling = warpmorph_core::raster::Sampling {
         filter: warpmorph_core::Filter::Bicubic,
@@ -45,13 +41,17 @@ fn moved(img: &RgbaImage, disp: impl Fn(Point) -> (f64, f64)) -> RgbaImage {
 fn epe(f: &Flow, disp: impl Fn(Point) -> (f64, f64)) -> f64 {
     let (mut sum, mut n) = (0.0, 0usize);
     let m = 12.0;
-    for y in 0..f.h {
-        for x in 0..f.w {
+    for y in 0..f.size().1 {
+        for x in 0..f.size().0 {
             let p = Point::new(x as f64, y as f64);
             let (tu, tv) = disp(p);
             let (tx, ty) = (p.x + tu, p.y + tv);
             let inside = |v: f64, n: usize| v >= m && v <= n as f64 - 1.0 - m;
-            if inside(p.x, f.w) && inside(p.y, f.h) && inside(tx, f.w) && inside(ty, f.h) {
+            if inside(p.x, f.size().0)
+                && inside(p.y, f.size().1)
+                && inside(tx, f.size().0)
+                && inside(ty, f.size().1)
+            {
                 let (u, v) = f.at(x, y);
                 sum += ((u as f64 - tu).powi(2) + (v as f64 - tv).powi(2)).sqrt();
                 n += 1;
@@ -124,7 +124,7 @@ fn flow_command_writes_flo_and_picture_and_same_bytes_on_any_thread_count() {
     }
     assert!(outs[0] == outs[1], "bytes depend on the thread count");
     let f = Flow::from_flo(&outs[0].0).unwrap();
-    assert_eq!((f.w, f.h), (512, 512));
+    assert_eq!((f.size().0, f.size().1), (512, 512));
     let (u, v) = f.at(256, 200);
     assert!((u - 3.0).abs() < 0.1 && (v + 2.0).abs() < 0.1, "{u} {v}");
     // Images of different sizes are refused, nothing written.

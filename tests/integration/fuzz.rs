@@ -208,9 +208,12 @@ fn case(kind: usize, input: &[u8]) {
         1 => {
             if let Ok(g) = warpmorph_core::records::grid::GridFile::parse(&text, "fuzz-grid.txt") {
                 use warpmorph_core::Map;
-                let rest = warpmorph_core::geom::Grid::regular(64, 64, g.grid.cols, g.grid.rows);
-                if g.grid.cols * g.grid.rows <= 1024 {
-                    let l = warpmorph_core::deform::Lattice::new(rest.clone(), g.grid.clone());
+                let rest =
+                    warpmorph_core::geom::Grid::regular(64, 64, g.grid.cols(), g.grid.rows())
+                        .unwrap();
+                if g.grid.cols() * g.grid.rows() <= 1024 {
+                    let l =
+                        warpmorph_core::deform::Lattice::new(rest.clone(), g.grid.clone()).unwrap();
                     let _ = l.apply(Point::new(31.5, 20.0));
                     if let Ok(w) = warpmorph_core::warp::SplineWarp::new(rest, g.grid) {
                         let req = warpmorph_core::map::PlanRequest {
@@ -224,7 +227,7 @@ fn case(kind: usize, input: &[u8]) {
                         if let Ok(plan) = w.plan(&req) {
                             let src = image::RgbaImage::new(64, 64);
                             let mut out = image::RgbaImage::new(64, 64);
-                            warpmorph_core::draw(
+                            warpmorph_core::raster::draw(
                                 &warpmorph_core::Source::known_opaque(&src),
                                 &plan,
                                 warpmorph_core::Sampling::default(),

@@ -164,9 +164,9 @@ fn sample_overlay_matches_its_golden_image() {
     let mesh = sample_mesh();
     let (img, unnumbered) = warpmorph_vector::overlay::draw_overlay(
         &image("cat.png"),
-        &mesh.points_b,
-        &mesh.triangles,
-        mesh.points_a.len() - 8,
+        mesh.points_b(),
+        mesh.triangles(),
+        mesh.points_a().len() - 8,
         &[],
         warpmorph_vector::overlay::Labels::Auto,
     );

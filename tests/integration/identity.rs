@@ -7,13 +7,15 @@
 
 use crate::common::{pattern, random_points, Rng};
 use image::RgbaImage;
+use std::borrow::Cow;
 use warpmorph_core::geom::{Grid, Point};
 use warpmorph_core::mesh::{border_points, delaunay};
 use warpmorph_core::morph::{MorphGeometry, MorphSettings};
+use warpmorph_core::raster::{draw_pair, PairPlan};
 use warpmorph_core::warp::mls::MlsKind;
 use warpmorph_core::warp::Scattered;
 use warpmorph_core::warp::ScatteredMorph;
-use warpmorph_core::{draw_blend, BlendSpace, EdgeMode, Filter, Layer, Morph, Sampling, Source};
+use warpmorph_core::{BlendSpace, EdgeMode, Filter, Morph, Sampling, Source};
 
 fn normalised(img: &RgbaImage) -> RgbaImage {
     let mut out = img.clone();
@@ -50,18 +52,16 @@ fn an_image_blended_with_itself_through_identity_maps_is_itself() {
         for filter in [Filter::Nearest, Filter::Bilinear, Filter::Bicubic] {
             for edge in [EdgeMode::Clamp, EdgeMode::Transparent, EdgeMode::Reflect] {
                 for space in [BlendSpace::Srgb, BlendSpace::Linear] {
-                    let layer = Layer {
-                        source: &src,
-                        src: &pts,
-                    };
                     let mut out = RgbaImage::new(w, h);
                     let sampling = Sampling { filter, edge };
-                    let mesh = warpmorph_core::DestMesh {
-                        dst: &pts,
-                        triangles: &tris,
+                    let plan = PairPlan::Shared {
+                        dst: Cow::Borrowed(&pts),
+                        triangles: Cow::Borrowed(&tris),
                         lattice: None,
+                        src_a: Cow::Borrowed(&pts),
+                        src_b: Cow::Borrowed(&pts),
                     };
-                    draw_blend(layer, layer, mesh, (0.5, space), sampling, &mut out);
+                    draw_pair(&src, &src, plan, (0.5, space), sampling, &mut out).unwrap();
                     let want = normalised(&img);
                     assert!(
                         out == want,
@@ -81,7 +81,7 @@ fn morphs_of_an_image_into_itself_are_the_image_at_every_time_and_method() {
     let mut rng = Rng::new(5);
     let mut pts = random_points(&mut rng, 12, w, h, 4.0);
     pts.extend(border_points(w, h));
-    let grid = Grid::regular(w, h, 4, 3);
+    let grid = Grid::regular(w, h, 4, 3).unwrap();
     let mut maps: Vec<(String, Box<dyn MorphGeometry>)> = [
         Scattered::Tps { smooth: 0.0 },
         Scattered::Mls {
@@ -101,7 +101,7 @@ fn morphs_of_an_image_into_itself_are_the_image_at_every_time_and_method() {
     .collect();
     maps.push((
         "grid".into(),
-        Box::new(warpmorph_core::warp::spline::sampled_mesh(&grid, &grid, 5)),
+        Box::new(warpmorph_core::warp::spline::sampled_mesh(&grid, &grid, 5).unwrap()),
     ));
     maps.push((
         "triangles".into(),
@@ -120,10 +120,11 @@ fn morphs_of_an_image_into_itself_are_the_image_at_every_time_and_method() {
 fn a_deformer_that_moves_nothing_noticeable_draws_the_image_unchanged() {
     // A lattice moved by 1e-12 px is not recognised as the identity, so the mesh is sampled.
     let img = pattern(50, 40, true);
-    let rest = Grid::regular(50, 40, 3, 3);
-    let mut moved = rest.clone();
-    moved.points[4] = Point::new(moved.points[4].x + 1e-12, moved.points[4].y);
-    let lattice = warpmorph_core::deform::Lattice::new(rest, moved);
+    let rest = Grid::regular(50, 40, 3, 3).unwrap();
+    let mut points = rest.points().to_vec();
+    points[4] = Point::new(points[4].x + 1e-12, points[4].y);
+    let moved = Grid::new(3, 3, points).unwrap();
+    let lattice = warpmorph_core::deform::Lattice::new(rest, moved).unwrap();
     let out = warpmorph_core::warp_image(&img, &lattice, &Default::default()).unwrap();
     let want = normalised(&img);
     assert!(out == want, "{}", first_difference(&out, &want));

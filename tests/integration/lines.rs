@@ -107,7 +107,7 @@ fn identity_lines_return_the_input_bit_for_bit_through_the_field() {
     let plan = warp
         .plan(&warpmorph_core::map::PlanRequest::same_size(97, 64))
         .unwrap();
-    assert!(plan.dst.len() > 4 && plan.is_identity());
+    assert!(plan.dst().len() > 4 && plan.is_identity());
     let out = warp_image(&img, &warp, &WarpSettings::default()).unwrap();
     assert!(out == img, "identity lines changed the image");
 }
@@ -153,10 +153,13 @@ fn drawn_warp_agrees_with_a_float64_per_pixel_reference() {
     let plan = warp
         .plan(&warpmorph_core::map::PlanRequest::same_size(512, 512))
         .unwrap();
-    let errs =
-        warpmorph_core::map::pixel_errors((512, 512), &plan.dst, &plan.src, &plan.triangles, |p| {
-            warp.inverse().eval(p)
-        });
+    let errs = warpmorph_core::map::pixel_errors(
+        (512, 512),
+        plan.dst(),
+        plan.src(),
+        plan.triangles(),
+        |p| warp.inverse().eval(p),
+    );
     let max = errs.into_iter().flatten().fold(0.0, f64::max);
     assert!(max <= 0.1, "adaptive plan strays {max} px");
 }

@@ -59,10 +59,8 @@ fn end_frames_equal_the_inputs_byte_for_byte() {
 #[test]
 fn a_morph_between_equal_point_sets_is_a_cross_dissolve() {
     let (a, b, mesh) = setup(false);
-    let fixed = Mesh {
-        points_b: mesh.points_a.clone(),
-        ..mesh
-    };
+    let same = mesh.points_a().to_vec();
+    let fixed = mesh.with_points_b(same).unwrap();
     let m = Morph::new(a.clone(), b.clone(), fixed, MorphSettings::default()).unwrap();
     let t = 0.3;
     let f = m.at(t).unwrap();
@@ -95,7 +93,7 @@ fn in_between_points_follow_the_warp_ease() {
     let e = Ease::Smooth;
     let t = 0.2;
     let p = mesh.points_at(e.apply(t));
-    let (a, b) = (mesh.points_a[0], mesh.points_b[0]);
+    let (a, b) = (mesh.points_a()[0], mesh.points_b()[0]);
     let bt = 3.0 * t * t * (1.0 - t) + t * t * t;
     let want = Point::new(a.x + (b.x - a.x) * bt, a.y + (b.y - a.y) * bt);
     assert!(p[0].distance(want) < 1e-12);

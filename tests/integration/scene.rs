@@ -6,9 +6,9 @@ use crate::common::{root, Rng};
 use crate::golden::check_golden;
 use std::path::Path;
 use std::process::Command;
-use warpmorph_anim::{
-    compile_str, compile_str_limited, Compiled, FrameEval, Prop, Renderer, SceneGraph,
-};
+use warpmorph_anim::eval::FrameEval;
+use warpmorph_anim::scene::Prop;
+use warpmorph_anim::{compile_str, compile_str_limited, Compiled, Renderer, SceneGraph};
 use warpmorph_core::geom::Point;
 use warpmorph_core::Ease;
 

@@ -146,7 +146,7 @@ fn morph_frames_are_the_morphs_frames_and_its_ends_the_inputs() {
         },
         max_pixels: warpmorph_io::image::DEFAULT_MAX_PIXELS,
     };
-    let (morph, _) = job.load(&warpmorph_core::Silent).unwrap();
+    let (morph, _) = job.load(&warpmorph_core::report::Silent).unwrap();
     for k in [0, 4] {
         assert!(frame(&c, k) == a, "frame {k} is the astronaut");
     }
@@ -190,7 +190,7 @@ fn morph_by_lines_is_the_line_morph() {
         settings: Default::default(),
         max_pixels: warpmorph_io::image::DEFAULT_MAX_PIXELS,
     };
-    let (morph, _) = job.load(&warpmorph_core::Silent).unwrap();
+    let (morph, _) = job.load(&warpmorph_core::report::Silent).unwrap();
     assert!(
         frame(&c, 2) == morph.at(0.5).unwrap(),
         "frame 2 is the line morph at 0.5"

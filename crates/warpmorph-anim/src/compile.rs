@@ -15,8 +15,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use warpmorph_core::ease::Ease;
 use warpmorph_core::geom::Point;
+use warpmorph_vector::paint::{Paint, StrokeStyle};
 use warpmorph_vector::tween::MotionPath;
-use warpmorph_vector::{Paint, Shape, StrokeStyle, Style, Subpath};
+use warpmorph_vector::{Shape, Style, Subpath};
 
 mod nodes;
 
@@ -27,6 +28,15 @@ pub const MAX_COMMANDS: usize = 1_000_000;
 const MAX_INCLUDE_DEPTH: usize = 16;
 
 /// A script compiled: the scene, the files it read (for errors) and what it warns about.
+///
+/// ```
+/// let script = "canvas 64 32\nframes 11\nshape box rect 0 8 16 16 fill #ff0000\n\
+///               change position box to 56 16 from frame 0 to frame 10\n";
+/// let c = warpmorph_anim::compile_str("box.wm", script, std::path::Path::new(".")).unwrap();
+/// assert_eq!((c.scene.width, c.scene.height), (64, 32));
+/// assert!(c.warnings.is_empty());
+/// assert_eq!(c.lines[0], "box.wm:3");
+/// ```
 #[derive(Clone, Debug)]
 pub struct Compiled {
     /// The scene.
@@ -42,6 +52,13 @@ pub struct Compiled {
 }
 
 /// A script error with the files needed to show it.
+///
+/// ```
+/// let e = warpmorph_anim::compile_str("s.wm", "canvas 8 8\nset position bal 1 2 at frame 0\n", std::path::Path::new("."))
+///     .unwrap_err();
+/// let text = e.to_string();
+/// assert!(text.starts_with("s.wm:2:14: unknown object 'bal'"), "{text}");
+/// ```
 #[derive(Clone, Debug)]
 pub struct ScriptError {
     /// The error.
@@ -135,6 +152,15 @@ fn blocks(file: usize, lines: Vec<Line>) -> Result<Vec<Block>, SceneError> {
 }
 
 /// Compiles the script file at `path` (includes and files relative to it).
+///
+/// ```
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("dot.wm");
+/// std::fs::write(&path, "canvas 16 16\nshape dot circle 8 8 r 4 fill #000000\n").unwrap();
+/// let c = warpmorph_anim::compile_file(&path).unwrap();
+/// assert_eq!(c.scene.objects.len(), 1);
+/// assert!(warpmorph_anim::compile_file(&dir.path().join("missing.wm")).is_err());
+/// ```
 pub fn compile_file(path: &Path) -> Result<Compiled, ScriptError> {
     let mut sources = Sources::default();
     let name = warpmorph_core::fmt::display_name(path);
@@ -166,11 +192,26 @@ pub fn compile_file(path: &Path) -> Result<Compiled, ScriptError> {
 }
 
 /// Compiles script `text` named `name`, with files relative to `dir`.
+///
+/// ```
+/// let script = "canvas 64 32\nframes 11\nshape box rect 0 8 16 16 fill #ff0000\n\
+///               change position box to 56 16 from frame 0 to frame 10\n";
+/// let c = warpmorph_anim::compile_str("box.wm", script, std::path::Path::new(".")).unwrap();
+/// assert_eq!(c.scene.frames, 11);
+/// let e = warpmorph_anim::compile_str("bad.wm", "canvas 64 32\nshape b rect 0 0 4 4 fil red\n", std::path::Path::new("."));
+/// assert!(e.unwrap_err().to_string().contains("bad.wm:2"));
+/// ```
 pub fn compile_str(name: &str, text: &str, dir: &Path) -> Result<Compiled, ScriptError> {
     compile_text(name, text.to_string(), dir, Sources::default())
 }
 
 /// [`compile_str`] allowing at most `max_commands` commands after expansion (tests, services).
+///
+/// ```
+/// let many = "canvas 8 8\nrepeat i 0 100 {\n  shape s{i} rect 0 0 1 1 fill #000000\n}\n";
+/// let e = warpmorph_anim::compile_str_limited("many.wm", many, std::path::Path::new("."), 10);
+/// assert!(e.is_err());
+/// ```
 pub fn compile_str_limited(
     name: &str,
     text: &str,

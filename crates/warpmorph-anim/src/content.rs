@@ -218,12 +218,9 @@ impl SceneDeformer {
     pub fn map_of(&self, points: Vec<Point>) -> Result<Box<dyn Deformer>, String> {
         Ok(match &self.kind {
             DeformKind::Lattice { rest } => {
-                let moved = Grid {
-                    cols: rest.cols,
-                    rows: rest.rows,
-                    points,
-                };
-                Box::new(Lattice::new(rest.clone(), moved))
+                let moved =
+                    Grid::new(rest.cols(), rest.rows(), points).map_err(|e| e.to_string())?;
+                Box::new(Lattice::new(rest.clone(), moved).map_err(|e| e.to_string())?)
             }
             DeformKind::Ffd { frame, l, m } => {
                 Box::new(Ffd::new(*frame, *l, *m, points).map_err(|e| e.to_string())?)
@@ -237,17 +234,23 @@ impl SceneDeformer {
                 } else {
                     sheet.solve(&points).points
                 };
-                Box::new(warpmorph_core::physics::Carry::new(
-                    mesh.points.clone(),
-                    moved,
-                    mesh.triangles.clone(),
-                ))
+                Box::new(
+                    warpmorph_core::physics::Carry::new(
+                        mesh.points.clone(),
+                        moved,
+                        mesh.triangles.clone(),
+                    )
+                    .map_err(|e| e.to_string())?,
+                )
             }
-            DeformKind::Simulate { mesh, .. } => Box::new(warpmorph_core::physics::Carry::new(
-                mesh.points.clone(),
-                points,
-                mesh.triangles.clone(),
-            )),
+            DeformKind::Simulate { mesh, .. } => Box::new(
+                warpmorph_core::physics::Carry::new(
+                    mesh.points.clone(),
+                    points,
+                    mesh.triangles.clone(),
+                )
+                .map_err(|e| e.to_string())?,
+            ),
             DeformKind::Pull { at, range, power } => {
                 let by = Vec2::new(points[0].x, points[0].y);
                 Box::new(Pull::new(*at, by, *range, *power, false).map_err(|e| e.to_string())?)
@@ -385,7 +388,7 @@ pub fn morphed(
     defined: &Arc<RgbaImage>,
     morphs: &[MorphStep],
     frame: f64,
-) -> Result<Arc<RgbaImage>, warpmorph_core::MapError> {
+) -> Result<Arc<RgbaImage>, warpmorph_core::map::MapError> {
     let mut now = defined.clone();
     for m in morphs {
         if frame <= m.a {

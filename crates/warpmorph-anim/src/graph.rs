@@ -66,6 +66,15 @@ pub struct Node {
 }
 
 /// The graph of a scene.
+///
+/// ```
+/// let script = "canvas 64 32\nframes 11\nshape box rect 0 8 16 16 fill #ff0000\n\
+///               change position box to 56 16 from frame 0 to frame 10\n";
+/// let c = warpmorph_anim::compile_str("box.wm", script, std::path::Path::new(".")).unwrap();
+/// let g = warpmorph_anim::SceneGraph::build(&c.scene, &c.lines);
+/// let dot = g.dot();
+/// assert!(dot.starts_with("digraph") && dot.contains("compositor"));
+/// ```
 #[derive(Clone, Debug)]
 pub struct SceneGraph {
     /// The nodes and their data edges (from input to consumer).

@@ -6,7 +6,9 @@
 //! Building and rendering a scene in Rust, without a script:
 //!
 //! ```
-//! use warpmorph_anim::{Event, Kind, Prop, Scene, SceneGraph, Renderer};
+//! use warpmorph_anim::scene::{Kind, Prop};
+//! use warpmorph_anim::track::{Event, Target};
+//! use warpmorph_anim::{Renderer, Scene, SceneGraph};
 //! use warpmorph_core::geom::Point;
 //! use warpmorph_vector::{Shape, Style, Subpath};
 //! use warpmorph_core::Ease;
@@ -22,7 +24,7 @@
 //! let change = Event::Change {
 //!     a: 0.0,
 //!     b: 10.0,
-//!     target: warpmorph_anim::Target::To([56.0, 16.0, 0.0, 0.0]),
+//!     target: Target::To([56.0, 16.0, 0.0, 0.0]),
 //!     ease: Ease::Linear,
 //! };
 //! scene.push(id, Prop::Position, change, (0, 0..0));
@@ -35,24 +37,17 @@
 //! ```
 
 mod compile;
-mod content;
-mod error;
-mod eval;
-mod expr;
-mod graph;
+pub mod content;
+pub mod error;
+pub mod eval;
+pub mod expr;
+pub mod graph;
 mod lex;
-mod render;
-mod scene;
-mod track;
+pub mod render;
+pub mod scene;
+pub mod track;
 
-pub use compile::{
-    compile_file, compile_str, compile_str_limited, Compiled, ScriptError, MAX_COMMANDS,
-};
-pub use content::{morphed, Blend, DeformKind, KeyEvent, MorphStep, SceneDeformer, ShapeKeys};
-pub use error::{SceneError, Sources};
-pub use eval::FrameEval;
-pub use expr::{rand, RefProp};
-pub use graph::{Node, NodeKind, SceneGraph};
-pub use render::{Item, Renderer};
-pub use scene::{local_map, Kind, Object, Prop, Scene, MAX_FRAMES, MAX_SIDE, PROPS};
-pub use track::{Event, Key, Target, Track, Via};
+pub use compile::{compile_file, compile_str, compile_str_limited, Compiled, ScriptError};
+pub use graph::SceneGraph;
+pub use render::Renderer;
+pub use scene::Scene;

@@ -20,7 +20,8 @@ use warpmorph_core::geom::{Affine, Point, Vec2};
 use warpmorph_core::map::{Map, MapError, Plan, PlanRequest};
 use warpmorph_core::raster::{EdgeMode, Filter, Sampling, Source};
 use warpmorph_vector::deform::deform_drawing;
-use warpmorph_vector::{Drawing, ImagePaint, Layer, Paint, Shape, Style, Subpath};
+use warpmorph_vector::paint::{ImagePaint, Paint};
+use warpmorph_vector::{Drawing, Layer, Shape, Style, Subpath};
 
 /// How far (scene units) a deformed outline may stray from the exact deformed shape.
 const SHAPE_TOLERANCE: f64 = 0.05;
@@ -45,6 +46,17 @@ pub enum Item {
 }
 
 /// Renders frames of a compiled scene.
+///
+/// ```
+/// let script = "canvas 64 32\nframes 11\nshape box rect 0 8 16 16 fill #ff0000\n\
+///               change position box to 56 16 from frame 0 to frame 10\n";
+/// let c = warpmorph_anim::compile_str("box.wm", script, std::path::Path::new(".")).unwrap();
+/// let g = warpmorph_anim::SceneGraph::build(&c.scene, &c.lines);
+/// let r = warpmorph_anim::Renderer::new(&c.scene, &g, 1.0, true);
+/// let last = r.frame(10).unwrap();
+/// assert_eq!(last.get_pixel(60, 16).0, [255, 0, 0, 255]);
+/// assert_eq!(last.get_pixel(4, 16).0[3], 0);
+/// ```
 pub struct Renderer<'a> {
     scene: &'a Scene,
     graph: &'a SceneGraph,
@@ -280,7 +292,7 @@ impl<'a> Renderer<'a> {
                     .style
                     .stroke
                     .clone()
-                    .unwrap_or_else(|| warpmorph_vector::StrokeStyle::solid(c, w));
+                    .unwrap_or_else(|| warpmorph_vector::paint::StrokeStyle::solid(c, w));
                 if keyed(Prop::Stroke) {
                     k.paint = Paint::Solid(c);
                 }
@@ -337,7 +349,7 @@ impl<'a> Renderer<'a> {
             from_src = back.then(&to_px);
             src = &small;
         }
-        let mut plan = match chain {
+        let plan = match chain {
             None => {
                 // One pixel beyond the edge, read transparent: anti-aliased edges.
                 let (sw, sh) = (src.width() as f64, src.height() as f64);
@@ -347,12 +359,11 @@ impl<'a> Renderer<'a> {
                     Point::new(sw, sh),
                     Point::new(-1.0, sh),
                 ];
-                Plan {
-                    dst: corners.iter().map(|&c| from_src.apply(c)).collect(),
-                    src: corners.to_vec(),
-                    triangles: vec![[0, 1, 2], [0, 2, 3]],
-                    lattice: None,
-                }
+                Plan::new(
+                    corners.iter().map(|&c| from_src.apply(c)).collect(),
+                    corners.to_vec(),
+                    vec![[0, 1, 2], [0, 2, 3]],
+                )?
             }
             Some(chain) => {
                 let request = PlanRequest {
@@ -362,12 +373,7 @@ impl<'a> Renderer<'a> {
                     step: None,
                 };
                 let p = chain.plan(&request)?;
-                Plan {
-                    dst: p.dst.iter().map(|&q| to_px.apply(q)).collect(),
-                    src: p.src.iter().map(|&q| to_src.apply(q)).collect(),
-                    triangles: p.triangles,
-                    lattice: None,
-                }
+                p.map_positions(|q| to_px.apply(q), |q| to_src.apply(q))
             }
         };
         // The canvas pixels the plan can touch, whole pixels; the plan shifted onto them.
@@ -375,7 +381,7 @@ impl<'a> Renderer<'a> {
             Point::new(f64::INFINITY, f64::INFINITY),
             Point::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
         );
-        for p in plan.dst.iter().filter(|p| p.is_finite()) {
+        for p in plan.dst().iter().filter(|p| p.is_finite()) {
             (lo.x, lo.y, hi.x, hi.y) = (lo.x.min(p.x), lo.y.min(p.y), hi.x.max(p.x), hi.y.max(p.y));
         }
         let x0 = (lo.x.floor() - 1.0).clamp(0.0, w as f64);
@@ -386,9 +392,7 @@ impl<'a> Renderer<'a> {
             return Ok(None);
         }
         let shift = Vec2::new(-x0, -y0);
-        for p in &mut plan.dst {
-            *p += shift;
-        }
+        let plan = plan.map_positions(|p| p + shift, |p| p);
         let mut out = RgbaImage::new((x1 - x0) as u32, (y1 - y0) as u32);
         let sampling = Sampling {
             filter: Filter::Bilinear,

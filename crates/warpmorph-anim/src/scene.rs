@@ -132,6 +132,21 @@ impl Object {
 }
 
 /// A whole scene.
+///
+/// ```
+/// use warpmorph_anim::scene::{Kind, Prop};
+/// use warpmorph_anim::track::{Event, Target};
+/// use warpmorph_core::{Ease, Point};
+/// use warpmorph_vector::{Shape, Style, Subpath};
+/// let mut scene = warpmorph_anim::Scene::new(32, 16, 5);
+/// let pts = [Point::new(0.0, 0.0), Point::new(4.0, 0.0), Point::new(4.0, 4.0)];
+/// let shape = Shape { subpaths: vec![Subpath::polyline(&pts, true)], style: Style::filled([0.0, 0.0, 1.0, 1.0]), ..Shape::default() };
+/// let id = scene.add("tri", Kind::Shapes(vec![shape]), None, None, (0, 0..0)).unwrap();
+/// let change = Event::Change { a: 0.0, b: 4.0, target: Target::To([20.0, 8.0, 0.0, 0.0]), ease: Ease::Linear };
+/// scene.push(id, Prop::Position, change, (0, 0..0));
+/// scene.finish().unwrap();
+/// assert_eq!(scene.frames, 5);
+/// ```
 #[derive(Clone, Debug)]
 pub struct Scene {
     /// Canvas width (pixels = scene units).
@@ -223,8 +238,8 @@ impl Scene {
         let (fill, stroke, width) = match &kind {
             Kind::Shapes(s) => {
                 let first = s.first();
-                let solid = |p: Option<&warpmorph_vector::Paint>| match p {
-                    Some(warpmorph_vector::Paint::Solid(c)) => *c,
+                let solid = |p: Option<&warpmorph_vector::paint::Paint>| match p {
+                    Some(warpmorph_vector::paint::Paint::Solid(c)) => *c,
                     _ => [0.0, 0.0, 0.0, 1.0],
                 };
                 (

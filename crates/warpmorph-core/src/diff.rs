@@ -27,6 +27,16 @@ impl DiffReport {
 }
 
 /// Compares `expected` with `actual` channel by channel. `None` when their sizes differ.
+///
+/// ```
+/// use warpmorph_core::compare;
+/// let a = image::RgbaImage::from_pixel(4, 4, image::Rgba([10, 10, 10, 255]));
+/// let mut b = a.clone();
+/// b.put_pixel(1, 1, image::Rgba([14, 10, 10, 255]));
+/// let r = compare(&a, &b, 1).unwrap();
+/// assert_eq!((r.differing, r.max), (1, 4));
+/// assert!(compare(&a, &image::RgbaImage::new(2, 2), 1).is_none());
+/// ```
 pub fn compare(expected: &RgbaImage, actual: &RgbaImage, tolerance: u8) -> Option<DiffReport> {
     if expected.dimensions() != actual.dimensions() {
         return None;

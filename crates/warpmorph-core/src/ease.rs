@@ -12,6 +12,15 @@ use std::fmt;
 use std::str::FromStr;
 
 /// An easing curve.
+///
+/// ```
+/// use warpmorph_core::Ease;
+/// let e: Ease = "ease-in-out".parse().unwrap();
+/// assert_eq!(e.apply(0.0), 0.0);
+/// assert_eq!(e.apply(1.0), 1.0);
+/// assert!(e.apply(0.25) < 0.25);
+/// assert!("cubic-bezier(0.3,0,0.7,1)".parse::<Ease>().is_ok());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Ease {
     /// b(v) = v.

@@ -5,6 +5,12 @@ use std::fmt;
 
 /// Any failure of a core operation: bad input (the command's exit code 2). Each variant's
 /// message is a whole line naming the file (and line) and what is wrong.
+///
+/// ```
+/// use warpmorph_core::records::points::PointFile;
+/// let e: warpmorph_core::Error = PointFile::parse("1 2\nthree 4\n", "a.txt").unwrap_err().into();
+/// assert_eq!(e.to_string(), "a.txt:2: expected a point 'x y', found 'three 4'");
+/// ```
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -29,6 +35,12 @@ pub enum Error {
     /// Two control grids of different sizes.
     #[error(transparent)]
     GridSizes(#[from] crate::warp::spline::GridSizes),
+    /// Points that do not make a grid.
+    #[error(transparent)]
+    InvalidGrid(#[from] crate::geom::InvalidGrid),
+    /// A mesh that cannot be made.
+    #[error(transparent)]
+    Mesh(#[from] crate::mesh::MeshError),
     /// A map that cannot move a point or be drawn.
     #[error(transparent)]
     Map(#[from] crate::map::MapError),

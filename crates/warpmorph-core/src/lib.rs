@@ -52,13 +52,17 @@ pub mod suggest;
 mod testutil;
 pub mod warp;
 
-pub use deform::Chain;
+pub use deform::{Chain, Ffd, Lattice, PolylineDeform, Pull};
+pub use diff::compare;
 pub use ease::Ease;
-pub use error::{Error, Invalid, Warning};
-pub use map::{DenseMap, Map, MapError, Plan, Timed};
-pub use morph::{MapPair, Morph, MorphError, MorphGeometry, MorphSettings};
+pub use error::Error;
+pub use flow::optical_flow;
+pub use geom::{Affine, Grid, Point, Segment, Vec2};
+pub use map::{Map, Plan, PlanRequest, Timed};
+pub use mesh::Mesh;
+pub use morph::{KeyMorph, MapPair, Morph, MorphGeometry, MorphSettings};
 pub use raster::{
-    draw, draw_blend, draw_dense, draw_dense_blend, draw_layer, warp_image, warp_image_into,
-    BlendSpace, DestMesh, EdgeMode, Filter, Layer, Sampling, Source, WarpSettings,
+    warp_image, warp_image_into, BlendSpace, EdgeMode, Filter, Sampling, Source, WarpSettings,
 };
-pub use report::{Collect, Report, Silent};
+pub use report::Report;
+pub use warp::{LinesWarp, PiecewiseAffine, Scattered, ScatteredWarp, SplineWarp};

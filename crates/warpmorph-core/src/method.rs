@@ -227,7 +227,7 @@ pub fn warn_folded_cells(
     report: &dyn crate::Report,
 ) {
     for (col, row) in crate::warp::spline::folded_cells(&a.grid, &b.grid) {
-        report.warn(&crate::Warning::FoldedCell {
+        report.warn(&crate::error::Warning::FoldedCell {
             col,
             row,
             a: a.name.clone(),
@@ -267,7 +267,7 @@ pub fn morph_map(
             warn_folded_cells(&ga, &gb, report);
             let covers = ga.grid.on_border(size.0, size.1) && gb.grid.on_border(size.0, size.1);
             let sub = subdivisions(&ga.grid, &gb.grid, GRID_MESH_TOLERANCE);
-            (Box::new(sampled_mesh(&ga.grid, &gb.grid, sub)), covers)
+            (Box::new(sampled_mesh(&ga.grid, &gb.grid, sub)?), covers)
         }
         Pairs::Flow => {
             let (w, h) = size;
@@ -284,7 +284,7 @@ pub fn morph_map(
             let fm = FlowMorph::new(fa, fb, 2).map_err(|e| Invalid::Combination(e.to_string()))?;
             let bad = fm.inconsistent();
             if bad > 0.3 {
-                report.warn(&crate::Warning::Note(format!(
+                report.warn(&crate::error::Warning::Note(format!(
                     "{:.0} % of the pixels fail the optical flow's forward-backward check: {} and {} look like different subjects; a morph by points (--points-a/--points-b) or lines (--lines-a/--lines-b) serves better",
                     bad * 100.0,
                     names.a,
@@ -311,7 +311,7 @@ pub fn morph_map(
                 None => {
                     let mesh = c.morph_mesh()?;
                     for points in c.fold_overs(&mesh) {
-                        report.warn(&crate::Warning::FoldOver {
+                        report.warn(&crate::error::Warning::FoldOver {
                             points,
                             first: "A",
                             second: "B",
@@ -372,7 +372,7 @@ pub fn warp_map(
                 None => {
                     let mesh = c.warp_mesh()?;
                     for points in c.fold_overs(&mesh) {
-                        report.warn(&crate::Warning::FoldOver {
+                        report.warn(&crate::error::Warning::FoldOver {
                             points,
                             first: "source",
                             second: "destination",

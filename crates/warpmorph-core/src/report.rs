@@ -3,6 +3,14 @@
 use crate::error::Warning;
 
 /// Where an operation's warnings and progress go.
+///
+/// ```
+/// use warpmorph_core::report::{Collect, Report};
+/// use warpmorph_core::error::Warning;
+/// let report = Collect::default();
+/// report.warn(&Warning::Note("a note".into()));
+/// assert_eq!(report.0.lock().unwrap().len(), 1);
+/// ```
 pub trait Report: Sync {
     /// Something the user should know (the operation goes on).
     fn warn(&self, warning: &Warning);

@@ -3,8 +3,8 @@
 //! lets the user add, drag and delete pairs, previews the morph at any t through the same
 //! engine as `morph --at`, and saves the point files ([`session`]) keeping their comments.
 
-pub mod server;
-pub mod session;
+mod server;
+mod session;
 
-pub use server::EditServer;
+pub use server::{EditServer, MAX_BODY};
 pub use session::{Files, Kind, MeshView, Pair, Session};

@@ -23,6 +23,20 @@ pub const MAX_BODY: usize = 4 << 20;
 const COOKIE: &str = "warpmorph_token";
 
 /// A running editor.
+///
+/// ```
+/// use warpmorph_edit::{EditServer, Files, Session};
+/// let dir = tempfile::tempdir().unwrap();
+/// let (a, b) = (dir.path().join("a.png"), dir.path().join("b.png"));
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([200, 0, 0, 255])).save(&a).unwrap();
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([0, 0, 200, 255])).save(&b).unwrap();
+/// let (pa, pb) = (dir.path().join("a.txt"), dir.path().join("b.txt"));
+/// std::fs::write(&pa, "# eyes and mouth\n10 10\n22 10\n16 24\n").unwrap();
+/// std::fs::write(&pb, "11 9\n21 11\n16 22\n").unwrap();
+/// let session = Session::open([&a, &b], [&pa, &pb], Files::Points, false, 1 << 20).unwrap();
+/// let server = EditServer::start(session, 0, std::time::Duration::from_secs(1)).unwrap();
+/// assert!(server.url().starts_with(&format!("http://127.0.0.1:{}/?token=", server.port())));
+/// ```
 pub struct EditServer {
     server: Server,
     port: u16,

@@ -17,6 +17,22 @@ use warpmorph_io::image::{encode, Encoding, Loaded};
 
 /// One pair as the page holds it: where it came from in the files (`None`: added) and its two
 /// positions.
+///
+/// ```
+/// use warpmorph_edit::{Files, Pair, Session};
+/// use warpmorph_core::Point;
+/// let dir = tempfile::tempdir().unwrap();
+/// let (a, b) = (dir.path().join("a.png"), dir.path().join("b.png"));
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([200, 0, 0, 255])).save(&a).unwrap();
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([0, 0, 200, 255])).save(&b).unwrap();
+/// let (pa, pb) = (dir.path().join("a.txt"), dir.path().join("b.txt"));
+/// std::fs::write(&pa, "# eyes and mouth\n10 10\n22 10\n16 24\n").unwrap();
+/// std::fs::write(&pb, "11 9\n21 11\n16 22\n").unwrap();
+/// let session = Session::open([&a, &b], [&pa, &pb], Files::Points, false, 1 << 20).unwrap();
+/// let mut pairs = session.pairs().to_vec();
+/// pairs.push(Pair { from: None, a: Point::new(5.0, 28.0), b: Point::new(6.0, 27.0) });
+/// assert_eq!(session.mesh(&pairs).unwrap().a.len(), 4 + 8);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pair {
     /// Index of the pair in the files as loaded (or last saved).
@@ -28,6 +44,19 @@ pub struct Pair {
 }
 
 /// What the files hold.
+///
+/// ```
+/// use warpmorph_edit::{Files, Kind, Session};
+/// let dir = tempfile::tempdir().unwrap();
+/// let (a, b) = (dir.path().join("a.png"), dir.path().join("b.png"));
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([200, 0, 0, 255])).save(&a).unwrap();
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([0, 0, 200, 255])).save(&b).unwrap();
+/// let (pa, pb) = (dir.path().join("a.txt"), dir.path().join("b.txt"));
+/// std::fs::write(&pa, "# eyes and mouth\n10 10\n22 10\n16 24\n").unwrap();
+/// std::fs::write(&pb, "11 9\n21 11\n16 22\n").unwrap();
+/// let session = Session::open([&a, &b], [&pa, &pb], Files::Points, false, 1 << 20).unwrap();
+/// assert_eq!(session.kind(), Kind::Points);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
     /// Point files: pairs are points; added and removed freely.
@@ -44,6 +73,20 @@ pub enum Kind {
 }
 
 /// The kind of files asked for.
+///
+/// ```
+/// use warpmorph_edit::{Files, Session};
+/// let dir = tempfile::tempdir().unwrap();
+/// let (a, b) = (dir.path().join("a.png"), dir.path().join("b.png"));
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([200, 0, 0, 255])).save(&a).unwrap();
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([0, 0, 200, 255])).save(&b).unwrap();
+/// let (pa, pb) = (dir.path().join("a.txt"), dir.path().join("b.txt"));
+/// std::fs::write(&pa, "# eyes and mouth\n10 10\n22 10\n16 24\n").unwrap();
+/// std::fs::write(&pb, "11 9\n21 11\n16 22\n").unwrap();
+/// let session = Session::open([&a, &b], [&pa, &pb], Files::Points, false, 1 << 20).unwrap();
+/// assert_eq!(session.files()[0], pa.as_path());
+/// assert!(Session::open([&a, &b], [&pa, &pb], Files::Grids, true, 1 << 20).is_err());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Files {
     /// Point files.
@@ -55,6 +98,21 @@ pub enum Files {
 }
 
 /// The triangulation of a set of pairs, border points included.
+///
+/// ```
+/// use warpmorph_edit::{Files, Session};
+/// let dir = tempfile::tempdir().unwrap();
+/// let (a, b) = (dir.path().join("a.png"), dir.path().join("b.png"));
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([200, 0, 0, 255])).save(&a).unwrap();
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([0, 0, 200, 255])).save(&b).unwrap();
+/// let (pa, pb) = (dir.path().join("a.txt"), dir.path().join("b.txt"));
+/// std::fs::write(&pa, "# eyes and mouth\n10 10\n22 10\n16 24\n").unwrap();
+/// std::fs::write(&pb, "11 9\n21 11\n16 22\n").unwrap();
+/// let session = Session::open([&a, &b], [&pa, &pb], Files::Points, false, 1 << 20).unwrap();
+/// let view = session.mesh(session.pairs()).unwrap();
+/// assert_eq!(view.a.len(), view.b.len());
+/// assert!(view.folds.is_empty());
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct MeshView {
     /// Points in A: the pairs' then the border points.
@@ -70,6 +128,21 @@ pub struct MeshView {
 }
 
 /// The editor's files and images.
+///
+/// ```
+/// use warpmorph_edit::{Files, Session};
+/// let dir = tempfile::tempdir().unwrap();
+/// let (a, b) = (dir.path().join("a.png"), dir.path().join("b.png"));
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([200, 0, 0, 255])).save(&a).unwrap();
+/// image::RgbaImage::from_pixel(32, 32, image::Rgba([0, 0, 200, 255])).save(&b).unwrap();
+/// let (pa, pb) = (dir.path().join("a.txt"), dir.path().join("b.txt"));
+/// std::fs::write(&pa, "# eyes and mouth\n10 10\n22 10\n16 24\n").unwrap();
+/// std::fs::write(&pb, "11 9\n21 11\n16 22\n").unwrap();
+/// let session = Session::open([&a, &b], [&pa, &pb], Files::Points, false, 1 << 20).unwrap();
+/// assert_eq!(session.pairs().len(), 3);
+/// let png = session.preview(session.pairs(), 0.5).unwrap();
+/// assert_eq!(&png[1..4], b"PNG");
+/// ```
 pub struct Session {
     kind: Kind,
     a: Loaded,
@@ -171,10 +244,10 @@ impl Session {
                 let (ta, ga) = read(files[0])?;
                 let (tb, gb) = read(files[1])?;
                 ga.check_same_size(&gb)?;
-                let pairs = loaded_pairs(&ga.grid.points, &gb.grid.points);
+                let pairs = loaded_pairs(ga.grid.points(), gb.grid.points());
                 let kind = Kind::Grid {
-                    cols: ga.grid.cols,
-                    rows: ga.grid.rows,
+                    cols: ga.grid.cols(),
+                    rows: ga.grid.rows(),
                 };
                 (kind, [ta, tb], pairs)
             }
@@ -295,12 +368,8 @@ impl Session {
             ))
             .into());
         }
-        let grid = |f: fn(&Pair) -> Point| Grid {
-            cols,
-            rows,
-            points: pairs.iter().map(f).collect(),
-        };
-        Ok((grid(|p| p.a), grid(|p| p.b)))
+        let grid = |f: fn(&Pair) -> Point| Grid::new(cols, rows, pairs.iter().map(f).collect());
+        Ok((grid(|p| p.a)?, grid(|p| p.b)?))
     }
 
     /// The segments of these pairs (two ends a line), checked as `morph --method lines` checks
@@ -333,9 +402,9 @@ impl Session {
                 let mesh = c.morph_mesh()?;
                 let folds = mesh.fold_overs();
                 Ok(MeshView {
-                    a: mesh.points_a.clone(),
-                    b: mesh.points_b.clone(),
-                    triangles: mesh.triangles.clone(),
+                    a: mesh.points_a().to_vec(),
+                    b: mesh.points_b().to_vec(),
+                    triangles: mesh.triangles().to_vec(),
                     folds,
                     edges: Vec::new(),
                 })
@@ -358,16 +427,13 @@ impl Session {
                         }
                     }
                 }
-                let mesh = Mesh {
-                    points_a: ga.points.clone(),
-                    points_b: gb.points.clone(),
-                    triangles,
-                };
+                let mesh = Mesh::new(ga.points().to_vec(), gb.points().to_vec(), triangles)?;
                 let folds = mesh.fold_overs();
+                let (a, b, triangles) = mesh.into_parts();
                 Ok(MeshView {
-                    a: ga.points,
-                    b: gb.points,
-                    triangles: mesh.triangles,
+                    a,
+                    b,
+                    triangles,
                     folds,
                     edges,
                 })
@@ -405,7 +471,7 @@ impl Session {
                 let (ga, gb) = self.grids(pairs)?;
                 let covers = ga.on_border(w, h) && gb.on_border(w, h);
                 let sub = subdivisions(&ga, &gb, GRID_MESH_TOLERANCE);
-                (Box::new(sampled_mesh(&ga, &gb, sub)), in_alpha || !covers)
+                (Box::new(sampled_mesh(&ga, &gb, sub)?), in_alpha || !covers)
             }
             Kind::Lines => {
                 let (a, b) = self.segments(pairs)?;

@@ -49,6 +49,15 @@ pub enum ImageIoError {
 }
 
 /// A decoded image in RGBA8 with whether its file had an alpha channel.
+///
+/// ```
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("g.png");
+/// image::GrayImage::from_pixel(2, 2, image::Luma([7])).save(&path).unwrap();
+/// let l = warpmorph_io::load(&path).unwrap();
+/// assert_eq!(l.image.get_pixel(0, 0).0, [7, 7, 7, 255]);
+/// assert!(!l.has_alpha);
+/// ```
 #[derive(Clone, Debug)]
 pub struct Loaded {
     /// The pixels, converted to RGBA8 and turned as its EXIF orientation says.
@@ -165,6 +174,16 @@ pub fn load_limited(path: &Path, max_pixels: u64) -> Result<Loaded, ImageIoError
 }
 
 /// [`load_limited`] with [`DEFAULT_MAX_PIXELS`].
+///
+/// ```
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("i.png");
+/// let img = image::RgbaImage::from_pixel(3, 2, image::Rgba([1, 2, 3, 255]));
+/// warpmorph_io::save(&path, &img, warpmorph_io::Encoding::png(false)).unwrap();
+/// let back = warpmorph_io::load(&path).unwrap();
+/// assert_eq!(back.image, img);
+/// assert!(!back.has_alpha);
+/// ```
 pub fn load(path: &Path) -> Result<Loaded, ImageIoError> {
     load_limited(path, DEFAULT_MAX_PIXELS)
 }
@@ -194,6 +213,13 @@ pub enum Format {
 }
 
 /// How an image is written.
+///
+/// ```
+/// use warpmorph_io::image::Format;
+/// let jpeg = warpmorph_io::Encoding { format: Format::Jpeg { quality: 90 }, alpha: false, background: [255, 255, 255] };
+/// assert!(!jpeg.alpha);
+/// assert!(warpmorph_io::Encoding::png(true).alpha);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Encoding {
     /// The format.
@@ -282,6 +308,16 @@ pub fn encode_png(img: &RgbaImage, alpha: bool) -> Result<Vec<u8>, image::ImageE
 }
 
 /// Writes `img` at `path` atomically (see [`super::atomic`]).
+///
+/// ```
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("i.png");
+/// let img = image::RgbaImage::from_pixel(3, 2, image::Rgba([1, 2, 3, 128]));
+/// warpmorph_io::save(&path, &img, warpmorph_io::Encoding::png(true)).unwrap();
+/// assert_eq!(warpmorph_io::load(&path).unwrap().image, img);
+/// let e = warpmorph_io::save(&dir.path().join("no/such/dir/i.png"), &img, warpmorph_io::Encoding::png(true));
+/// assert!(e.is_err());
+/// ```
 pub fn save(path: &Path, img: &RgbaImage, enc: Encoding) -> Result<(), ImageIoError> {
     let write_err = |reason: String| ImageIoError::Write {
         file: warpmorph_core::fmt::display_name(path),

@@ -76,9 +76,7 @@ impl Correspond {
                 let ga = GridFile::read(a)?;
                 let mut gb = GridFile::read(b)?;
                 ga.check_same_size(&gb)?;
-                for p in &mut gb.grid.points {
-                    *p = scale_b(*p);
-                }
+                gb.grid = gb.grid.map_points(scale_b)?;
                 Pairs::Grids(ga, gb)
             }
             Correspond::Lines { a, b } => {
@@ -284,7 +282,7 @@ mod tests {
             (Resize::Fit, true),
             (Resize::Fill, false),
         ] {
-            let report = warpmorph_core::Collect::default();
+            let report = warpmorph_core::report::Collect::default();
             let pair = load_pair(&a, &b, mode, 1 << 20, &report).unwrap();
             assert_eq!(pair.b.image.dimensions(), (40, 40));
             let red = pair

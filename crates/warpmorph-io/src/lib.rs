@@ -10,12 +10,21 @@ pub mod inputs;
 pub mod records;
 pub mod sequence;
 
+pub use image::{load, save, Encoding, Loaded};
 pub use records::ReadRecord;
 
 use std::io::Read;
 use std::path::Path;
 
 /// Reads a UTF-8 text file, or standard input for `-`.
+///
+/// ```
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("t.txt");
+/// std::fs::write(&path, [0x61, 0xff]).unwrap();
+/// let e = warpmorph_io::read_text(&path).unwrap_err();
+/// assert!(e.to_string().contains("not UTF-8"));
+/// ```
 pub fn read_text(path: &Path) -> std::io::Result<String> {
     let bytes = read_bytes(path)?;
     String::from_utf8(bytes).map_err(|e| {
@@ -30,6 +39,13 @@ pub fn read_text(path: &Path) -> std::io::Result<String> {
 }
 
 /// Reads a file's bytes, or standard input for `-`.
+///
+/// ```
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("b.bin");
+/// std::fs::write(&path, [1, 2, 3]).unwrap();
+/// assert_eq!(warpmorph_io::read_bytes(&path).unwrap(), vec![1, 2, 3]);
+/// ```
 pub fn read_bytes(path: &Path) -> std::io::Result<Vec<u8>> {
     if path.as_os_str() == "-" {
         let mut v = Vec::new();

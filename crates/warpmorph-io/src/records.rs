@@ -8,6 +8,17 @@ use warpmorph_core::records::points::{PointFile, PointsError};
 
 /// A record file read from a path: the file's text parsed as its format says, with errors that
 /// name the file.
+///
+/// ```
+/// use warpmorph_core::records::points::PointFile;
+/// use warpmorph_io::ReadRecord;
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("a.txt");
+/// std::fs::write(&path, "# two points\n10 20\n30 40\n").unwrap();
+/// let f = PointFile::read(&path).unwrap();
+/// assert_eq!(f.points.len(), 2);
+/// assert_eq!(f.lines, vec![2, 3]);
+/// ```
 pub trait ReadRecord: Sized {
     /// Why reading fails.
     type Error;

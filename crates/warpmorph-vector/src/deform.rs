@@ -105,6 +105,17 @@ pub fn simplify(pts: &[Point], closed: bool, tol: f64) -> Vec<Point> {
 
 /// `d` deformed by `map`. An identity map returns the drawing unchanged (curves stay curves);
 /// otherwise outlines come back as polylines within `tol` of the deformed outline.
+///
+/// ```
+/// let svg = br##"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect x="5" y="5" width="10" height="10" fill="#ff0000"/></svg>"##;
+/// use warpmorph_core::{Point, Pull, Vec2};
+/// let d = warpmorph_vector::parse_svg(svg, "r.svg", 1 << 20).unwrap();
+/// // Pull the rectangle's corner at (15, 15) 5 units right.
+/// let pull = Pull::new(Point::new(15.0, 15.0), Vec2::new(5.0, 0.0), 6.0, 1.0, true).unwrap();
+/// let moved = warpmorph_vector::deform_drawing(&d, &pull, 0.25).unwrap();
+/// let xs: Vec<f64> = moved.shapes[0].subpaths[0].flatten(0.1).iter().map(|p| p.x).collect();
+/// assert!(xs.iter().cloned().fold(0.0, f64::max) > 19.0);
+/// ```
 pub fn deform_drawing(
     d: &Drawing,
     map: &(impl Map + ?Sized),

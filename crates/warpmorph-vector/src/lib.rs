@@ -19,9 +19,22 @@ mod svg_write;
 mod testutil;
 pub mod tween;
 
+pub use deform::deform_drawing;
+pub use render::render;
+pub use svg::{parse_svg, read_svg, write_svg};
+pub use tween::Tween;
+
+use paint::{Paint, StrokeStyle};
 use warpmorph_core::geom::Point;
 
 /// One piece of an outline, from the previous point.
+///
+/// ```
+/// use warpmorph_core::Point;
+/// use warpmorph_vector::Seg;
+/// let s = Seg::Cubic(Point::new(1.0, 0.0), Point::new(2.0, 1.0), Point::new(3.0, 0.0));
+/// assert_eq!(s.end(), Point::new(3.0, 0.0));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Seg {
     /// A straight line to the point.
@@ -40,6 +53,16 @@ impl Seg {
 }
 
 /// A connected outline: a start point and segments, closed or open.
+///
+/// ```
+/// use warpmorph_core::Point;
+/// use warpmorph_vector::Subpath;
+/// let square = Subpath::polyline(&[Point::new(0.0, 0.0), Point::new(4.0, 0.0), Point::new(4.0, 4.0), Point::new(0.0, 4.0)], true);
+/// assert_eq!(square.segs.len(), 3);
+/// assert!(square.closed);
+/// let circle = Subpath::circle(Point::new(10.0, 10.0), 5.0);
+/// assert!(circle.flatten(0.1).iter().all(|p| (p.distance(Point::new(10.0, 10.0)) - 5.0).abs() < 0.2));
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Subpath {
     /// The first point.
@@ -51,11 +74,22 @@ pub struct Subpath {
 }
 
 /// RGBA colour with components in [0, 1], straight alpha.
+///
+/// ```
+/// let red: warpmorph_vector::Rgba = warpmorph_vector::parse_colour("#ff0000").unwrap();
+/// assert_eq!(red, [1.0, 0.0, 0.0, 1.0]);
+/// ```
 pub type Rgba = [f32; 4];
 
-pub use paint::{Gradient, ImagePaint, LineCap, LineJoin, Paint, Spread, Stop, StrokeStyle};
-
 /// How a shape is painted.
+///
+/// ```
+/// use warpmorph_vector::paint::Paint;
+/// use warpmorph_vector::Style;
+/// let s = Style::filled([0.0, 0.5, 1.0, 1.0]);
+/// assert_eq!(s.fill, Some(Paint::Solid([0.0, 0.5, 1.0, 1.0])));
+/// assert!(Style::stroked([0.0, 0.0, 0.0, 1.0], 2.0).stroke.is_some());
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Style {
     /// Fill, if filled (its opacity folded into its colours).
@@ -112,6 +146,18 @@ impl Style {
 }
 
 /// A shape: outlines (several per shape, holes included) and paint, in canvas coordinates.
+///
+/// ```
+/// use warpmorph_core::{Affine, Point, Vec2};
+/// use warpmorph_vector::{Shape, Style, Subpath};
+/// let mut dot = Shape {
+///     subpaths: vec![Subpath::circle(Point::new(5.0, 5.0), 2.0)],
+///     style: Style::filled([0.0, 0.0, 0.0, 1.0]),
+///     ..Shape::default()
+/// };
+/// dot.transform(&Affine::translate(Vec2::new(10.0, 0.0)));
+/// assert_eq!(dot.subpaths[0].start.y, 5.0);
+/// ```
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Shape {
     /// The element's id, if any.
@@ -135,6 +181,14 @@ impl Shape {
 }
 
 /// An outline that clips, with its fill rule.
+///
+/// ```
+/// let svg = br##"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><clipPath id="c"><circle cx="10" cy="10" r="4"/></clipPath><rect clip-path="url(#c)" x="5" y="5" width="10" height="10" fill="#ff0000"/></svg>"##;
+/// let d = warpmorph_vector::parse_svg(svg, "clip.svg", 1 << 20).unwrap();
+/// let clip = d.layers[0].clip.as_ref().unwrap();
+/// assert_eq!(clip.shapes.len(), 1);
+/// assert!(!clip.shapes[0].even_odd);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClipShape {
     /// Its outlines, in canvas coordinates.
@@ -146,6 +200,14 @@ pub struct ClipShape {
 }
 
 /// A clip path: the union of its shapes, itself clipped by another.
+///
+/// ```
+/// let svg = br##"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><clipPath id="c"><circle cx="10" cy="10" r="4"/></clipPath><rect clip-path="url(#c)" x="5" y="5" width="10" height="10" fill="#ff0000"/></svg>"##;
+/// let d = warpmorph_vector::parse_svg(svg, "clip.svg", 1 << 20).unwrap();
+/// let img = warpmorph_vector::render(&d, None);
+/// assert_eq!(img.get_pixel(10, 10).0, [255, 0, 0, 255]);
+/// assert_eq!(img.get_pixel(6, 6).0[3], 0);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Clip {
     /// The shapes whose union is kept.
@@ -155,6 +217,15 @@ pub struct Clip {
 }
 
 /// A mask: a drawing whose luminance (or alpha) scales the layer, inside a region.
+///
+/// ```
+/// let svg = br##"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><mask id="m"><rect x="0" y="0" width="10" height="20" fill="white"/></mask><rect mask="url(#m)" x="5" y="5" width="10" height="10" fill="#ff0000"/></svg>"##;
+/// let d = warpmorph_vector::parse_svg(svg, "mask.svg", 1 << 20).unwrap();
+/// assert!(d.layers[0].mask.as_ref().is_some_and(|m| m.luminance));
+/// let img = warpmorph_vector::render(&d, None);
+/// assert_eq!(img.get_pixel(7, 10).0, [255, 0, 0, 255]);
+/// assert_eq!(img.get_pixel(12, 10).0[3], 0);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mask {
     /// Luminance (the default) or alpha.
@@ -168,6 +239,14 @@ pub struct Mask {
 }
 
 /// A group drawn apart and then composited: for group opacity, a clip path or a mask.
+///
+/// ```
+/// let svg = br##"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><g opacity="0.5"><rect x="5" y="5" width="10" height="10" fill="#ff0000"/></g></svg>"##;
+/// let d = warpmorph_vector::parse_svg(svg, "group.svg", 1 << 20).unwrap();
+/// assert_eq!(d.layers.len(), 1);
+/// assert_eq!(d.layers[0].opacity, 0.5);
+/// assert_eq!(d.shapes[0].layer, Some(0));
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Layer {
     /// The layer it is composited into, or `None` for the canvas.
@@ -183,6 +262,20 @@ pub struct Layer {
 }
 
 /// A drawing: a canvas size, shapes in document order, and the layers they are drawn in.
+///
+/// ```
+/// use warpmorph_core::Point;
+/// use warpmorph_vector::{Drawing, Shape, Style, Subpath};
+/// let shape = Shape {
+///     subpaths: vec![Subpath::circle(Point::new(8.0, 8.0), 4.0)],
+///     style: Style::filled([0.0, 0.0, 1.0, 1.0]),
+///     ..Shape::default()
+/// };
+/// let d = Drawing::new(16.0, 16.0, vec![shape]);
+/// let img = warpmorph_vector::render(&d, Some([1.0, 1.0, 1.0, 1.0]));
+/// assert_eq!(img.get_pixel(8, 8).0, [0, 0, 255, 255]);
+/// assert_eq!(img.get_pixel(0, 0).0, [255, 255, 255, 255]);
+/// ```
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Drawing {
     /// Canvas width in user units (= pixels when rendered).
@@ -283,6 +376,15 @@ pub const MAX_FLATTENED: usize = 1 << 20;
 /// The points of a cubic Bézier from `p0` to `p3`, flattened so that no chord strays more than
 /// `tol` from the curve (split in halves until the control polygon's flatness bound holds),
 /// appended to `out` (`p0` not included, `p3` last).
+///
+/// ```
+/// use warpmorph_core::Point;
+/// let mut pts = Vec::new();
+/// let (p0, p3) = (Point::new(0.0, 0.0), Point::new(10.0, 0.0));
+/// warpmorph_vector::flatten_cubic(p0, Point::new(3.0, 5.0), Point::new(7.0, 5.0), p3, 0.05, &mut pts);
+/// assert_eq!(*pts.last().unwrap(), p3);
+/// assert!(pts.len() > 4);
+/// ```
 pub fn flatten_cubic(p0: Point, c1: Point, c2: Point, p3: Point, tol: f64, out: &mut Vec<Point>) {
     flatten_cubic_at(p0, c1, c2, p3, tol.max(1e-6), 0, out)
 }
@@ -399,6 +501,13 @@ impl Subpath {
 
 /// A colour as straight RGBA in [0, 1]: `#rrggbb`, `#rgb`, `#rrggbbaa`, a CSS name (`white`),
 /// `rgb(r, g, b)`, or `rrggbb` without its `#`.
+///
+/// ```
+/// use warpmorph_vector::parse_colour;
+/// assert_eq!(parse_colour("white").unwrap(), [1.0, 1.0, 1.0, 1.0]);
+/// assert_eq!(parse_colour("#00f").unwrap(), [0.0, 0.0, 1.0, 1.0]);
+/// assert!(parse_colour("not a colour").is_err());
+/// ```
 pub fn parse_colour(text: &str) -> Result<[f32; 4], String> {
     // rrggbb without its '#' too, as earlier versions took it.
     let bare = text.len() == 6 && text.bytes().all(|b| b.is_ascii_hexdigit());
@@ -416,6 +525,14 @@ pub fn parse_colour(text: &str) -> Result<[f32; 4], String> {
 
 /// The body of shapes: their filled outlines, flattened (unfilled strokes ride along but are
 /// not part of it).
+///
+/// ```
+/// let svg = br##"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect x="5" y="5" width="10" height="10" fill="#ff0000"/></svg>"##;
+/// let d = warpmorph_vector::parse_svg(svg, "r.svg", 1 << 20).unwrap();
+/// let polys = warpmorph_vector::filled_polygons(&d.shapes);
+/// assert_eq!(polys.len(), 1);
+/// assert!(polys[0].len() >= 4);
+/// ```
 pub fn filled_polygons(shapes: &[Shape]) -> Vec<Vec<Point>> {
     shapes
         .iter()

@@ -240,6 +240,14 @@ fn with_paint(
 /// Outlines reaching far beyond the canvas are cut to a box around it first (and dropped when
 /// they miss it); outlines with a point that is not finite are not drawn. The canvas is at
 /// least 1 x 1 and must be one a pixmap can hold (readers check it against the pixel limit).
+///
+/// ```
+/// let svg = br##"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect x="5" y="5" width="10" height="10" fill="#ff0000"/></svg>"##;
+/// let d = warpmorph_vector::parse_svg(svg, "r.svg", 1 << 20).unwrap();
+/// let img = warpmorph_vector::render(&d, None);
+/// assert_eq!(img.dimensions(), (40, 20));
+/// assert_eq!(img.get_pixel(10, 10).0, [255, 0, 0, 255]);
+/// ```
 pub fn render(d: &Drawing, background: Option<Rgba>) -> RgbaImage {
     let side = |v: f32| {
         if v.is_finite() {

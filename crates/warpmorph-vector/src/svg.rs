@@ -370,6 +370,16 @@ pub fn parse_path_data(d: &str) -> Result<Vec<Subpath>, String> {
 
 /// Reads an SVG file into a drawing (paths, basic shapes, transforms, fill, stroke, opacity),
 /// refusing a canvas of more than [`warpmorph_core::limits::DEFAULT_MAX_PIXELS`] pixels.
+///
+/// ```
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("dot.svg");
+/// std::fs::write(&path, r#"<svg xmlns="http://www.w3.org/2000/svg" width="8" height="8"><circle cx="4" cy="4" r="2"/></svg>"#).unwrap();
+/// let d = warpmorph_vector::read_svg(&path).unwrap();
+/// assert_eq!((d.width, d.height), (8.0, 8.0));
+/// let e = warpmorph_vector::read_svg(&dir.path().join("none.svg")).unwrap_err();
+/// assert!(e.to_string().contains("none.svg"));
+/// ```
 pub fn read_svg(path: &Path) -> Result<Drawing, SvgError> {
     read_svg_limited(path, warpmorph_core::limits::DEFAULT_MAX_PIXELS)
 }
@@ -387,6 +397,13 @@ pub fn read_svg_limited(path: &Path, max_pixels: u64) -> Result<Drawing, SvgErro
 
 /// Parses the bytes of an SVG file (`file` names it in messages), with a canvas limit of
 /// `max_pixels`.
+///
+/// ```
+/// let svg = br##"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect x="5" y="5" width="10" height="10" fill="#ff0000"/></svg>"##;
+/// let d = warpmorph_vector::parse_svg(svg, "r.svg", 1 << 20).unwrap();
+/// assert_eq!(d.shapes.len(), 1);
+/// assert!(warpmorph_vector::parse_svg(b"<svg", "bad.svg", 1 << 20).is_err());
+/// ```
 pub fn parse_svg(data: &[u8], file: &str, max_pixels: u64) -> Result<Drawing, SvgError> {
     parse_svg_in(data, file, max_pixels, None)
 }

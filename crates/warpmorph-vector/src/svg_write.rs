@@ -8,6 +8,14 @@ use std::fmt::Write;
 use warpmorph_core::geom::Affine;
 
 /// The drawing as SVG text.
+///
+/// ```
+/// let svg = br##"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="20"><rect x="5" y="5" width="10" height="10" fill="#ff0000"/></svg>"##;
+/// let d = warpmorph_vector::parse_svg(svg, "r.svg", 1 << 20).unwrap();
+/// let text = warpmorph_vector::write_svg(&d);
+/// let back = warpmorph_vector::parse_svg(text.as_bytes(), "back.svg", 1 << 20).unwrap();
+/// assert_eq!(back.shapes.len(), 1);
+/// ```
 pub fn write_svg(d: &Drawing) -> String {
     write_svg_on(d, None)
 }

@@ -301,6 +301,20 @@ impl MotionPath {
 }
 
 /// A key-frame animation of drawings.
+///
+/// ```
+/// use warpmorph_core::{Ease, Point, Timed};
+/// use warpmorph_vector::{Drawing, Shape, Style, Subpath, Tween};
+/// let key = |r: f64| Drawing::new(32.0, 32.0, vec![Shape {
+///     subpaths: vec![Subpath::circle(Point::new(16.0, 16.0), r)],
+///     style: Style::filled([0.0, 0.0, 0.0, 1.0]),
+///     ..Shape::default()
+/// }]);
+/// let tw = Tween::new(vec![key(4.0), key(12.0)], vec![0.0, 1.0], vec![Ease::Linear], Default::default()).unwrap();
+/// let mid = tw.at(0.5);
+/// let r = mid.shapes[0].subpaths[0].start.distance(Point::new(16.0, 16.0));
+/// assert!((r - 8.0).abs() < 0.1, "{r}");
+/// ```
 #[derive(Clone, Debug)]
 pub struct Tween {
     keys: Vec<Drawing>,

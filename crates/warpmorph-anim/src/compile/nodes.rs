@@ -243,7 +243,7 @@ impl Cx {
                 if cmd == "lattice" {
                     let g = GridFile::read(&path)
                         .map_err(|e| SceneError::at(file, at.clone(), e.to_string()))?;
-                    let pts = g.grid.points.clone();
+                    let pts = g.grid.points().to_vec();
                     (DeformKind::Lattice { rest: g.grid }, pts, rel)
                 } else {
                     let f = PointFile::read(&path)
@@ -304,10 +304,10 @@ impl Cx {
                     .map_err(|e| SceneError::at(file, at.clone(), e.to_string()))?;
                 let kind = DeformKind::Ffd {
                     frame,
-                    l: g.grid.cols - 1,
-                    m: g.grid.rows - 1,
+                    l: g.grid.cols() - 1,
+                    m: g.grid.rows() - 1,
                 };
-                (kind, g.grid.points, rel)
+                (kind, g.grid.into_points(), rel)
             }
             _ => {
                 self.expect_word(p, "at")?;
@@ -621,27 +621,31 @@ impl Cx {
         let pts = match &def.kind {
             DeformKind::Lattice { rest } => {
                 let g = GridFile::read(&path).map_err(|e| err(e.to_string()))?;
-                if (g.grid.cols, g.grid.rows) != (rest.cols, rest.rows) {
+                if (g.grid.cols(), g.grid.rows()) != (rest.cols(), rest.rows()) {
                     return Err(err(format!(
                         "'{rel}' is a {}x{} grid and the lattice '{}' rests on {}x{}",
-                        g.grid.cols, g.grid.rows, def.name, rest.cols, rest.rows
+                        g.grid.cols(),
+                        g.grid.rows(),
+                        def.name,
+                        rest.cols(),
+                        rest.rows()
                     )));
                 }
-                g.grid.points
+                g.grid.into_points()
             }
             DeformKind::Ffd { l, m, .. } => {
                 let g = GridFile::read(&path).map_err(|e| err(e.to_string()))?;
-                if (g.grid.cols, g.grid.rows) != (l + 1, m + 1) {
+                if (g.grid.cols(), g.grid.rows()) != (l + 1, m + 1) {
                     return Err(err(format!(
                         "'{rel}' is a {}x{} grid and the FFD '{}' has {}x{} control points",
-                        g.grid.cols,
-                        g.grid.rows,
+                        g.grid.cols(),
+                        g.grid.rows(),
                         def.name,
                         l + 1,
                         m + 1
                     )));
                 }
-                g.grid.points
+                g.grid.into_points()
             }
             DeformKind::Bend { rest } => {
                 let f = PointFile::read(&path).map_err(|e| err(e.to_string()))?;
@@ -759,7 +763,7 @@ impl Cx {
                     },
                     max_pixels: warpmorph_core::limits::DEFAULT_MAX_PIXELS,
                 };
-                let report = warpmorph_core::Collect::default();
+                let report = warpmorph_core::report::Collect::default();
                 let (morph, _) = files.load(&report).map_err(|e| at(e.to_string()))?;
                 for w in report.0.into_inner().unwrap_or_default() {
                     self.warnings.push(format!("{}: {w}", m.target_rel));

@@ -69,6 +69,17 @@ impl Frame {
 }
 
 /// A 2D free-form deformation.
+///
+/// ```
+/// use warpmorph_core::deform::Frame;
+/// use warpmorph_core::{Ffd, Map, Point, Vec2};
+/// let frame = Frame::new(Point::new(0.0, 0.0), Vec2::new(10.0, 0.0), Vec2::new(0.0, 10.0)).unwrap();
+/// // Degree 1 a side: the four corners, the top two moved right.
+/// let control = vec![Point::new(2.0, 0.0), Point::new(12.0, 0.0), Point::new(0.0, 10.0), Point::new(10.0, 10.0)];
+/// let ffd = Ffd::new(frame, 1, 1, control).unwrap();
+/// let p = ffd.apply(Point::new(5.0, 0.0)).unwrap();
+/// assert!((p.x - 7.0).abs() < 1e-9);
+/// ```
 #[derive(Clone, Debug)]
 pub struct Ffd {
     frame: Frame,
@@ -347,7 +358,8 @@ mod tests {
                 rows: 2,
                 points: moved,
             },
-        );
+        )
+        .unwrap();
         for p in [
             Point::new(10.0, 5.0),
             Point::new(77.0, 31.0),

@@ -2,13 +2,23 @@
 //! bilinear interpolation of the moved cell's corners (the lecture's E = (1-u)A' + uB',
 //! F = (1-u)C' + uD', P' = (1-v)F + vE).
 
-use crate::geom::{Grid, Point};
+use crate::geom::{Grid, InvalidGrid, Point};
 use crate::map::{Map, Timed};
 
 /// What a point no rest cell holds lies outside of.
 pub const OUTSIDE_LATTICE: &str = "every cell of the rest lattice";
 
 /// A rest grid and its moved copy, with an index of the rest cells for locating points.
+///
+/// ```
+/// use warpmorph_core::{Grid, Lattice, Map, Point};
+/// // The lecture's 2D grid example: P = (5.7, 11.6) in a cell of the rest grid.
+/// let rest = Grid::regular(21, 21, 2, 2).unwrap();
+/// let moved = rest.map_points(|p| Point::new(p.x + 0.5 * p.y, p.y)).unwrap();
+/// let l = Lattice::new(rest, moved).unwrap();
+/// let q = l.apply(Point::new(5.7, 11.6)).unwrap();
+/// assert!((q.x - 11.5).abs() < 1e-12 && (q.y - 11.6).abs() < 1e-12);
+/// ```
 #[derive(Clone, Debug)]
 pub struct Lattice {
     rest: Grid,
@@ -80,9 +90,9 @@ fn bbox(c: &[Point; 4]) -> (Point, Point) {
 
 impl CellIndex {
     fn new(g: &Grid) -> CellIndex {
-        let cells = (g.cols - 1) * (g.rows - 1);
-        let boxes: Vec<(Point, Point)> = (0..g.rows - 1)
-            .flat_map(|j| (0..g.cols - 1).map(move |i| (i, j)))
+        let cells = (g.cols() - 1) * (g.rows() - 1);
+        let boxes: Vec<(Point, Point)> = (0..g.rows() - 1)
+            .flat_map(|j| (0..g.cols() - 1).map(move |i| (i, j)))
             .map(|(i, j)| bbox(&cell_corners(g, i, j)))
             .collect();
         let lo = Point::new(
@@ -113,7 +123,7 @@ impl CellIndex {
         for (k, (blo, bhi)) in boxes.iter().enumerate() {
             let (i0, j0) = index.bucket(*blo);
             let (i1, j1) = index.bucket(*bhi);
-            let (i, j) = ((k % (g.cols - 1)) as u32, (k / (g.cols - 1)) as u32);
+            let (i, j) = ((k % (g.cols() - 1)) as u32, (k / (g.cols() - 1)) as u32);
             for bj in j0..=j1 {
                 for bi in i0..=i1 {
                     index.buckets[bj * side + bi].push((i, j));
@@ -141,10 +151,21 @@ impl CellIndex {
 
 impl Lattice {
     /// A lattice from its rest and moved grids (of one size).
-    pub fn new(rest: Grid, moved: Grid) -> Lattice {
-        assert!(rest.same_size(&moved), "rest and moved grids of one size");
+    ///
+    /// ```
+    /// use warpmorph_core::deform::Lattice;
+    /// use warpmorph_core::geom::{Grid, Point};
+    /// use warpmorph_core::map::Map;
+    /// let rest = Grid::regular(11, 11, 2, 2).unwrap();
+    /// let moved = rest.map_points(|p| Point::new(2.0 * p.x, p.y)).unwrap();
+    /// let lattice = Lattice::new(rest.clone(), moved).unwrap();
+    /// assert_eq!(lattice.apply(Point::new(5.0, 5.0)), Some(Point::new(10.0, 5.0)));
+    /// assert!(Lattice::new(rest, Grid::regular(11, 11, 3, 3).unwrap()).is_err());
+    /// ```
+    pub fn new(rest: Grid, moved: Grid) -> Result<Lattice, InvalidGrid> {
+        rest.check_same_size(&moved)?;
         let index = CellIndex::new(&rest);
-        Lattice { rest, moved, index }
+        Ok(Lattice { rest, moved, index })
     }
 
     /// The rest grid.
@@ -208,7 +229,7 @@ impl Timed for Lattice {
     fn at(&self, t: f64) -> Lattice {
         Lattice {
             rest: self.rest.clone(),
-            moved: self.rest.lerp(&self.moved, t),
+            moved: self.rest.lerp_same(&self.moved, t),
             index: self.index.clone(),
         }
     }
@@ -246,7 +267,7 @@ mod tests {
             rows: 2,
             points: vec![c2, d2, a2, b2],
         };
-        let l = Lattice::new(rest, moved);
+        let l = Lattice::new(rest, moved).unwrap();
         let p = l.apply(Point::new(5.7, 11.6)).unwrap();
         let comb = |p: Point, wp: f64, q: Point, wq: f64| {
             Point::new(wp * p.x + wq * q.x, wp * p.y + wq * q.y)
@@ -256,7 +277,7 @@ mod tests {
         let want = comb(f, 0.4, e, 0.6);
         assert!(p.distance(want) < 1e-12, "{p:?} vs {want:?}");
         // And the undisplaced lattice is the identity.
-        let same = Lattice::new(l.rest().clone(), l.rest().clone());
+        let same = Lattice::new(l.rest().clone(), l.rest().clone()).unwrap();
         assert!(
             same.apply(Point::new(5.7, 11.6))
                 .unwrap()
@@ -267,13 +288,13 @@ mod tests {
 
     #[test]
     fn skewed_rest_cells_are_inverted_and_outside_points_refused() {
-        let mut rest = Grid::regular(101, 101, 3, 3);
+        let mut rest = Grid::regular(101, 101, 3, 3).unwrap();
         rest.points[4] += Vec2::new(12.0, -7.0);
         let mut moved = rest.clone();
         for p in &mut moved.points {
             *p += Vec2::new(3.0, 4.0);
         }
-        let l = Lattice::new(rest, moved);
+        let l = Lattice::new(rest, moved).unwrap();
         for q in [
             Point::new(10.0, 20.0),
             Point::new(62.0, 43.0),
@@ -290,12 +311,12 @@ mod tests {
 
     #[test]
     fn the_index_finds_the_cell_a_linear_scan_finds() {
-        let mut g = Grid::regular(300, 200, 12, 9);
+        let mut g = Grid::regular(300, 200, 12, 9).unwrap();
         let mut rng = crate::testutil::Lcg::new(2);
         for p in g.points.iter_mut() {
             *p += Vec2::new(rng.unit() * 6.0 - 3.0, rng.unit() * 6.0 - 3.0);
         }
-        let l = Lattice::new(g.clone(), g.clone());
+        let l = Lattice::new(g.clone(), g.clone()).unwrap();
         for _ in 0..2000 {
             let p = Point::new(rng.unit() * 320.0 - 10.0, rng.unit() * 220.0 - 10.0);
             let scan = (0..g.rows - 1)

@@ -33,6 +33,14 @@ impl<T: Map + Timed<Output = T> + 'static> Deformer for T {
 }
 
 /// Deformers applied one after another, in order.
+///
+/// ```
+/// use warpmorph_core::{Chain, Map, Point, Pull, Vec2};
+/// let right = Pull::new(Point::new(0.0, 0.0), Vec2::new(2.0, 0.0), 100.0, 1.0, true).unwrap();
+/// let down = Pull::new(Point::new(2.0, 0.0), Vec2::new(0.0, 1.0), 100.0, 1.0, true).unwrap();
+/// let chain = Chain::new().with(right).with(down);
+/// assert_eq!(chain.apply(Point::new(0.0, 0.0)), Some(Point::new(2.0, 1.0)));
+/// ```
 #[derive(Default)]
 pub struct Chain(pub Vec<Box<dyn Deformer>>);
 
@@ -175,12 +183,12 @@ mod tests {
 
     #[test]
     fn a_chain_names_the_deformer_that_fails() {
-        let rest = crate::geom::Grid::regular(11, 11, 2, 2);
+        let rest = crate::geom::Grid::regular(11, 11, 2, 2).unwrap();
         let mut moved = rest.clone();
         moved.points[0] += Vec2::new(1.0, 1.0);
         let chain = Chain::new()
             .with(Pull::new(Point::new(0.0, 0.0), Vec2::new(1.0, 0.0), 2.0, 1.0, true).unwrap())
-            .with(Lattice::new(rest, moved));
+            .with(Lattice::new(rest, moved).unwrap());
         let mut pts = vec![Point::new(5.0, 5.0), Point::new(50.0, 5.0)];
         let e = chain.apply_all(&mut pts).unwrap_err().to_string();
         assert_eq!(

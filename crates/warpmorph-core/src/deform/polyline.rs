@@ -7,6 +7,15 @@ use crate::geom::{Point, Vec2};
 use crate::map::{Map, Timed};
 
 /// A rest polyline and its moved copy (same number of vertices, at least 2).
+///
+/// ```
+/// use warpmorph_core::{Map, Point, PolylineDeform};
+/// let rest = vec![Point::new(0.0, 0.0), Point::new(10.0, 0.0)];
+/// let moved = vec![Point::new(0.0, 5.0), Point::new(10.0, 5.0)];
+/// let bend = PolylineDeform::new(rest, moved).unwrap();
+/// let p = bend.apply(Point::new(4.0, 1.0)).unwrap();
+/// assert!((p.x - 4.0).abs() < 1e-9 && (p.y - 6.0).abs() < 1e-9);
+/// ```
 #[derive(Clone, Debug)]
 pub struct PolylineDeform {
     rest: Vec<Point>,

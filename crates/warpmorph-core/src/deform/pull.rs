@@ -45,6 +45,13 @@ pub enum PullError {
 }
 
 /// A pick-and-pull: seed, displacement, range and power.
+///
+/// ```
+/// use warpmorph_core::{Map, Point, Pull, Vec2};
+/// let pull = Pull::new(Point::new(8.0, 8.0), Vec2::new(0.0, -3.0), 4.0, 1.0, true).unwrap();
+/// assert_eq!(pull.apply(Point::new(8.0, 8.0)), Some(Point::new(8.0, 5.0)));
+/// assert_eq!(pull.apply(Point::new(30.0, 30.0)), Some(Point::new(30.0, 30.0)));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pull {
     /// The picked point (the nearest vertex is the seed).

@@ -14,14 +14,10 @@ use image::RgbaImage;
 /// A dense flow field: pixel (x, y) of the first image is at (x + u, y + v) in the second.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Flow {
-    /// Width.
-    pub w: usize,
-    /// Height.
-    pub h: usize,
-    /// x components, row by row.
-    pub u: Vec<f32>,
-    /// y components, row by row.
-    pub v: Vec<f32>,
+    pub(crate) w: usize,
+    pub(crate) h: usize,
+    pub(crate) u: Vec<f32>,
+    pub(crate) v: Vec<f32>,
 }
 
 /// Why a flow cannot be computed.
@@ -52,8 +48,46 @@ pub enum FlowError {
 }
 
 impl Flow {
-    /// A field of zeros.
+    /// The field of a `w` x `h` image with x components `u` and y components `v`, row by row
+    /// (each `w · h` long, at least one pixel).
+    ///
+    /// ```
+    /// use warpmorph_core::flow::Flow;
+    /// let f = Flow::new(2, 1, vec![1.0, 2.0], vec![0.0, 0.5]).unwrap();
+    /// assert_eq!(f.at(1, 0), (2.0, 0.5));
+    /// assert!(Flow::new(2, 2, vec![0.0; 3], vec![0.0; 4]).is_err());
+    /// assert!(Flow::new(0, 0, Vec::new(), Vec::new()).is_err());
+    /// ```
+    pub fn new(w: usize, h: usize, u: Vec<f32>, v: Vec<f32>) -> Result<Flow, FlowError> {
+        let n = w.checked_mul(h).unwrap_or(usize::MAX);
+        if n == 0 || u.len() != n || v.len() != n {
+            return Err(FlowError::Field {
+                w,
+                h,
+                len: u.len().min(v.len()),
+            });
+        }
+        Ok(Flow { w, h, u, v })
+    }
+
+    /// Width, height.
+    pub fn size(&self) -> (usize, usize) {
+        (self.w, self.h)
+    }
+
+    /// The x components, row by row.
+    pub fn u(&self) -> &[f32] {
+        &self.u
+    }
+
+    /// The y components, row by row.
+    pub fn v(&self) -> &[f32] {
+        &self.v
+    }
+
+    /// A field of zeros (at least one pixel a side).
     pub fn zero(w: usize, h: usize) -> Flow {
+        let (w, h) = (w.max(1), h.max(1));
         Flow {
             w,
             h,
@@ -169,6 +203,18 @@ impl Flow {
 }
 
 /// The flow from `a` to `b` (images of one size, at least 8x8).
+///
+/// ```
+/// use warpmorph_core::flow::{optical_flow, FlowSettings};
+/// let a = image::RgbaImage::from_fn(64, 64, |x, y| {
+///     let v = (((x as f32 * 0.3).sin() + (y as f32 * 0.2).cos()) * 60.0 + 128.0) as u8;
+///     image::Rgba([v, v, v, 255])
+/// });
+/// let b = image::RgbaImage::from_fn(64, 64, |x, y| *a.get_pixel(x.saturating_sub(2), y));
+/// let f = optical_flow(&a, &b, &FlowSettings::default()).unwrap();
+/// let (u, _) = f.at(32, 32);
+/// assert!((u - 2.0).abs() < 0.5, "{u}");
+/// ```
 pub fn optical_flow(a: &RgbaImage, b: &RgbaImage, s: &FlowSettings) -> Result<Flow, FlowError> {
     if a.dimensions() != b.dimensions() {
         return Err(FlowError::Sizes {

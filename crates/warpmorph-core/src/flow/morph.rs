@@ -31,22 +31,12 @@ impl FlowMorph {
     ///
     /// ```
     /// use warpmorph_core::flow::{Flow, FlowMorph};
-    /// let still = Flow { w: 8, h: 8, u: vec![0.0; 64], v: vec![0.0; 64] };
+    /// let still = Flow::zero(8, 8);
     /// let fm = FlowMorph::new(still.clone(), still, 2).unwrap();
     /// assert_eq!(fm.inconsistent(), 0.0);
-    /// let other = Flow { w: 4, h: 4, u: vec![0.0; 16], v: vec![0.0; 16] };
-    /// assert!(FlowMorph::new(other, Flow { w: 8, h: 8, u: vec![0.0; 64], v: vec![0.0; 64] }, 2).is_err());
+    /// assert!(FlowMorph::new(Flow::zero(4, 4), Flow::zero(8, 8), 2).is_err());
     /// ```
     pub fn new(forward: Flow, backward: Flow, step: usize) -> Result<FlowMorph, super::FlowError> {
-        for f in [&forward, &backward] {
-            if f.u.len() != f.w * f.h || f.v.len() != f.w * f.h {
-                return Err(super::FlowError::Field {
-                    w: f.w,
-                    h: f.h,
-                    len: f.u.len().min(f.v.len()),
-                });
-            }
-        }
         if (forward.w, forward.h) != (backward.w, backward.h) {
             return Err(super::FlowError::Sizes {
                 a: (forward.w as u32, forward.h as u32),

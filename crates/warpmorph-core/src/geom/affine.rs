@@ -5,6 +5,16 @@ use super::{Point, Vec2};
 /// The affine map `p -> (a·x + b·y + c, d·x + e·y + f)`.
 ///
 /// Composition order: `m.then(n)` applies `m` first, then `n`.
+///
+/// ```
+/// use warpmorph_core::{Affine, Point, Vec2};
+/// let shift = Affine::translate(Vec2::new(2.0, 0.0));
+/// let scale = Affine::new([2.0, 0.0, 0.0, 0.0, 2.0, 0.0]);
+/// // `then` applies the receiver first.
+/// let both = shift.then(&scale);
+/// assert_eq!(both.apply(Point::new(1.0, 1.0)), Point::new(6.0, 2.0));
+/// assert_eq!(both.inverse().unwrap().apply(Point::new(6.0, 2.0)), Point::new(1.0, 1.0));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Affine {
     /// Coefficients `[a, b, c, d, e, f]`, row by row.

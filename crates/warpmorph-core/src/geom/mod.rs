@@ -9,7 +9,7 @@ mod segment;
 mod triangle;
 
 pub use affine::Affine;
-pub use grid::{axis_nodes, lattice_triangles, Grid};
+pub use grid::{axis_nodes, lattice_triangles, Grid, InvalidGrid};
 pub use point::{Point, Vec2};
 pub use segment::Segment;
 pub use triangle::{barycentric, orient, signed_area2, Orientation, Triangle};

@@ -4,6 +4,14 @@
 use std::ops::{Add, AddAssign, Mul, Neg, Sub};
 
 /// A position in the plane.
+///
+/// ```
+/// use warpmorph_core::{Point, Vec2};
+/// let (p, q) = (Point::new(1.0, 2.0), Point::new(4.0, 6.0));
+/// assert_eq!(q - p, Vec2::new(3.0, 4.0));
+/// assert_eq!(p.distance(q), 5.0);
+/// assert_eq!(p.lerp(q, 0.5), Point::new(2.5, 4.0));
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Point {
     /// Horizontal coordinate, growing to the right.
@@ -13,6 +21,13 @@ pub struct Point {
 }
 
 /// A displacement in the plane.
+///
+/// ```
+/// use warpmorph_core::{Point, Vec2};
+/// let v = Vec2::new(3.0, 4.0);
+/// assert_eq!(v.length(), 5.0);
+/// assert_eq!(Point::new(1.0, 1.0) + v * 2.0, Point::new(7.0, 9.0));
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Vec2 {
     /// Horizontal component.

@@ -151,7 +151,7 @@ mod tests {
         let e = interpolation_error(&domain, &values, &tris, |p| Some(bend(p)));
         assert!((e - 1.0).abs() < 1e-12, "{e}");
         // The lattice form probes the same points.
-        let g = crate::geom::Grid::regular(9, 7, 4, 3);
+        let g = crate::geom::Grid::regular(9, 7, 4, 3).unwrap();
         let t = crate::geom::lattice_triangles(4, 3);
         let curve = |p: Point| Point::new(p.x + 0.1 * p.y * p.y, p.y + 0.05 * p.x * p.y);
         let v: Vec<Point> = g.points.iter().map(|&p| curve(p)).collect();

@@ -14,7 +14,11 @@
 mod image_mesh;
 mod measure;
 
-pub use image_mesh::{forward_plan, image_mesh_for, ImageMesh, MAX_PLAN_VERTICES};
+pub use image_mesh::{forward_plan, MAX_PLAN_VERTICES};
+#[cfg(feature = "internals")]
+pub use image_mesh::{image_mesh_for, ImageMesh};
+#[cfg(not(feature = "internals"))]
+pub(crate) use image_mesh::{image_mesh_for, ImageMesh};
 pub use measure::{interpolation_error, lattice_interpolation_error, pixel_errors};
 
 use crate::fmt::Num;
@@ -53,6 +57,17 @@ pub enum MapError {
         /// The budget.
         limit: usize,
     },
+    /// A plan whose parts do not fit together.
+    #[error("a plan of {0}")]
+    BadPlan(String),
+    /// Two sources of different sizes drawn as one.
+    #[error("sources of {}x{} and {}x{} pixels cannot be drawn as one", .a.0, .a.1, .b.0, .b.1)]
+    SourceSizes {
+        /// The first's size.
+        a: (usize, usize),
+        /// The second's.
+        b: (usize, usize),
+    },
     /// The mesh that would draw the map is too large.
     #[error("drawing this map needs a mesh of more than {limit} vertices (a finer tolerance or a far-reaching map); give a coarser mesh step")]
     TooManyVertices {
@@ -62,6 +77,20 @@ pub enum MapError {
 }
 
 /// A map of the plane: the forward map from source to destination.
+///
+/// ```
+/// use warpmorph_core::{Map, Point};
+/// /// Every point moved 3 px right: a map of one's own.
+/// struct Right;
+/// impl Map for Right {
+///     fn apply(&self, p: Point) -> Option<Point> { Some(Point::new(p.x + 3.0, p.y)) }
+///     fn kind(&self) -> &'static str { "right" }
+/// }
+/// assert_eq!(Right.apply(Point::new(1.0, 2.0)), Some(Point::new(4.0, 2.0)));
+/// let img = image::RgbaImage::from_fn(16, 8, |x, _| image::Rgba([x as u8 * 10, 0, 0, 255]));
+/// let out = warpmorph_core::warp_image(&img, &Right, &Default::default()).unwrap();
+/// assert_eq!(out.get_pixel(8, 4), img.get_pixel(5, 4));
+/// ```
 pub trait Map: Send + Sync {
     /// Where the content at `p` goes, or `None` where the map is undefined (outside a lattice's
     /// cells or a triangle mesh).
@@ -129,6 +158,14 @@ pub trait Map: Send + Sync {
 
 /// Things that animate: `at(t)` is the thing a fraction `t` of the way from rest (t = 0, for
 /// maps the identity) to the whole (t = 1).
+///
+/// ```
+/// use warpmorph_core::{Map, Point, Pull, Timed, Vec2};
+/// let pull = Pull::new(Point::new(10.0, 10.0), Vec2::new(4.0, 0.0), 5.0, 1.0, true).unwrap();
+/// // Half of the pull, and none of it.
+/// assert_eq!(pull.at(0.5).apply(Point::new(10.0, 10.0)), Some(Point::new(12.0, 10.0)));
+/// assert_eq!(pull.at(0.0).apply(Point::new(10.0, 10.0)), Some(Point::new(10.0, 10.0)));
+/// ```
 pub trait Timed {
     /// What a time gives.
     type Output;
@@ -231,6 +268,14 @@ impl<M: Map + ?Sized> Map for Box<M> {
 }
 
 /// What an image drawn through a map looks like from the map's side.
+///
+/// ```
+/// use warpmorph_core::{Map, Plan, PlanRequest, Point, Pull, Vec2};
+/// let pull = Pull::new(Point::new(16.0, 16.0), Vec2::new(3.0, 0.0), 6.0, 1.0, false).unwrap();
+/// let plan: Plan = pull.plan(&PlanRequest::same_size(32, 32)).unwrap();
+/// assert_eq!(plan.dst().len(), plan.src().len());
+/// assert!(!plan.triangles().is_empty());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanRequest {
     /// Size of the source image in pixels.
@@ -267,22 +312,133 @@ pub trait DenseMap: Sync {
 
 /// What the raster engine draws for a map: a triangle mesh over the destination (`dst`), and
 /// for each vertex the position it reads in the source (`src`). Inside a triangle the source
-/// position is the affine interpolation of its vertices'.
+/// position is the affine interpolation of its vertices'. The two lists are of one length and
+/// every triangle's indices lie within them.
+///
+/// ```
+/// use warpmorph_core::raster::draw;
+/// use warpmorph_core::{Plan, Point, Sampling, Source};
+/// // One triangle over the whole 4x4 frame, reading one pixel to the left.
+/// let dst = vec![Point::new(-1.0, -1.0), Point::new(9.0, -1.0), Point::new(-1.0, 9.0)];
+/// let src: Vec<Point> = dst.iter().map(|p| Point::new(p.x - 1.0, p.y)).collect();
+/// let plan = Plan::new(dst, src, vec![[0, 1, 2]]).unwrap();
+/// let img = image::RgbaImage::from_fn(4, 4, |x, _| image::Rgba([x as u8 * 50, 0, 0, 255]));
+/// let mut out = image::RgbaImage::new(4, 4);
+/// draw(&Source::new(&img), &plan, Sampling::default(), &mut out);
+/// assert_eq!(out.get_pixel(2, 0), img.get_pixel(1, 0));
+/// ```
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Plan {
-    /// Vertex positions in the destination.
-    pub dst: Vec<Point>,
-    /// Where each vertex reads in the source.
-    pub src: Vec<Point>,
-    /// Triangles (indices into both lists), either orientation.
-    pub triangles: Vec<[u32; 3]>,
-    /// `Some((cols, rows))` when `dst` is a lattice of that many node columns and rows, row by
-    /// row, triangulated as [`crate::geom::lattice_triangles`] does (a sampled field): the engine
-    /// then draws it without a general rasteriser (the same bytes, faster).
-    pub lattice: Option<(usize, usize)>,
+    pub(crate) dst: Vec<Point>,
+    pub(crate) src: Vec<Point>,
+    pub(crate) triangles: Vec<[u32; 3]>,
+    pub(crate) lattice: Option<(usize, usize)>,
+}
+
+/// Refuses mesh parts that do not fit together: `dst` and `src` positions of different counts,
+/// a triangle naming a vertex beyond them.
+pub(crate) fn check_mesh(dst: usize, src: usize, triangles: &[[u32; 3]]) -> Result<(), MapError> {
+    if dst != src {
+        return Err(MapError::BadPlan(format!(
+            "{dst} destination and {src} source positions"
+        )));
+    }
+    if let Some(t) = triangles
+        .iter()
+        .find(|t| t.iter().any(|&i| i as usize >= dst))
+    {
+        return Err(MapError::BadPlan(format!(
+            "triangle {t:?} names a vertex beyond the {dst}"
+        )));
+    }
+    Ok(())
 }
 
 impl Plan {
+    /// The plan of a mesh over the destination: vertices at `dst`, each reading at `src` (one
+    /// length), and `triangles` over their indices (either orientation). Coordinates that are
+    /// not finite are allowed (their triangles draw nothing).
+    ///
+    /// ```
+    /// use warpmorph_core::geom::Point;
+    /// use warpmorph_core::map::Plan;
+    /// let dst = vec![Point::new(0.0, 0.0), Point::new(9.0, 0.0), Point::new(0.0, 9.0)];
+    /// let src: Vec<Point> = dst.iter().map(|p| Point::new(p.x + 1.0, p.y)).collect();
+    /// let plan = Plan::new(dst.clone(), src, vec![[0, 1, 2]]).unwrap();
+    /// assert_eq!(plan.triangles().len(), 1);
+    /// assert!(Plan::new(dst.clone(), Vec::new(), vec![[0, 1, 2]]).is_err());
+    /// assert!(Plan::new(dst.clone(), dst, vec![[0, 1, 5]]).is_err());
+    /// ```
+    pub fn new(
+        dst: Vec<Point>,
+        src: Vec<Point>,
+        triangles: Vec<[u32; 3]>,
+    ) -> Result<Plan, MapError> {
+        check_mesh(dst.len(), src.len(), &triangles)?;
+        Ok(Plan {
+            dst,
+            src,
+            triangles,
+            lattice: None,
+        })
+    }
+
+    /// The plan of a lattice: `cols` x `rows` nodes at `dst` (row by row), each reading at
+    /// `src`, triangulated as [`crate::geom::lattice_triangles`] does; the engine draws it
+    /// without a general rasteriser.
+    pub fn lattice(
+        cols: usize,
+        rows: usize,
+        dst: Vec<Point>,
+        src: Vec<Point>,
+    ) -> Result<Plan, MapError> {
+        if cols.checked_mul(rows) != Some(dst.len()) {
+            return Err(MapError::BadPlan(format!(
+                "a lattice of {cols} x {rows} nodes with {} positions",
+                dst.len()
+            )));
+        }
+        let mut plan = Plan::new(dst, src, crate::geom::lattice_triangles(cols, rows))?;
+        plan.lattice = Some((cols, rows));
+        Ok(plan)
+    }
+
+    /// Vertex positions in the destination.
+    pub fn dst(&self) -> &[Point] {
+        &self.dst
+    }
+
+    /// Where each vertex reads in the source.
+    pub fn src(&self) -> &[Point] {
+        &self.src
+    }
+
+    /// Triangles (indices into both lists), either orientation.
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// `Some((cols, rows))` when the destination vertices are a lattice of that many node
+    /// columns and rows, row by row, triangulated as [`crate::geom::lattice_triangles`] does.
+    pub fn lattice_shape(&self) -> Option<(usize, usize)> {
+        self.lattice
+    }
+
+    /// The plan with its destination positions moved by `dst` and its source positions by `src`
+    /// (the triangles kept; a lattice no longer counted as one).
+    pub fn map_positions(
+        &self,
+        dst: impl Fn(Point) -> Point,
+        src: impl Fn(Point) -> Point,
+    ) -> Plan {
+        Plan {
+            dst: self.dst.iter().map(|&q| dst(q)).collect(),
+            src: self.src.iter().map(|&q| src(q)).collect(),
+            triangles: self.triangles.clone(),
+            lattice: None,
+        }
+    }
+
     /// Whether every vertex reads where it lies (the plan draws the source unchanged).
     pub fn is_identity(&self) -> bool {
         self.dst == self.src

@@ -94,6 +94,14 @@ pub enum CorrespondenceError {
         /// What is wrong with it.
         why: &'static str,
     },
+    /// Any other mesh error of a set.
+    #[error("{set}: {error}")]
+    Mesh {
+        /// The point set.
+        set: String,
+        /// What is wrong.
+        error: super::MeshError,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -221,6 +229,10 @@ impl Correspondence {
                 set,
                 point: self.describe(index),
                 why: "lies too far out (coordinates beyond 3e60)",
+            },
+            ref error => CorrespondenceError::Mesh {
+                set,
+                error: error.clone(),
             },
         }
     }

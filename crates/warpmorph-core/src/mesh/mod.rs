@@ -55,6 +55,14 @@ pub enum MeshError {
         /// Length of the second set.
         b: usize,
     },
+    /// A triangle names a point that is not there.
+    #[error("triangle {triangle:?} names a point beyond the {points} points")]
+    Index {
+        /// The triangle.
+        triangle: [u32; 3],
+        /// How many points there are.
+        points: usize,
+    },
 }
 
 /// Which point set of a correspondence an error is about.
@@ -142,18 +150,92 @@ pub fn delaunay(points: &[Point]) -> Result<Vec<[u32; 3]>, MeshError> {
         .collect())
 }
 
-/// Two corresponding point sets and one triangulation over their indices.
+/// Two corresponding point sets and one triangulation over their indices: the sets of one
+/// length, every coordinate finite, every triangle's indices within the sets.
+///
+/// ```
+/// use warpmorph_core::{Mesh, Point};
+/// let a = vec![Point::new(0.0, 0.0), Point::new(8.0, 0.0), Point::new(0.0, 8.0), Point::new(8.0, 8.0)];
+/// let b = vec![Point::new(1.0, 0.0), Point::new(8.0, 1.0), Point::new(0.0, 7.0), Point::new(7.0, 7.0)];
+/// let m = Mesh::for_morph(a, b).unwrap();
+/// assert_eq!(m.triangles().len(), 2);
+/// assert_eq!(m.points_at(0.5)[0], Point::new(0.5, 0.0));
+/// ```
 #[derive(Clone, Debug)]
 pub struct Mesh {
-    /// Positions in the first image (the source of a warp).
-    pub points_a: Vec<Point>,
-    /// Positions in the second image (the destination of a warp).
-    pub points_b: Vec<Point>,
-    /// Triangles, positively oriented in the set that was triangulated.
-    pub triangles: Vec<[u32; 3]>,
+    pub(crate) points_a: Vec<Point>,
+    pub(crate) points_b: Vec<Point>,
+    pub(crate) triangles: Vec<[u32; 3]>,
 }
 
 impl Mesh {
+    /// The mesh of point sets `a` and `b` (one length) and `triangles` over their indices, as
+    /// given (no triangulation is made; see [`Mesh::for_morph`] and [`Mesh::for_warp`]).
+    ///
+    /// ```
+    /// use warpmorph_core::geom::Point;
+    /// use warpmorph_core::mesh::Mesh;
+    /// let p = vec![Point::new(0.0, 0.0), Point::new(4.0, 0.0), Point::new(0.0, 4.0)];
+    /// assert!(Mesh::new(p.clone(), p.clone(), vec![[0, 1, 2]]).is_ok());
+    /// assert!(Mesh::new(p.clone(), p[..2].to_vec(), vec![[0, 1, 2]]).is_err());
+    /// assert!(Mesh::new(p.clone(), p, vec![[0, 1, 3]]).is_err());
+    /// ```
+    pub fn new(
+        points_a: Vec<Point>,
+        points_b: Vec<Point>,
+        triangles: Vec<[u32; 3]>,
+    ) -> Result<Mesh, MeshError> {
+        check_lengths(&points_a, &points_b)?;
+        for set in [&points_a, &points_b] {
+            if let Some(index) = set
+                .iter()
+                .position(|p| !(p.x.is_finite() && p.y.is_finite()))
+            {
+                return Err(MeshError::NotFinite { index });
+            }
+        }
+        let n = points_a.len();
+        if let Some(t) = triangles
+            .iter()
+            .find(|t| t.iter().any(|&i| i as usize >= n))
+        {
+            return Err(MeshError::Index {
+                triangle: *t,
+                points: n,
+            });
+        }
+        Ok(Mesh {
+            points_a,
+            points_b,
+            triangles,
+        })
+    }
+
+    /// Positions in the first image (the source of a warp).
+    pub fn points_a(&self) -> &[Point] {
+        &self.points_a
+    }
+
+    /// Positions in the second image (the destination of a warp).
+    pub fn points_b(&self) -> &[Point] {
+        &self.points_b
+    }
+
+    /// Triangles, positively oriented in the set that was triangulated.
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// The two point sets and the triangles, taken out.
+    pub fn into_parts(self) -> (Vec<Point>, Vec<Point>, Vec<[u32; 3]>) {
+        (self.points_a, self.points_b, self.triangles)
+    }
+
+    /// The mesh with `points_b` replaced by `b` (of the same length).
+    pub fn with_points_b(self, b: Vec<Point>) -> Result<Mesh, MeshError> {
+        Mesh::new(self.points_a, b, self.triangles)
+    }
+
     /// The morph mesh: Delaunay of the mean of the two sets, so the topology is the same at every t.
     /// Errors name the set that failed: A, B, or their mean.
     pub fn for_morph(a: Vec<Point>, b: Vec<Point>) -> Result<Mesh, SetError> {

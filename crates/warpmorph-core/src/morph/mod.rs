@@ -22,6 +22,19 @@ use image::RgbaImage;
 /// A morph through several key images at increasing times (first 0, last 1): segment i morphs
 /// key i into key i + 1 with its own settings (eases). At a key's time the frame is that key,
 /// byte for byte, when its segments end on the inputs as a two-image morph does.
+///
+/// ```
+/// use warpmorph_core::{KeyMorph, Morph, MorphSettings, Point};
+/// let key = |v: u8| image::RgbaImage::from_pixel(8, 8, image::Rgba([v, v, v, 255]));
+/// let p = [Point::new(2.0, 2.0), Point::new(5.0, 2.0), Point::new(3.0, 5.0)];
+/// let s = MorphSettings::default();
+/// let segments = vec![
+///     Morph::from_points(key(0), key(90), &p, &p, s).unwrap(),
+///     Morph::from_points(key(90), key(180), &p, &p, s).unwrap(),
+/// ];
+/// let keys = KeyMorph::new(segments, vec![0.0, 0.5, 1.0]).unwrap();
+/// assert_eq!(keys.at(0.75).unwrap().get_pixel(4, 4).0, [135, 135, 135, 255]);
+/// ```
 pub struct KeyMorph {
     segments: Vec<Morph>,
     times: Vec<f64>,
@@ -79,6 +92,12 @@ impl KeyMorph {
 }
 
 /// How a morph is rendered.
+///
+/// ```
+/// use warpmorph_core::{BlendSpace, Ease, MorphSettings};
+/// let s = MorphSettings { warp_ease: Ease::Smooth, blend: BlendSpace::Linear, ..Default::default() };
+/// assert_eq!(s.dissolve_ease, Ease::Linear);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MorphSettings {
     /// b(t): how the points move.
@@ -131,6 +150,17 @@ pub enum MorphError {
 }
 
 /// A morph of image A (at t = 0) into image B (at t = 1).
+///
+/// ```
+/// use warpmorph_core::{Morph, MorphSettings, Point};
+/// let a = image::RgbaImage::from_pixel(32, 32, image::Rgba([255, 0, 0, 255]));
+/// let b = image::RgbaImage::from_pixel(32, 32, image::Rgba([0, 0, 255, 255]));
+/// let p = [Point::new(10.0, 10.0), Point::new(20.0, 10.0), Point::new(15.0, 20.0)];
+/// let q = [Point::new(12.0, 9.0), Point::new(22.0, 12.0), Point::new(14.0, 22.0)];
+/// let m = Morph::from_points(a.clone(), b, &p, &q, MorphSettings::default()).unwrap();
+/// assert_eq!(m.at(0.0).unwrap(), a);
+/// assert_eq!(m.at(0.5).unwrap().get_pixel(16, 16).0, [128, 0, 128, 255]);
+/// ```
 pub struct Morph {
     a: Source<'static>,
     b: Source<'static>,

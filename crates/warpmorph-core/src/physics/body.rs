@@ -56,6 +56,9 @@ pub enum BodyError {
     /// The triangulation failed (coordinates too large or not finite).
     #[error("the outlines cannot be triangulated: {0}")]
     Triangulation(String),
+    /// A mesh whose parts do not fit together (its fields changed since it was made).
+    #[error("a body mesh with {0}")]
+    Malformed(String),
 }
 
 /// The signed area of a closed polygon (positive when clockwise on screen, y down).
@@ -71,6 +74,30 @@ fn signed_area(poly: &[Point]) -> f64 {
 }
 
 impl BodyMesh {
+    /// Refuses a mesh whose parts do not fit together: a vertex that is not finite, a
+    /// triangle or chosen vertex beyond the vertices.
+    pub fn check(&self) -> Result<(), BodyError> {
+        let n = self.points.len();
+        if let Some(k) = self.points.iter().position(|p| !p.is_finite()) {
+            return Err(BodyError::Malformed(format!("vertex {k} not finite")));
+        }
+        if let Some(t) = self
+            .triangles
+            .iter()
+            .find(|t| t.iter().any(|&i| i as usize >= n))
+        {
+            return Err(BodyError::Malformed(format!(
+                "triangle {t:?} among {n} vertices"
+            )));
+        }
+        if let Some(c) = self.chosen.iter().find(|&&c| c as usize >= n) {
+            return Err(BodyError::Malformed(format!(
+                "chosen vertex {c} among {n} vertices"
+            )));
+        }
+        Ok(())
+    }
+
     /// The interior of closed `polygons` (by the even-odd rule, so holes are kept) meshed with
     /// edges of about `size`, `chosen` points inserted as vertices (each must lie inside).
     pub fn from_polygons(

@@ -38,13 +38,23 @@ fn barycentric(t: [Point; 3], p: Point) -> Option<[f64; 3]> {
 
 impl Carry {
     /// The map taking `rest` (the mesh's vertices at rest) to `moved`.
-    pub fn new(rest: Vec<Point>, moved: Vec<Point>, triangles: Vec<[u32; 3]>) -> Carry {
-        Carry {
+    pub fn new(
+        rest: Vec<Point>,
+        moved: Vec<Point>,
+        triangles: Vec<[u32; 3]>,
+    ) -> Result<Carry, crate::map::MapError> {
+        crate::map::check_mesh(moved.len(), rest.len(), &triangles)?;
+        if let Some(k) = rest.iter().position(|p| !p.is_finite()) {
+            return Err(crate::map::MapError::BadPlan(format!(
+                "rest vertex {k} that is not finite"
+            )));
+        }
+        Ok(Carry {
             rest,
             moved,
             triangles,
             grid: std::sync::OnceLock::new(),
-        }
+        })
     }
 
     fn grid(&self) -> &Grid {

@@ -83,11 +83,6 @@ impl Spokes {
         self.start.len() - 1
     }
 
-    /// Whether there is no vertex.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
     /// The range of vertex `i`'s spokes in `nbr` and `w`.
     #[inline]
     pub fn range(&self, i: usize) -> std::ops::Range<usize> {
@@ -101,11 +96,6 @@ impl Spokes {
             .iter()
             .copied()
             .zip(self.w[r].iter().copied())
-    }
-
-    /// Σ_j w_ij: the Laplacian's diagonal entry of vertex `i`.
-    pub fn weight(&self, i: usize) -> f64 {
-        self.w[self.range(i)].iter().sum()
     }
 
     /// Row `i` of the Laplacian L (L_ii = Σ w, L_ij = −w), columns increasing, into `row`.

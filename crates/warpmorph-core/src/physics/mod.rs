@@ -2,12 +2,12 @@
 //! ([`body`]), rubber sheets posed by energy minimisation ([`rubber`]), and mass-spring
 //! dynamics by XPBD ([`sim`]).
 
-pub mod bending;
+mod bending;
 pub mod body;
 pub mod carry;
 mod cholesky;
 mod contact;
-pub mod laplace;
+mod laplace;
 pub mod plate;
 pub mod rubber;
 pub mod sim;

@@ -55,6 +55,9 @@ pub enum RubberError {
     /// No handle.
     #[error("no handle given: at least one handle holds the sheet")]
     NoHandles,
+    /// A mesh or handles that do not fit together.
+    #[error("{0}")]
+    Mesh(String),
     /// A part of the body holds no handle (the pose of that part is not determined).
     #[error("a part of the body (around ({x}, {y})) holds no handle: give it one, or a spring weight above 0")]
     FreePart {
@@ -269,6 +272,13 @@ impl Rubber {
                 what: "the stiffness",
                 value: settings.stiffness,
             });
+        }
+        mesh.check().map_err(|e| RubberError::Mesh(e.to_string()))?;
+        if let Some(h) = handles.iter().find(|&&h| h as usize >= mesh.points.len()) {
+            return Err(RubberError::Mesh(format!(
+                "handle {h} among {} vertices",
+                mesh.points.len()
+            )));
         }
         if handles.is_empty() && settings.spring == 0.0 {
             return Err(RubberError::NoHandles);

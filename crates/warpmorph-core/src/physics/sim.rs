@@ -96,6 +96,9 @@ pub enum SimError {
         /// The search radius.
         within: f64,
     },
+    /// Particles, masses, bodies or constraints that do not fit together.
+    #[error("a simulation of {0}")]
+    Inputs(String),
     /// The simulation blew up.
     #[error("the simulation blows up at frame {frame} (a vertex {how}): lower --gravity or raise --stiffness' stability with more --substeps")]
     BlowUp {
@@ -125,21 +128,21 @@ pub struct Link {
 #[derive(Clone, Debug)]
 pub struct Sim {
     /// Positions.
-    pub x: Vec<Point>,
+    pub(crate) x: Vec<Point>,
     /// Velocities.
-    pub v: Vec<Vec2>,
+    pub(crate) v: Vec<Vec2>,
     /// Masses (0 for pinned particles, which never move).
-    pub mass: Vec<f64>,
+    pub(crate) mass: Vec<f64>,
     inv_mass: Vec<f64>,
     /// The constraints, in the order they are solved.
-    pub links: Vec<Link>,
+    pub(crate) links: Vec<Link>,
     /// Body of each particle (contacts act between bodies).
     body: Vec<u32>,
     /// The bodies' boundary edges, interior on the left (for vertex-edge contacts).
     boundary: Vec<[u32; 2]>,
     settings: SimSettings,
     /// Frames stepped so far.
-    pub frame: usize,
+    pub(crate) frame: usize,
     /// Where a particle may go before the run counts as blown up.
     bounds: (Point, Point),
 }
@@ -213,6 +216,30 @@ impl Sim {
         bounds: (Point, Point),
     ) -> Result<Sim, SimError> {
         settings.check()?;
+        let n = x.len();
+        if mass.len() != n || body.len() != n {
+            return Err(SimError::Inputs(format!(
+                "{n} particles, {} masses and {} body numbers",
+                mass.len(),
+                body.len()
+            )));
+        }
+        if let Some(k) =
+            (0..n).find(|&k| !(x[k].is_finite() && mass[k].is_finite() && mass[k] >= 0.0))
+        {
+            return Err(SimError::Inputs(format!(
+                "particle {k} at ({}, {}) of mass {}: positions finite, masses finite and at least 0",
+                x[k].x, x[k].y, mass[k]
+            )));
+        }
+        if let Some(l) = links.iter().find(|l| {
+            l.i as usize >= n || l.j as usize >= n || !(l.rest.is_finite() && l.compliance >= 0.0)
+        }) {
+            return Err(SimError::Inputs(format!(
+                "a link {} - {} (rest {}, compliance {}) among {n} particles",
+                l.i, l.j, l.rest, l.compliance
+            )));
+        }
         let inv_mass = mass
             .iter()
             .map(|&m| if m > 0.0 { 1.0 / m } else { 0.0 })
@@ -243,6 +270,12 @@ impl Sim {
     ) -> Result<Sim, SimError> {
         settings.check()?;
         let n = mesh.points.len();
+        mesh.check().map_err(|e| SimError::Inputs(e.to_string()))?;
+        if let Some(p) = pins.iter().find(|&&p| p as usize >= n) {
+            return Err(SimError::Inputs(format!(
+                "pin {p} on a mesh of {n} vertices"
+            )));
+        }
         let mut mass = vec![0.0; n];
         for t in &mesh.triangles {
             let [a, b, c] = t.map(|i| mesh.points[i as usize]);
@@ -283,6 +316,26 @@ impl Sim {
         let mut sim = Sim::new(mesh.points.clone(), mass, body, links, settings, bounds)?;
         sim.boundary = contact::boundary_edges(&mesh.triangles);
         Ok(sim)
+    }
+
+    /// The particles' positions.
+    pub fn positions(&self) -> &[Point] {
+        &self.x
+    }
+
+    /// The particles' velocities.
+    pub fn velocities(&self) -> &[Vec2] {
+        &self.v
+    }
+
+    /// The constraints, in the order they are solved.
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+
+    /// Frames stepped so far.
+    pub fn frame(&self) -> usize {
+        self.frame
     }
 
     /// One frame: `substeps` XPBD substeps of 1/(fps·substeps).

@@ -42,6 +42,12 @@ use std::borrow::Cow;
 use std::sync::OnceLock;
 
 /// How two layers are mixed.
+///
+/// ```
+/// use warpmorph_core::{BlendSpace, MorphSettings};
+/// let linear = MorphSettings { blend: BlendSpace::Linear, ..Default::default() };
+/// assert_ne!(linear.blend, BlendSpace::default());
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BlendSpace {
     /// Mix the 8-bit sRGB values (what most tools do).
@@ -52,6 +58,15 @@ pub enum BlendSpace {
 }
 
 /// Sampling settings: the reconstruction filter and what is read beyond the source's edge.
+///
+/// ```
+/// use warpmorph_core::{EdgeMode, Filter, Sampling, WarpSettings};
+/// let settings = WarpSettings {
+///     sampling: Sampling { filter: Filter::Bicubic, edge: EdgeMode::Transparent },
+///     ..WarpSettings::default()
+/// };
+/// assert_eq!(settings.tolerance, 0.25);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Sampling {
     /// Reconstruction filter.
@@ -61,6 +76,17 @@ pub struct Sampling {
 }
 
 /// How an image is drawn through a map.
+///
+/// ```
+/// use warpmorph_core::{warp_image, Point, Pull, Vec2, WarpSettings};
+/// let img = image::RgbaImage::from_fn(16, 16, |x, y| image::Rgba([x as u8, y as u8, 0, 255]));
+/// // A pull drawn on nodes 4 px apart instead of within the tolerance: it moves the nodes
+/// // around its centre and nothing far from it.
+/// let pull = Pull::new(Point::new(12.0, 12.0), Vec2::new(1.0, 0.0), 2.0, 1.0, true).unwrap();
+/// let coarse = WarpSettings { step: Some(4), ..WarpSettings::default() };
+/// let out = warp_image(&img, &pull, &coarse).unwrap();
+/// assert_eq!(out.get_pixel(1, 1), img.get_pixel(1, 1));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WarpSettings {
     /// Filter and edge mode.
@@ -83,6 +109,17 @@ impl Default for WarpSettings {
 
 /// A source image ready to be sampled: whether it is opaque is found once, and its
 /// premultiplied texels are made once, when first needed.
+///
+/// ```
+/// use warpmorph_core::map::Identity;
+/// use warpmorph_core::{warp_image_into, Source, WarpSettings};
+/// let img = image::RgbaImage::from_pixel(8, 8, image::Rgba([9, 9, 9, 255]));
+/// let source = Source::new(&img);
+/// assert!(source.is_opaque());
+/// let mut out = image::RgbaImage::new(8, 8);
+/// warp_image_into(&source, &Identity, &WarpSettings::default(), &mut out).unwrap();
+/// assert_eq!(out, img);
+/// ```
 pub struct Source<'a> {
     image: Cow<'a, RgbaImage>,
     opaque: bool,
@@ -163,7 +200,7 @@ fn all_opaque(raw: &[u8]) -> bool {
 
 /// One layer of a blended draw: a source and where each plan vertex reads in it.
 #[derive(Clone, Copy)]
-pub struct Layer<'a> {
+pub(crate) struct Layer<'a> {
     /// The image read from.
     pub source: &'a Source<'a>,
     /// The source position of each vertex of the destination mesh.
@@ -173,7 +210,7 @@ pub struct Layer<'a> {
 /// A destination mesh by parts: vertex positions, triangles, and (`lattice`) the node columns
 /// and rows when it is a lattice (see [`Plan::lattice`]).
 #[derive(Clone, Copy, Debug)]
-pub struct DestMesh<'a> {
+pub(crate) struct DestMesh<'a> {
     /// Vertex positions in the destination.
     pub dst: &'a [Point],
     /// Triangles.
@@ -184,7 +221,7 @@ pub struct DestMesh<'a> {
 
 impl<'a> DestMesh<'a> {
     /// The destination mesh of `plan`.
-    pub fn of(plan: &'a Plan) -> DestMesh<'a> {
+    pub(crate) fn of(plan: &'a Plan) -> DestMesh<'a> {
         DestMesh {
             dst: &plan.dst,
             triangles: &plan.triangles,
@@ -217,7 +254,7 @@ pub fn draw(source: &Source, plan: &Plan, sampling: Sampling, out: &mut RgbaImag
 }
 
 /// [`draw`] of one layer over a destination mesh given by parts.
-pub fn draw_layer(layer: Layer, mesh: DestMesh, sampling: Sampling, out: &mut RgbaImage) {
+pub(crate) fn draw_layer(layer: Layer, mesh: DestMesh, sampling: Sampling, out: &mut RgbaImage) {
     let painter = painter::Painter::new(layer.source, None, sampling);
     drive(mesh, &painter, layer.src, layer.src, out);
 }
@@ -253,7 +290,7 @@ fn drive(
 
 /// The two-layer form (a morph frame): `(1 - d)·a + d·b`, mixed in `space`, both layers read
 /// through one destination mesh with their own source positions.
-pub fn draw_blend(
+pub(crate) fn draw_blend(
     a: Layer,
     b: Layer,
     mesh: DestMesh,
@@ -267,14 +304,19 @@ pub fn draw_blend(
 
 /// Draws `source` through the dense map `map` into `out`: every pixel reads where `map` says
 /// (see [`DenseMap`]); pixels with no finite position are left as they are.
-pub fn draw_dense(source: &Source, map: &dyn DenseMap, sampling: Sampling, out: &mut RgbaImage) {
+pub(crate) fn draw_dense(
+    source: &Source,
+    map: &dyn DenseMap,
+    sampling: Sampling,
+    out: &mut RgbaImage,
+) {
     let painter = painter::Painter::new(source, None, sampling);
     dense::dense_bands(&painter, map, map, out);
 }
 
 /// The two-layer form of [`draw_dense`] (a morph frame): `(1 - d)·a + d·b`, mixed in `space`,
 /// each layer read through its own dense map.
-pub fn draw_dense_blend(
+pub(crate) fn draw_dense_blend(
     a: (&Source, &dyn DenseMap),
     b: (&Source, &dyn DenseMap),
     (d, space): (f32, BlendSpace),
@@ -287,6 +329,16 @@ pub fn draw_dense_blend(
 
 /// Draws `source` through `map` into `out` (the map's dense field when it has one, else its
 /// plan for this source and target size).
+///
+/// ```
+/// use warpmorph_core::{warp_image_into, Point, Pull, Source, Vec2, WarpSettings};
+/// let img = image::RgbaImage::from_pixel(16, 16, image::Rgba([40, 80, 120, 255]));
+/// let pull = Pull::new(Point::new(8.0, 8.0), Vec2::new(2.0, 0.0), 4.0, 1.0, true).unwrap();
+/// // Draw into a buffer of one's own (kept between frames, say).
+/// let mut out = image::RgbaImage::new(16, 16);
+/// warp_image_into(&Source::new(&img), &pull, &WarpSettings::default(), &mut out).unwrap();
+/// assert_eq!(out.get_pixel(8, 8).0, [40, 80, 120, 255]);
+/// ```
 pub fn warp_image_into(
     source: &Source,
     map: &(impl Map + ?Sized),

@@ -121,6 +121,12 @@ pub fn draw_pair(
     sampling: Sampling,
     out: &mut RgbaImage,
 ) -> Result<(), MapError> {
+    if a.dims() != b.dims() {
+        return Err(MapError::SourceSizes {
+            a: a.dims(),
+            b: b.dims(),
+        });
+    }
     match plan {
         PairPlan::Shared {
             dst,
@@ -129,6 +135,7 @@ pub fn draw_pair(
             src_a,
             src_b,
         } => {
+            check_shared(&dst, &triangles, lattice, [&src_a, &src_b], d)?;
             let mesh = DestMesh {
                 dst: &dst,
                 triangles: &triangles,
@@ -214,6 +221,41 @@ pub fn draw_pair(
             Ok(())
         }
     }
+}
+
+/// Refuses a shared mesh whose parts do not fit together: a triangle naming a vertex beyond
+/// `dst`, the positions of a side that is drawn (A while `d` < 1, B while `d` > 0) not one per
+/// vertex, a lattice shape that is not the vertex count.
+fn check_shared(
+    dst: &[Point],
+    triangles: &[[u32; 3]],
+    lattice: Option<(usize, usize)>,
+    src: [&[Point]; 2],
+    d: f32,
+) -> Result<(), MapError> {
+    let n = dst.len();
+    if let Some(t) = triangles
+        .iter()
+        .find(|t| t.iter().any(|&i| i as usize >= n))
+    {
+        return Err(MapError::BadPlan(format!(
+            "triangle {t:?} names a vertex beyond the {n}"
+        )));
+    }
+    for (side, drawn, s) in [("A", d < 1.0, src[0]), ("B", d > 0.0, src[1])] {
+        if drawn && s.len() != n {
+            return Err(MapError::BadPlan(format!(
+                "{n} vertices and {} positions in {side}",
+                s.len()
+            )));
+        }
+    }
+    if lattice.is_some_and(|(c, r)| c.checked_mul(r) != Some(n)) {
+        return Err(MapError::BadPlan(format!(
+            "a lattice shape {lattice:?} over {n} vertices"
+        )));
+    }
+    Ok(())
 }
 
 /// `fa`·pa + `fb`·pb mixed premultiplied (in linear light when `linear`), straight alpha out.

@@ -12,6 +12,12 @@ use std::str::FromStr;
 pub(crate) type Rgbaf = [f32; 4];
 
 /// The reconstruction filter used to read between pixel centres.
+///
+/// ```
+/// use warpmorph_core::Filter;
+/// assert_eq!("bicubic".parse::<Filter>().unwrap(), Filter::Bicubic);
+/// assert_eq!(Filter::default(), Filter::Bilinear);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Filter {
     /// The nearest pixel centre.
@@ -24,6 +30,12 @@ pub enum Filter {
 }
 
 /// What a sample reads beyond the image edge.
+///
+/// ```
+/// use warpmorph_core::EdgeMode;
+/// assert_eq!("reflect".parse::<EdgeMode>().unwrap(), EdgeMode::Reflect);
+/// assert_eq!(EdgeMode::default(), EdgeMode::Clamp);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum EdgeMode {
     /// The nearest edge pixel (OpenCV BORDER_REPLICATE, scikit-image `edge`).

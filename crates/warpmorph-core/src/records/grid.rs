@@ -134,11 +134,11 @@ impl GridFile {
         if !self.grid.same_size(&other.grid) {
             return Err(GridError::SizeMismatch {
                 a: self.name.clone(),
-                ac: self.grid.cols,
-                ar: self.grid.rows,
+                ac: self.grid.cols(),
+                ar: self.grid.rows(),
                 b: other.name.clone(),
-                bc: other.grid.cols,
-                br: other.grid.rows,
+                bc: other.grid.cols(),
+                br: other.grid.rows(),
             });
         }
         Ok(())
@@ -176,10 +176,10 @@ pub fn edited_grid_text(
 
 /// The grid as file text.
 pub fn grid_text(g: &Grid) -> String {
-    let mut s = format!("grid {} {}\n", g.cols, g.rows);
-    for j in 0..g.rows {
+    let mut s = format!("grid {} {}\n", g.cols(), g.rows());
+    for j in 0..g.rows() {
         s.push_str(&format!("# row {j}\n"));
-        for i in 0..g.cols {
+        for i in 0..g.cols() {
             let p = g.at(i, j);
             s.push_str(&format!("{} {}\n", p.x, p.y));
         }
@@ -194,7 +194,7 @@ mod tests {
 
     #[test]
     fn round_trip_and_errors() {
-        let g = Grid::regular(101, 51, 3, 2);
+        let g = Grid::regular(101, 51, 3, 2).unwrap();
         assert_eq!(g.at(2, 1), Point::new(100.0, 50.0));
         assert_eq!(GridFile::parse(&grid_text(&g), "g").unwrap().grid, g);
         let e = GridFile::parse("# c\ngrid 2 x\n", "g.txt")

@@ -373,6 +373,16 @@ impl crate::morph::MorphGeometry for LinesMorph {
 }
 
 /// A feature-line warp: the image moves so that each `from` line lands on its `to` line.
+///
+/// ```
+/// use warpmorph_core::warp::lines::LineParams;
+/// use warpmorph_core::{LinesWarp, Map, Point, Segment};
+/// let from = vec![Segment::new(Point::new(10.0, 10.0), Point::new(30.0, 10.0))];
+/// let to = vec![Segment::new(Point::new(10.0, 14.0), Point::new(30.0, 14.0))];
+/// let warp = LinesWarp::new(from, to, LineParams::default()).unwrap();
+/// let p = warp.apply(Point::new(20.0, 20.0)).unwrap();
+/// assert!((p.y - 24.0).abs() < 1e-6);
+/// ```
 #[derive(Clone, Debug)]
 pub struct LinesWarp {
     from: Vec<Segment>,

@@ -7,6 +7,15 @@ use crate::mesh::Mesh;
 use std::sync::OnceLock;
 
 /// A piecewise-affine warp from `mesh.points_a` (source) to `mesh.points_b` (destination).
+///
+/// ```
+/// use warpmorph_core::{Map, Mesh, PiecewiseAffine, Point};
+/// let from = vec![Point::new(0.0, 0.0), Point::new(10.0, 0.0), Point::new(0.0, 10.0)];
+/// let to = vec![Point::new(0.0, 0.0), Point::new(20.0, 0.0), Point::new(0.0, 10.0)];
+/// let warp = PiecewiseAffine::new(Mesh::for_warp(from, to).unwrap());
+/// let p = warp.apply(Point::new(2.0, 2.0)).unwrap();
+/// assert!(p.distance(Point::new(4.0, 2.0)) < 1e-12);
+/// ```
 #[derive(Clone, Debug)]
 pub struct PiecewiseAffine {
     mesh: Mesh,

@@ -11,6 +11,12 @@ use std::fmt;
 use std::str::FromStr;
 
 /// A scattered-point interpolation method.
+///
+/// ```
+/// use warpmorph_core::Scattered;
+/// let m: Scattered = "mls-rigid".parse().unwrap();
+/// assert_eq!(m.to_string(), "mls-rigid");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Scattered {
     /// Thin-plate spline with smoothing λ (0 interpolates).
@@ -76,6 +82,15 @@ impl ScatteredMap {
 }
 
 /// A scattered-point warp: `from[i]` goes to `to[i]`, the rest follows the method's field.
+///
+/// ```
+/// use warpmorph_core::{Map, Point, Scattered, ScatteredWarp};
+/// let from = vec![Point::new(0.0, 0.0), Point::new(10.0, 0.0), Point::new(0.0, 10.0), Point::new(10.0, 10.0)];
+/// let to: Vec<Point> = from.iter().map(|p| Point::new(p.x + 2.0, p.y)).collect();
+/// let tps = ScatteredWarp::new(from, to, Scattered::Tps { smooth: 0.0 }).unwrap();
+/// let p = tps.apply(Point::new(5.0, 5.0)).unwrap();
+/// assert!((p.x - 7.0).abs() < 1e-9 && (p.y - 5.0).abs() < 1e-9);
+/// ```
 #[derive(Clone, Debug)]
 pub struct ScatteredWarp {
     from: Vec<Point>,

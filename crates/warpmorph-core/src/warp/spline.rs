@@ -4,7 +4,7 @@
 //! define the warp S_dst(u, v) -> S_src(u, v), rendered as a fine triangle mesh sampled from both
 //! surfaces (so the one piecewise-affine engine draws it, seam-free).
 
-use crate::geom::{lattice_triangles, Grid, Point};
+use crate::geom::{lattice_triangles, Grid, InvalidGrid, Point};
 use crate::map::{Map, MapError, Plan, PlanRequest, Timed};
 use crate::mesh::Mesh;
 
@@ -38,7 +38,7 @@ fn weight_slopes(s: f64) -> [f64; 4] {
 
 /// A grid point, with the grid extended linearly by one point on every side.
 fn extended(g: &Grid, i: isize, j: isize) -> Point {
-    let (c, r) = (g.cols as isize, g.rows as isize);
+    let (c, r) = (g.cols() as isize, g.rows() as isize);
     let clamp_ext = |k: isize, n: isize| -> (isize, isize) {
         // (index inside, how far outside): k = -1 -> (0, -1), k = n -> (n - 1, +1).
         if k < 0 {
@@ -76,7 +76,7 @@ pub struct SplineSurface {
 impl SplineSurface {
     /// The surface through `grid`.
     pub fn new(grid: Grid) -> Self {
-        let (c, r) = (grid.cols as isize, grid.rows as isize);
+        let (c, r) = (grid.cols() as isize, grid.rows() as isize);
         let ext = (-1..=r)
             .flat_map(|j| (-1..=c).map(move |i| (i, j)))
             .map(|(i, j)| extended(&grid, i, j))
@@ -93,10 +93,10 @@ impl SplineSurface {
     pub fn eval(&self, u: f64, v: f64) -> Point {
         let g = &self.grid;
         // Truncation is floor once clamped at 0 (and needs no libm call).
-        let i = (u as isize).clamp(0, g.cols as isize - 2);
-        let j = (v as isize).clamp(0, g.rows as isize - 2);
+        let i = (u as isize).clamp(0, g.cols() as isize - 2);
+        let j = (v as isize).clamp(0, g.rows() as isize - 2);
         let (wu, wv) = (weights(u - i as f64), weights(v - j as f64));
-        let stride = g.cols + 2;
+        let stride = g.cols() + 2;
         let (mut x, mut y) = (0.0, 0.0);
         for (b, wvb) in wv.iter().enumerate() {
             // Extended row j + b holds grid row j - 1 + b; its column i + a holds i - 1 + a.
@@ -115,8 +115,8 @@ impl SplineSurface {
     /// S and its partial derivatives dS/du, dS/dv at (u, v).
     fn eval_with_slopes(&self, u: f64, v: f64) -> (Point, [f64; 4]) {
         let g = &self.grid;
-        let i = (u as isize).clamp(0, g.cols as isize - 2);
-        let j = (v as isize).clamp(0, g.rows as isize - 2);
+        let i = (u as isize).clamp(0, g.cols() as isize - 2);
+        let j = (v as isize).clamp(0, g.rows() as isize - 2);
         let (fu, fv) = (u - i as f64, v - j as f64);
         let (wu, wv, du, dv) = (
             weights(fu),
@@ -124,7 +124,7 @@ impl SplineSurface {
             weight_slopes(fu),
             weight_slopes(fv),
         );
-        let stride = g.cols + 2;
+        let stride = g.cols() + 2;
         let (mut p, mut d) = ((0.0, 0.0), [0.0; 4]);
         for b in 0..4 {
             let row = &self.ext[(j as usize + b) * stride + i as usize..][..4];
@@ -149,11 +149,11 @@ impl SplineSurface {
     /// corners place p in; `None` when p lies outside the surface's parameter rectangle.
     pub fn invert(&self, p: Point) -> Option<(f64, f64)> {
         let g = &self.grid;
-        let (umax, vmax) = ((g.cols - 1) as f64, (g.rows - 1) as f64);
+        let (umax, vmax) = ((g.cols() - 1) as f64, (g.rows() - 1) as f64);
         // Starting guesses: the cells whose control quad holds p (or the nearest cell centre).
         let mut starts = Vec::new();
-        for j in 0..g.rows - 1 {
-            for i in 0..g.cols - 1 {
+        for j in 0..g.rows() - 1 {
+            for i in 0..g.cols() - 1 {
                 let c = [
                     g.at(i, j),
                     g.at(i + 1, j),
@@ -201,13 +201,13 @@ impl SplineSurface {
     /// computed once per `u` rather than once per point.
     pub fn eval_grid(&self, us: &[f64], vs: &[f64]) -> Vec<Point> {
         let g = &self.grid;
-        let stride = g.cols + 2;
-        let ext_rows = g.rows + 2;
+        let stride = g.cols() + 2;
+        let ext_rows = g.rows() + 2;
         // blends[iu * ext_rows + r] = Σ_a wu_a · ext[r][i + a]: the inner sum of eval.
         let mut cols = Vec::with_capacity(us.len());
         let mut blends = Vec::with_capacity(us.len() * ext_rows);
         for &u in us {
-            let i = (u as isize).clamp(0, g.cols as isize - 2) as usize;
+            let i = (u as isize).clamp(0, g.cols() as isize - 2) as usize;
             let wu = weights(u - i as f64);
             cols.push(i);
             for r in 0..ext_rows {
@@ -222,7 +222,7 @@ impl SplineSurface {
         }
         let mut out = Vec::with_capacity(us.len() * vs.len());
         for &v in vs {
-            let j = (v as isize).clamp(0, g.rows as isize - 2) as usize;
+            let j = (v as isize).clamp(0, g.rows() as isize - 2) as usize;
             let wv = weights(v - j as f64);
             for iu in 0..us.len() {
                 let column = &blends[iu * ext_rows + j..][..4];
@@ -248,20 +248,34 @@ fn parameters(cols: usize, rows: usize, sub: usize) -> (Vec<f64>, Vec<f64>) {
     )
 }
 
-/// A fine triangle mesh sampling two grid surfaces at the same (u, v): `points_a` on `src`,
-/// `points_b` on `dst`, `sub` samples per grid cell along each axis.
-pub fn sampled_mesh(src: &Grid, dst: &Grid, sub: usize) -> Mesh {
-    assert!(src.same_size(dst), "grids of one size");
+/// A fine triangle mesh sampling two grid surfaces (of one size) at the same (u, v): `points_a`
+/// on `src`, `points_b` on `dst`, `sub` samples per grid cell along each axis (at least 1).
+///
+/// ```
+/// use warpmorph_core::geom::Grid;
+/// use warpmorph_core::warp::spline::sampled_mesh;
+/// let g = Grid::regular(64, 64, 3, 3).unwrap();
+/// let mesh = sampled_mesh(&g, &g, 4).unwrap();
+/// assert_eq!(mesh.points_a().len(), 9 * 9);
+/// assert!(sampled_mesh(&g, &Grid::regular(64, 64, 2, 2).unwrap(), 4).is_err());
+/// ```
+pub fn sampled_mesh(src: &Grid, dst: &Grid, sub: usize) -> Result<Mesh, InvalidGrid> {
+    src.check_same_size(dst)?;
+    Ok(sampled_mesh_same(src, dst, sub.max(1)))
+}
+
+/// [`sampled_mesh`] of grids known to be of one size.
+pub(crate) fn sampled_mesh_same(src: &Grid, dst: &Grid, sub: usize) -> Mesh {
     let (sa, sb) = (
         SplineSurface::new(src.clone()),
         SplineSurface::new(dst.clone()),
     );
-    let (us, vs) = parameters(src.cols, src.rows, sub);
+    let (us, vs) = parameters(src.cols(), src.rows(), sub);
     let nu = us.len();
     let (mut points_a, mut points_b) = (sa.eval_grid(&us, &vs), sb.eval_grid(&us, &vs));
     // Grid nodes are taken as given: exact, and shared by both when the grids agree there.
-    for j in 0..src.rows {
-        for i in 0..src.cols {
+    for j in 0..src.rows() {
+        for i in 0..src.cols() {
             let k = j * sub * nu + i * sub;
             points_a[k] = src.at(i, j);
             points_b[k] = dst.at(i, j);
@@ -293,11 +307,11 @@ pub fn mesh_error(src: &Grid, dst: &Grid, sub: usize) -> f64 {
 fn is_affine(g: &Grid) -> bool {
     let (o, u, v) = (g.at(0, 0), g.at(1, 0) - g.at(0, 0), g.at(0, 1) - g.at(0, 0));
     let scale = g
-        .points
+        .points()
         .iter()
         .fold(1.0f64, |m, p| m.max(p.x.abs()).max(p.y.abs()));
-    (0..g.rows).all(|j| {
-        (0..g.cols).all(|i| {
+    (0..g.rows()).all(|j| {
+        (0..g.cols()).all(|i| {
             let want = o + u * i as f64 + v * j as f64;
             g.at(i, j).distance(want) <= 1e-12 * scale
         })
@@ -309,9 +323,9 @@ fn is_affine(g: &Grid) -> bool {
 fn cell_errors(surfaces: &[SplineSurface; 2], sub: usize) -> Vec<((usize, usize), usize, f64)> {
     let g = surfaces[0].grid();
     let flat = surfaces.each_ref().map(|s| is_affine(s.grid()));
-    let mut out = Vec::with_capacity((g.cols - 1) * (g.rows - 1) * 2);
-    for j in 0..g.rows - 1 {
-        for i in 0..g.cols - 1 {
+    let mut out = Vec::with_capacity((g.cols() - 1) * (g.rows() - 1) * 2);
+    for j in 0..g.rows() - 1 {
+        for i in 0..g.cols() - 1 {
             for (k, s) in surfaces.iter().enumerate() {
                 let e = if flat[k] {
                     0.0
@@ -385,12 +399,12 @@ const WORST_CELLS: f64 = 0.75;
 pub fn subdivisions(src: &Grid, dst: &Grid, tolerance: f64) -> usize {
     let mut longest: f64 = 1.0;
     for g in [src, dst] {
-        for j in 0..g.rows {
-            for i in 0..g.cols {
-                if i + 1 < g.cols {
+        for j in 0..g.rows() {
+            for i in 0..g.cols() {
+                if i + 1 < g.cols() {
                     longest = longest.max(g.at(i, j).distance(g.at(i + 1, j)));
                 }
-                if j + 1 < g.rows {
+                if j + 1 < g.rows() {
                     longest = longest.max(g.at(i, j).distance(g.at(i, j + 1)));
                 }
             }
@@ -429,6 +443,15 @@ pub fn subdivisions(src: &Grid, dst: &Grid, tolerance: f64) -> usize {
 
 /// A spline-grid warp: the content at S_from(u, v) goes to S_to(u, v), both Catmull-Rom
 /// surfaces through control grids of one size.
+///
+/// ```
+/// use warpmorph_core::{Grid, Map, Point, SplineWarp};
+/// let from = Grid::regular(101, 101, 3, 3).unwrap();
+/// let to = from.map_points(|p| Point::new(p.x + 5.0, p.y)).unwrap();
+/// let warp = SplineWarp::new(from, to).unwrap();
+/// let p = warp.apply(Point::new(40.0, 60.0)).unwrap();
+/// assert!((p.x - 45.0).abs() < 1e-9 && (p.y - 60.0).abs() < 1e-9);
+/// ```
 #[derive(Clone, Debug)]
 pub struct SplineWarp {
     from: SplineSurface,
@@ -450,8 +473,8 @@ impl SplineWarp {
     pub fn new(from: Grid, to: Grid) -> Result<SplineWarp, GridSizes> {
         if !from.same_size(&to) {
             return Err(GridSizes {
-                from: (from.cols, from.rows),
-                to: (to.cols, to.rows),
+                from: (from.cols(), from.rows()),
+                to: (to.cols(), to.rows()),
             });
         }
         Ok(SplineWarp {
@@ -479,7 +502,7 @@ impl SplineWarp {
     /// (`points_a` on the source surface, `points_b` on the destination one).
     pub fn mesh(&self, tolerance: f64) -> Mesh {
         let (f, t) = (self.from.grid(), self.to.grid());
-        sampled_mesh(f, t, subdivisions(f, t, tolerance))
+        sampled_mesh_same(f, t, subdivisions(f, t, tolerance))
     }
 }
 
@@ -505,7 +528,7 @@ impl Map for SplineWarp {
             Some(s) => s.clamp(1, 256),
             None => subdivisions(f, t, request.tolerance.min(GRID_MESH_TOLERANCE)),
         };
-        let m = sampled_mesh(f, t, sub);
+        let m = sampled_mesh_same(f, t, sub);
         Ok(Plan {
             dst: m.points_b,
             src: m.points_a,
@@ -520,7 +543,7 @@ impl Timed for SplineWarp {
     /// The warp to the grid a fraction `t` of the way from the source grid to the destination
     /// one (the spline is linear in its control points, so this is the in-between surface).
     fn at(&self, t: f64) -> SplineWarp {
-        let to = self.from.grid().lerp(self.to.grid(), t);
+        let to = self.from.grid().lerp_same(self.to.grid(), t);
         SplineWarp {
             from: self.from.clone(),
             to: SplineSurface::new(to),
@@ -546,8 +569,8 @@ pub fn folded_cells(src: &Grid, dst: &Grid) -> Vec<(usize, usize)> {
         ]
     };
     let mut out = Vec::new();
-    for j in 0..src.rows - 1 {
-        for i in 0..src.cols - 1 {
+    for j in 0..src.rows() - 1 {
+        for i in 0..src.cols() - 1 {
             let (s, d) = (splits(src, i, j), splits(dst, i, j));
             let flips =
                 |k: usize| (0..2).any(|t| d[k][t] == 0.0 || d[k][t].signum() != s[k][t].signum());
@@ -566,7 +589,7 @@ mod tests {
 
     #[test]
     fn grid_evaluation_equals_pointwise_evaluation_exactly() {
-        let mut g = Grid::regular(300, 200, 5, 4);
+        let mut g = Grid::regular(300, 200, 5, 4).unwrap();
         let mut rng = crate::testutil::Lcg::new(9);
         for p in &mut g.points {
             *p = Point::new(
@@ -588,7 +611,7 @@ mod tests {
     }
 
     fn bumped() -> Grid {
-        let mut g = Grid::regular(201, 151, 5, 4);
+        let mut g = Grid::regular(201, 151, 5, 4).unwrap();
         g.points[6] += Vec2::new(9.0, -6.0);
         g.points[13] += Vec2::new(-7.0, 5.0);
         g
@@ -596,7 +619,7 @@ mod tests {
 
     #[test]
     fn an_affine_grid_is_found_and_its_mesh_is_exact() {
-        let g = Grid::regular(300, 200, 5, 4);
+        let g = Grid::regular(300, 200, 5, 4).unwrap();
         assert!(is_affine(&g));
         let sheared = Grid {
             points: g
@@ -615,7 +638,7 @@ mod tests {
     #[test]
     fn the_fast_cell_measure_is_the_lattice_measure() {
         use crate::map::lattice_interpolation_error;
-        let mut g = Grid::regular(300, 200, 5, 4);
+        let mut g = Grid::regular(300, 200, 5, 4).unwrap();
         let mut rng = crate::testutil::Lcg::new(13);
         for p in &mut g.points {
             *p = Point::new(
@@ -654,7 +677,7 @@ mod tests {
 
     #[test]
     fn a_regular_grid_is_a_linear_map() {
-        let g = Grid::regular(201, 151, 5, 4);
+        let g = Grid::regular(201, 151, 5, 4).unwrap();
         let s = SplineSurface::new(g);
         for (u, v) in [(0.3, 0.2), (1.5, 2.7), (3.99, 0.01), (2.25, 1.75)] {
             let p = s.eval(u, v);
@@ -691,7 +714,7 @@ mod tests {
 
     #[test]
     fn folds_are_found_by_cell() {
-        let g = Grid::regular(101, 101, 3, 3);
+        let g = Grid::regular(101, 101, 3, 3).unwrap();
         assert!(folded_cells(&g, &bumped_small(&g, 10.0)).is_empty());
         // Push the centre point past its right neighbour's column: the two left cells stay,
         // the right cells turn over.
