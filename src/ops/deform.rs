@@ -101,7 +101,18 @@ fn is_svg(p: &Path) -> bool {
     super::is_svg(p)
 }
 
-/// Builds the chain of `specs` for an input of `size` whose border runs from `lo` to `hi`.
+/// The FFD of a frame (origin, S, T) and the control lattice of a grid file.
+fn ffd_of(g: GridFile, frame: [f64; 6]) -> Result<Ffd, Error> {
+    let [x0, y0, sx, sy, tx, ty] = frame;
+    let frame = Frame::new(Point::new(x0, y0), Vec2::new(sx, sy), Vec2::new(tx, ty))?;
+    Ok(Ffd::new(
+        frame,
+        g.grid.cols() - 1,
+        g.grid.rows() - 1,
+        g.grid.into_points(),
+    )?)
+}
+
 /// The chain of deformers of `specs` over the input's extent `(lo, hi)` (`what`: "image" or
 /// "canvas", for warnings).
 fn build_chain(
@@ -121,18 +132,9 @@ fn build_chain(
         match spec {
             DeformerSpec::Ffd(f) => {
                 let name = warpmorph_core::fmt::display_name(&f.lattice);
-                let e = |err: Error| err.within(format!("the FFD of {name}"));
                 let g = GridFile::read(&f.lattice)?;
-                let [x0, y0, sx, sy, tx, ty] = f.frame;
-                let frame = Frame::new(Point::new(x0, y0), Vec2::new(sx, sy), Vec2::new(tx, ty))
-                    .map_err(|x| e(x.into()))?;
-                let ffd = Ffd::new(
-                    frame,
-                    g.grid.cols() - 1,
-                    g.grid.rows() - 1,
-                    g.grid.into_points(),
-                )
-                .map_err(|x| e(x.into()))?;
+                let ffd =
+                    ffd_of(g, f.frame).map_err(|err| err.within(format!("the FFD of {name}")))?;
                 if f.inner {
                     match last_ffd.take() {
                         Some((k, parent)) => last_ffd = Some((k, parent.with_child(ffd))),

@@ -120,66 +120,100 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
             return Err(Invalid::number("the mesh size", size, "must be a positive number").into());
         }
     }
-    let still = rest.points == moved.points;
-    let handles_at = |t: f64| -> Vec<Point> {
-        rest.points
-            .iter()
-            .zip(&moved.points)
-            .map(|(a, b)| a.lerp(*b, t))
-            .collect()
+    let handles = Handles {
+        rest: &rest,
+        moved: &moved,
     };
     if svg_input {
-        let drawing = svg::read_svg_limited(&job.input, job.max_pixels)?;
-        let polygons = warpmorph_vector::filled_polygons(&drawing.shapes);
-        let area = (drawing.width as f64 * drawing.height as f64).max(1.0);
-        let size = job
-            .mesh_size
-            .unwrap_or_else(|| (area / DEFAULT_VERTICES).sqrt().max(0.5));
-        let mesh = BodyMesh::from_polygons(&polygons, size, &rest.points)
-            .map_err(|e| body_error(e, &rest))?;
-        let poser = Poser::new(&mesh, job)?;
-        let name = warpmorph_core::fmt::display_name(&job.input);
-        let carry = |t: f64| -> Result<Carry, Error> {
-            Ok(Carry::new(
-                mesh.points.clone(),
-                poser.pose(&mesh, &handles_at(t))?,
-                mesh.triangles.clone(),
-            )?)
-        };
-        let full = carry(1.0)?;
-        if full.flipped() > 0 && !still {
-            report.warn(&Warning::FoldedTriangles {
-                count: full.flipped(),
-                total: mesh.triangles.len(),
-                remedy: RUBBER_FOLD_REMEDY,
-            });
-        }
-        let svg_file = matches!(&job.output, Output::Image { path, .. } if super::is_svg(path));
-        let encoding = if svg_file {
-            warpmorph_io::image::Encoding::png(true)
-        } else {
-            job.output.encoding(job.background.is_none())?
-        };
-        let sidecars =
-            svg_file || matches!(&job.output, Output::Frames { sequence, .. } if sequence.svg);
-        return super::emit(&job.output, encoding, report, |t| {
-            let d = if t <= 0.0 || still {
-                drawing.clone()
-            } else {
-                let m = if t >= 1.0 { full.clone() } else { carry(t)? };
-                deform_drawing(&drawing, &m, job.tolerance)
-                    .map_err(|e| Error::from(e).within(name.clone()))?
-            };
-            Ok(SeqFrame {
-                image: if svg_file {
-                    RgbaImage::new(1, 1)
-                } else {
-                    render(&d, job.background)
-                },
-                svg: sidecars.then(|| svg::write_svg_on(&d, job.background)),
-            })
+        rubber_svg(job, &handles, report)
+    } else {
+        rubber_image(job, &handles, report)
+    }
+}
+
+/// The handles at rest and moved.
+struct Handles<'a> {
+    rest: &'a PointFile,
+    moved: &'a PointFile,
+}
+
+impl Handles<'_> {
+    /// Whether nothing moves.
+    fn still(&self) -> bool {
+        self.rest.points == self.moved.points
+    }
+
+    /// The handles a fraction `t` of the way from rest to moved.
+    fn at(&self, t: f64) -> Vec<Point> {
+        self.rest
+            .points
+            .iter()
+            .zip(&self.moved.points)
+            .map(|(a, b)| a.lerp(*b, t))
+            .collect()
+    }
+}
+
+/// A rubber sheet of an SVG drawing's filled outlines, its vertices carried.
+fn rubber_svg(job: &RubberJob, handles: &Handles, report: &dyn Report) -> Result<Done, Error> {
+    let (rest, still) = (handles.rest, handles.still());
+    let handles_at = |t: f64| handles.at(t);
+    let drawing = svg::read_svg_limited(&job.input, job.max_pixels)?;
+    let polygons = warpmorph_vector::filled_polygons(&drawing.shapes);
+    let area = (drawing.width as f64 * drawing.height as f64).max(1.0);
+    let size = job
+        .mesh_size
+        .unwrap_or_else(|| (area / DEFAULT_VERTICES).sqrt().max(0.5));
+    let mesh =
+        BodyMesh::from_polygons(&polygons, size, &rest.points).map_err(|e| body_error(e, rest))?;
+    let poser = Poser::new(&mesh, job)?;
+    let name = warpmorph_core::fmt::display_name(&job.input);
+    let carry = |t: f64| -> Result<Carry, Error> {
+        Ok(Carry::new(
+            mesh.points.clone(),
+            poser.pose(&mesh, &handles_at(t))?,
+            mesh.triangles.clone(),
+        )?)
+    };
+    let full = carry(1.0)?;
+    if full.flipped() > 0 && !still {
+        report.warn(&Warning::FoldedTriangles {
+            count: full.flipped(),
+            total: mesh.triangles.len(),
+            remedy: RUBBER_FOLD_REMEDY,
         });
     }
+    let svg_file = matches!(&job.output, Output::Image { path, .. } if super::is_svg(path));
+    let encoding = if svg_file {
+        warpmorph_io::image::Encoding::png(true)
+    } else {
+        job.output.encoding(job.background.is_none())?
+    };
+    let sidecars =
+        svg_file || matches!(&job.output, Output::Frames { sequence, .. } if sequence.svg);
+    super::emit(&job.output, encoding, report, |t| {
+        let d = if t <= 0.0 || still {
+            drawing.clone()
+        } else {
+            let m = if t >= 1.0 { full.clone() } else { carry(t)? };
+            deform_drawing(&drawing, &m, job.tolerance)
+                .map_err(|e| Error::from(e).within(name.clone()))?
+        };
+        Ok(SeqFrame {
+            image: if svg_file {
+                RgbaImage::new(1, 1)
+            } else {
+                render(&d, job.background)
+            },
+            svg: sidecars.then(|| svg::write_svg_on(&d, job.background)),
+        })
+    })
+}
+
+/// A rubber sheet of an image's pixels (alpha above 0), carried by its mesh.
+fn rubber_image(job: &RubberJob, handles: &Handles, report: &dyn Report) -> Result<Done, Error> {
+    let (rest, still) = (handles.rest, handles.still());
+    let handles_at = |t: f64| handles.at(t);
     let img = load_image(&job.input, job.max_pixels)?;
     let (w, h) = img.image.dimensions();
     let alpha: Option<Vec<u8>> = img
@@ -189,7 +223,7 @@ pub fn rubber(job: &RubberJob, report: &dyn Report) -> Result<Done, Error> {
         .mesh_size
         .unwrap_or_else(|| ((w as f64 * h as f64) / DEFAULT_VERTICES).sqrt().max(1.0));
     let mesh = BodyMesh::from_image(w, h, alpha.as_deref(), size, &rest.points)
-        .map_err(|e| body_error(e, &rest))?;
+        .map_err(|e| body_error(e, rest))?;
     let poser = Poser::new(&mesh, job)?;
     let source = warpmorph_io::inputs::source(&img);
     let sampling = Sampling {

@@ -72,8 +72,13 @@ fn bodies(polygons_by_body: &[Vec<Vec<Point>>], size: f64) -> Result<(BodyMesh, 
     Ok((all, body))
 }
 
-/// Runs a simulation: every state first (so a run that blows up writes nothing), then the
-/// frames.
+/// What a simulation moves: a raster image or an SVG drawing.
+enum Content {
+    Image(warpmorph_io::image::Loaded),
+    Svg(Drawing),
+}
+
+/// Runs a simulation job.
 pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
     job.settings
         .check()
@@ -86,44 +91,7 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
     if job.sequence.count < 1 {
         return Err(Invalid::Combination("--frames must be 1 or more".into()).into());
     }
-    let svg_input = super::is_svg(&job.input);
-    enum Content {
-        Image(warpmorph_io::image::Loaded),
-        Svg(Drawing),
-    }
-    let (content, w, h, polygons) = if svg_input {
-        let d = svg::read_svg_limited(&job.input, job.max_pixels)?;
-        let polys: Vec<Vec<Vec<Point>>> = d
-            .shapes
-            .iter()
-            .filter(|s| s.style.fill.is_some())
-            .map(|s| {
-                s.subpaths
-                    .iter()
-                    .map(|sp| sp.flatten(0.05))
-                    .filter(|p| p.len() >= 3)
-                    .collect()
-            })
-            .collect();
-        let (w, h) = (d.width.ceil() as u32, d.height.ceil() as u32);
-        (Content::Svg(d), w.max(1), h.max(1), polys)
-    } else {
-        let img = load_image(&job.input, job.max_pixels)?;
-        let (w, h) = img.image.dimensions();
-        let alpha: Option<Vec<u8>> = img
-            .has_alpha
-            .then(|| img.image.pixels().map(|p| p[3]).collect());
-        let size = job
-            .mesh_size
-            .unwrap_or(((w as f64 * h as f64) / DEFAULT_VERTICES).sqrt().max(1.0));
-        let poly = vec![warpmorph_core::physics::body::image_polygons(
-            w,
-            h,
-            alpha.as_deref(),
-            size,
-        )];
-        (Content::Image(img), w, h, poly)
-    };
+    let (content, w, h, polygons) = read_content(job)?;
     let area: f64 = polygons
         .iter()
         .flatten()
@@ -134,25 +102,7 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
         .mesh_size
         .unwrap_or_else(|| (area / DEFAULT_VERTICES).sqrt().max(0.5));
     let (mesh, body) = bodies(&polygons, size)?;
-    let mut pins = Vec::new();
-    for p in &job.pins {
-        let (k, d) = mesh
-            .points
-            .iter()
-            .enumerate()
-            .map(|(k, q)| (k, q.distance(*p)))
-            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
-        if d > 2.0 * size {
-            return Err(Invalid::Combination(format!(
-                "--pin {},{}: no vertex of the body within {} (two mesh sizes); pins must lie on the body",
-                warpmorph_core::fmt::Num(p.x),
-                warpmorph_core::fmt::Num(p.y),
-                warpmorph_core::fmt::Num(2.0 * size)
-            ))
-            .into());
-        }
-        pins.push(k as u32);
-    }
+    let pins = pin_vertices(&mesh, &job.pins, size)?;
     let (fw, fh) = (w as f64, h as f64);
     let bounds = (
         Point::new(-49.5 * fw, -49.5 * fh),
@@ -175,64 +125,151 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
             .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
         states.push(sim.positions().to_vec());
     }
-    let pad = job.pad as f64;
-    let (cw, ch) = (w + 2 * job.pad, h + 2 * job.pad);
-    let shift = Vec2::new(pad, pad);
-    let mut seq = job.sequence.clone();
+    let frames = Frames {
+        job,
+        mesh: &mesh,
+        states: &states,
+        size: (w, h),
+    };
     match content {
-        Content::Image(img) => {
-            seq.encoding = warpmorph_io::image::Encoding::png(true);
-            let source = warpmorph_io::inputs::source(&img);
-            let sampling = Sampling {
-                filter: job.filter,
-                ..Sampling::default()
-            };
-            write_frames(&seq, report, |k| {
-                let mut out = RgbaImage::new(cw, ch);
-                if k == 0 {
-                    image::imageops::replace(&mut out, &img.image, job.pad as i64, job.pad as i64);
-                    return Ok(out.into());
-                }
-                let carry = Carry::new(
-                    mesh.points.clone(),
-                    states[k].clone(),
-                    mesh.triangles.clone(),
-                )?;
-                let plan = carry
-                    .plan(&PlanRequest::same_size(w, h))?
-                    .map_positions(|p| p + shift, |p| p);
-                draw(&source, &plan, sampling, &mut out);
-                Ok(out.into())
+        Content::Image(img) => frames.image(&img, report),
+        Content::Svg(d) => frames.svg(&d, report),
+    }
+}
+
+/// The input read, with its size and the filled outlines of its bodies (one list per body).
+#[allow(clippy::type_complexity)]
+fn read_content(job: &SimulateJob) -> Result<(Content, u32, u32, Vec<Vec<Vec<Point>>>), Error> {
+    if super::is_svg(&job.input) {
+        let d = svg::read_svg_limited(&job.input, job.max_pixels)?;
+        let polys: Vec<Vec<Vec<Point>>> = d
+            .shapes
+            .iter()
+            .filter(|s| s.style.fill.is_some())
+            .map(|s| {
+                s.subpaths
+                    .iter()
+                    .map(|sp| sp.flatten(0.05))
+                    .filter(|p| p.len() >= 3)
+                    .collect()
             })
+            .collect();
+        let (w, h) = (d.width.ceil() as u32, d.height.ceil() as u32);
+        return Ok((Content::Svg(d), w.max(1), h.max(1), polys));
+    }
+    let img = load_image(&job.input, job.max_pixels)?;
+    let (w, h) = img.image.dimensions();
+    let alpha: Option<Vec<u8>> = img
+        .has_alpha
+        .then(|| img.image.pixels().map(|p| p[3]).collect());
+    let size = job
+        .mesh_size
+        .unwrap_or(((w as f64 * h as f64) / DEFAULT_VERTICES).sqrt().max(1.0));
+    let poly = vec![warpmorph_core::physics::body::image_polygons(
+        w,
+        h,
+        alpha.as_deref(),
+        size,
+    )];
+    Ok((Content::Image(img), w, h, poly))
+}
+
+/// The vertex of `mesh` nearest each pin, refused beyond two mesh sizes.
+fn pin_vertices(mesh: &BodyMesh, pins: &[Point], size: f64) -> Result<Vec<u32>, Error> {
+    let mut ids = Vec::new();
+    for p in pins {
+        let (k, d) = mesh.nearest(*p).unwrap_or((0, f64::INFINITY));
+        if d > 2.0 * size {
+            return Err(Invalid::Combination(format!(
+                "--pin {},{}: no vertex of the body within {} (two mesh sizes); pins must lie on the body",
+                warpmorph_core::fmt::Num(p.x),
+                warpmorph_core::fmt::Num(p.y),
+                warpmorph_core::fmt::Num(2.0 * size)
+            ))
+            .into());
         }
-        Content::Svg(d) => {
-            seq.encoding = warpmorph_io::image::Encoding::png(job.background.is_none());
-            let name = warpmorph_core::fmt::display_name(&job.input);
-            let want_svg = seq.svg;
-            let place = |mut d: Drawing| {
-                d.transform(&Affine::translate(shift));
-                (d.width, d.height) = (cw as f32, ch as f32);
-                d
+        ids.push(k);
+    }
+    Ok(ids)
+}
+
+/// The frames of a simulation: its mesh's states, drawn on a canvas padded on every side.
+struct Frames<'a> {
+    job: &'a SimulateJob,
+    mesh: &'a BodyMesh,
+    states: &'a [Vec<Point>],
+    size: (u32, u32),
+}
+
+impl Frames<'_> {
+    /// The padded canvas and the shift onto it.
+    fn canvas(&self) -> (u32, u32, Vec2) {
+        let pad = self.job.pad;
+        let (w, h) = self.size;
+        (w + 2 * pad, h + 2 * pad, Vec2::new(pad as f64, pad as f64))
+    }
+
+    /// The map from the rest mesh to frame `k`'s state.
+    fn carry(&self, k: usize) -> Result<Carry, Error> {
+        Ok(Carry::new(
+            self.mesh.points.clone(),
+            self.states[k].clone(),
+            self.mesh.triangles.clone(),
+        )?)
+    }
+
+    /// Writes the frames of an image (its pixels carried by the mesh; RGBA).
+    fn image(&self, img: &warpmorph_io::image::Loaded, report: &dyn Report) -> Result<Done, Error> {
+        let (job, (w, h)) = (self.job, self.size);
+        let (cw, ch, shift) = self.canvas();
+        let mut seq = job.sequence.clone();
+        seq.encoding = warpmorph_io::image::Encoding::png(true);
+        let source = warpmorph_io::inputs::source(img);
+        let sampling = Sampling {
+            filter: job.filter,
+            ..Sampling::default()
+        };
+        write_frames(&seq, report, |k| {
+            let mut out = RgbaImage::new(cw, ch);
+            if k == 0 {
+                image::imageops::replace(&mut out, &img.image, job.pad as i64, job.pad as i64);
+                return Ok(out.into());
+            }
+            let plan = self
+                .carry(k)?
+                .plan(&PlanRequest::same_size(w, h))?
+                .map_positions(|p| p + shift, |p| p);
+            draw(&source, &plan, sampling, &mut out);
+            Ok(out.into())
+        })
+    }
+
+    /// Writes the frames of a drawing (its outlines' vertices carried; SVG too when asked).
+    fn svg(&self, d: &Drawing, report: &dyn Report) -> Result<Done, Error> {
+        let job = self.job;
+        let (cw, ch, shift) = self.canvas();
+        let mut seq = job.sequence.clone();
+        seq.encoding = warpmorph_io::image::Encoding::png(job.background.is_none());
+        let name = warpmorph_core::fmt::display_name(&job.input);
+        let want_svg = seq.svg;
+        let place = |mut d: Drawing| {
+            d.transform(&Affine::translate(shift));
+            (d.width, d.height) = (cw as f32, ch as f32);
+            d
+        };
+        write_frames(&seq, report, |k| {
+            let moved = if k == 0 {
+                d.clone()
+            } else {
+                deform_drawing(d, &self.carry(k)?, job.tolerance)
+                    .map_err(|e| Error::from(e).within(name.clone()))?
             };
-            write_frames(&seq, report, |k| {
-                let moved = if k == 0 {
-                    d.clone()
-                } else {
-                    let carry = Carry::new(
-                        mesh.points.clone(),
-                        states[k].clone(),
-                        mesh.triangles.clone(),
-                    )?;
-                    deform_drawing(&d, &carry, job.tolerance)
-                        .map_err(|e| Error::from(e).within(name.clone()))?
-                };
-                let out = place(moved);
-                Ok(Frame {
-                    image: render(&out, job.background),
-                    svg: want_svg.then(|| svg::write_svg_on(&out, job.background)),
-                })
+            let out = place(moved);
+            Ok(Frame {
+                image: render(&out, job.background),
+                svg: want_svg.then(|| svg::write_svg_on(&out, job.background)),
             })
-        }
+        })
     }
 }
 

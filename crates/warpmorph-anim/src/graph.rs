@@ -97,153 +97,188 @@ pub fn prop_of(r: RefProp) -> Prop {
     }
 }
 
+/// The graph as it is being built, with where each object is defined.
+struct Builder<'a> {
+    g: DiGraph<Node, ()>,
+    lines: &'a [String],
+}
+
+impl Builder<'_> {
+    /// A node of object `i`.
+    fn node(&self, i: usize, kind: NodeKind, label: String, timed: bool) -> Node {
+        Node {
+            kind,
+            object: Some(i),
+            label,
+            line: self.lines.get(i).cloned().unwrap_or_default(),
+            timed,
+        }
+    }
+
+    /// The transform node of object `i`, with whether its own tracks vary.
+    fn transform(&mut self, i: usize, o: &crate::scene::Object) -> (NodeIndex, bool) {
+        let geometric = [
+            Prop::Position,
+            Prop::Rotation,
+            Prop::Scale,
+            Prop::Opacity,
+            Prop::Depth,
+        ];
+        let timed = geometric.iter().any(|p| o.track(*p).varies());
+        let v = self
+            .g
+            .add_node(self.node(i, NodeKind::Transform, o.name.clone(), timed));
+        (v, timed)
+    }
+
+    /// A node after `from`.
+    fn step(&mut self, from: NodeIndex, n: Node) -> NodeIndex {
+        let v = self.g.add_node(n);
+        self.g.add_edge(from, v, ());
+        v
+    }
+
+    /// The chain of a content object `i` (shapes or an image): its source, key shapes, morphs,
+    /// deformers and the draw (with its paint when the paint is keyed); the draw is returned.
+    fn content(&mut self, scene: &Scene, i: usize, transform: NodeIndex) -> NodeIndex {
+        let o = &scene.objects[i];
+        let what = match &o.kind {
+            Kind::Shapes(s) => format!(
+                "{} ({} outline(s))",
+                o.name,
+                s.iter().map(|s| s.subpaths.len()).sum::<usize>()
+            ),
+            Kind::Image { file, pixels, .. } => {
+                format!("{file} ({}x{})", pixels.width(), pixels.height())
+            }
+            Kind::Group => String::new(),
+        };
+        let mut last = self.g.add_node(self.node(i, NodeKind::Source, what, false));
+        if let Some(k) = &o.keys {
+            let label = format!("{} ({} key(s))", o.name, k.files.len());
+            let tween = self.step(last, self.node(i, NodeKind::Tween, label, k.varies()));
+            for (f, file) in k.frames.iter().zip(&k.files) {
+                let label = format!("{file} (key at frame {})", warpmorph_core::fmt::Num(*f));
+                let src = self
+                    .g
+                    .add_node(self.node(i, NodeKind::Source, label, false));
+                self.g.add_edge(src, tween, ());
+            }
+            last = tween;
+        }
+        for m in &o.morphs {
+            let src = self.g.add_node(Node {
+                line: m.line.clone(),
+                ..self.node(i, NodeKind::Source, m.file.clone(), false)
+            });
+            let label = format!(
+                "{} to {} (frames {}..{})",
+                o.name,
+                m.file,
+                warpmorph_core::fmt::Num(m.a),
+                warpmorph_core::fmt::Num(m.b)
+            );
+            let n = Node {
+                line: m.line.clone(),
+                ..self.node(i, NodeKind::Morph, label, true)
+            };
+            last = self.step(last, n);
+            self.g.add_edge(src, last, ());
+        }
+        for &d in &o.deformers {
+            let def = &scene.deformers[d];
+            let label = format!(
+                "{} {} ({} key set(s))",
+                def.kind.name(),
+                def.name,
+                def.basis.len()
+            );
+            let n = Node {
+                line: def.line.clone(),
+                ..self.node(i, NodeKind::Deformer, label, def.varies())
+            };
+            last = self.step(last, n);
+        }
+        let draw = self.step(last, self.node(i, NodeKind::Draw, o.name.clone(), false));
+        self.g.add_edge(transform, draw, ());
+        let paints = [Prop::Fill, Prop::Stroke, Prop::Width];
+        let keyed = paints
+            .iter()
+            .any(|p| !o.track(*p).keys().is_empty() || !o.track(*p).drives().is_empty());
+        if matches!(o.kind, Kind::Shapes(_)) && keyed {
+            let timed = paints.iter().any(|p| o.track(*p).varies());
+            let paint = self
+                .g
+                .add_node(self.node(i, NodeKind::Paint, o.name.clone(), timed));
+            self.g.add_edge(paint, draw, ());
+        }
+        draw
+    }
+}
+
+/// Marks every node timed whose own tracks or keys vary or an input of which is timed: time
+/// flows along the edges (the graph is acyclic: drive cycles were refused).
+fn infer_time(g: &mut DiGraph<Node, ()>, own_timed: &[bool]) {
+    let order = petgraph::algo::toposort(&*g, None).expect("the scene graph is acyclic");
+    for v in order {
+        let from_inputs = g
+            .edges_directed(v, petgraph::Direction::Incoming)
+            .any(|e| g[e.source()].timed);
+        let own = match (g[v].kind, g[v].object) {
+            (NodeKind::Transform, Some(i)) => own_timed[i],
+            (NodeKind::Paint | NodeKind::Tween | NodeKind::Morph | NodeKind::Deformer, _) => {
+                g[v].timed
+            }
+            _ => false,
+        };
+        g[v].timed = own || from_inputs;
+    }
+}
+
 impl SceneGraph {
     /// The graph of `scene`; `lines[i]` is where object i is defined (may be empty).
     pub fn build(scene: &Scene, lines: &[String]) -> SceneGraph {
-        let mut g: DiGraph<Node, ()> = DiGraph::new();
+        let mut b = Builder {
+            g: DiGraph::new(),
+            lines,
+        };
         let n = scene.objects.len();
-        let line = |i: usize| lines.get(i).cloned().unwrap_or_default();
-        let mut transform = Vec::with_capacity(n);
-        let mut own_timed = Vec::with_capacity(n);
-        for (i, o) in scene.objects.iter().enumerate() {
-            let geometric = [
-                Prop::Position,
-                Prop::Rotation,
-                Prop::Scale,
-                Prop::Opacity,
-                Prop::Depth,
-            ];
-            let timed = geometric.iter().any(|p| o.track(*p).varies());
-            own_timed.push(timed);
-            transform.push(g.add_node(Node {
-                kind: NodeKind::Transform,
-                object: Some(i),
-                label: o.name.clone(),
-                line: line(i),
-                timed,
-            }));
-        }
+        let (transform, own_timed): (Vec<NodeIndex>, Vec<bool>) = scene
+            .objects
+            .iter()
+            .enumerate()
+            .map(|(i, o)| b.transform(i, o))
+            .unzip();
         let mut output = vec![NodeIndex::end(); n];
         // Children before parents, so a group's inputs exist when it is made.
         for i in (0..n).rev() {
             let o = &scene.objects[i];
             if let Some(p) = o.parent {
-                g.add_edge(transform[p], transform[i], ());
+                b.g.add_edge(transform[p], transform[i], ());
             }
             for prop in PROPS {
                 for (_, exprs) in o.track(prop).drives() {
                     let mut refs = Vec::new();
                     exprs.iter().for_each(|e| e.refs(&mut refs));
                     for (rid, _, _) in refs {
-                        g.add_edge(transform[rid], transform[i], ());
+                        b.g.add_edge(transform[rid], transform[i], ());
                     }
                 }
             }
-            let node = |kind, label: String, timed| Node {
-                kind,
-                object: Some(i),
-                label,
-                line: line(i),
-                timed,
-            };
-            match &o.kind {
+            output[i] = match &o.kind {
                 Kind::Group => {
-                    let grp = g.add_node(node(NodeKind::Group, o.name.clone(), false));
-                    g.add_edge(transform[i], grp, ());
+                    let grp =
+                        b.g.add_node(b.node(i, NodeKind::Group, o.name.clone(), false));
+                    b.g.add_edge(transform[i], grp, ());
                     for &c in &o.children {
-                        g.add_edge(output[c], grp, ());
+                        b.g.add_edge(output[c], grp, ());
                     }
-                    output[i] = grp;
+                    grp
                 }
-                kind => {
-                    let what = match kind {
-                        Kind::Shapes(s) => format!(
-                            "{} ({} outline(s))",
-                            o.name,
-                            s.iter().map(|s| s.subpaths.len()).sum::<usize>()
-                        ),
-                        Kind::Image { file, pixels, .. } => {
-                            format!("{file} ({}x{})", pixels.width(), pixels.height())
-                        }
-                        Kind::Group => unreachable!(),
-                    };
-                    let mut last = g.add_node(node(NodeKind::Source, what, false));
-                    let step = |g: &mut DiGraph<Node, ()>, from: NodeIndex, n: Node| {
-                        let v = g.add_node(n);
-                        g.add_edge(from, v, ());
-                        v
-                    };
-                    if let Some(k) = &o.keys {
-                        let tween = g.add_node(node(
-                            NodeKind::Tween,
-                            format!("{} ({} key(s))", o.name, k.files.len()),
-                            k.varies(),
-                        ));
-                        g.add_edge(last, tween, ());
-                        for (f, file) in k.frames.iter().zip(&k.files) {
-                            let src = g.add_node(node(
-                                NodeKind::Source,
-                                format!("{file} (key at frame {})", warpmorph_core::fmt::Num(*f)),
-                                false,
-                            ));
-                            g.add_edge(src, tween, ());
-                        }
-                        last = tween;
-                    }
-                    for m in &o.morphs {
-                        let src = g.add_node(Node {
-                            line: m.line.clone(),
-                            ..node(NodeKind::Source, m.file.clone(), false)
-                        });
-                        let label = format!(
-                            "{} to {} (frames {}..{})",
-                            o.name,
-                            m.file,
-                            warpmorph_core::fmt::Num(m.a),
-                            warpmorph_core::fmt::Num(m.b)
-                        );
-                        let n = Node {
-                            line: m.line.clone(),
-                            ..node(NodeKind::Morph, label, true)
-                        };
-                        let v = step(&mut g, last, n);
-                        g.add_edge(src, v, ());
-                        last = v;
-                    }
-                    for &d in &o.deformers {
-                        let def = &scene.deformers[d];
-                        let n = Node {
-                            kind: NodeKind::Deformer,
-                            object: Some(i),
-                            label: format!(
-                                "{} {} ({} key set(s))",
-                                def.kind.name(),
-                                def.name,
-                                def.basis.len()
-                            ),
-                            line: def.line.clone(),
-                            timed: def.varies(),
-                        };
-                        last = step(&mut g, last, n);
-                    }
-                    let draw = g.add_node(node(NodeKind::Draw, o.name.clone(), false));
-                    g.add_edge(last, draw, ());
-                    g.add_edge(transform[i], draw, ());
-                    if matches!(kind, Kind::Shapes(_))
-                        && [Prop::Fill, Prop::Stroke, Prop::Width].iter().any(|p| {
-                            !o.track(*p).keys().is_empty() || !o.track(*p).drives().is_empty()
-                        })
-                    {
-                        let timed = [Prop::Fill, Prop::Stroke, Prop::Width]
-                            .iter()
-                            .any(|p| o.track(*p).varies());
-                        let paint = g.add_node(node(NodeKind::Paint, o.name.clone(), timed));
-                        g.add_edge(paint, draw, ());
-                    }
-                    output[i] = draw;
-                }
-            }
+                _ => b.content(scene, i, transform[i]),
+            };
         }
+        let mut g = b.g;
         let root = g.add_node(Node {
             kind: NodeKind::Compositor,
             object: None,
@@ -254,21 +289,7 @@ impl SceneGraph {
         for r in scene.roots() {
             g.add_edge(output[r], root, ());
         }
-        // Time flows along the edges (the graph is acyclic: drive cycles were refused).
-        let order = petgraph::algo::toposort(&g, None).expect("the scene graph is acyclic");
-        for v in order {
-            let from_inputs = g
-                .edges_directed(v, petgraph::Direction::Incoming)
-                .any(|e| g[e.source()].timed);
-            let own = match (g[v].kind, g[v].object) {
-                (NodeKind::Transform, Some(i)) => own_timed[i],
-                (NodeKind::Paint | NodeKind::Tween | NodeKind::Morph | NodeKind::Deformer, _) => {
-                    g[v].timed
-                }
-                _ => false,
-            };
-            g[v].timed = own || from_inputs;
-        }
+        infer_time(&mut g, &own_timed);
         SceneGraph {
             graph: g,
             output,

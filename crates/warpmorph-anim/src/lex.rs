@@ -74,12 +74,15 @@ pub fn lex(file: usize, text: &str) -> Result<Vec<Line>, SceneError> {
 
 /// The tokens of one line whose first byte is byte `base` of file `file`.
 pub(crate) fn lex_line(file: usize, base: usize, line: &str) -> Result<Vec<Token>, SceneError> {
-    let chars: Vec<(usize, char)> = line.char_indices().collect();
+    let scan = Scan {
+        line,
+        chars: line.char_indices().collect(),
+        file,
+        base,
+    };
+    let chars = &scan.chars;
     let mut out: Vec<Token> = Vec::new();
     let mut i = 0;
-    let err = |at: usize, len: usize, msg: String| {
-        SceneError::at(file, base + at..base + at + len.max(1), msg)
-    };
     while i < chars.len() {
         let (pos, c) = chars[i];
         if c.is_whitespace() {
@@ -87,7 +90,7 @@ pub(crate) fn lex_line(file: usize, base: usize, line: &str) -> Result<Vec<Token
             continue;
         }
         let space_before = pos == 0 || line[..pos].ends_with(char::is_whitespace);
-        let tok = if c == '#' {
+        let (tok, next) = if c == '#' {
             // A colour mid-line: '#' and 3, 4, 6 or 8 hex digits, standing alone.
             let mut j = i + 1;
             while j < chars.len() && chars[j].1.is_ascii_hexdigit() {
@@ -96,128 +99,31 @@ pub(crate) fn lex_line(file: usize, base: usize, line: &str) -> Result<Vec<Token
             let digits = j - i - 1;
             let alone = j == chars.len() || chars[j].1.is_whitespace();
             if !out.is_empty() && alone && matches!(digits, 3 | 4 | 6 | 8) {
-                i = j;
-                Tok::Colour(line[pos..chars.get(j).map_or(line.len(), |c| c.0)].to_string())
+                (Tok::Colour(line[pos..scan.end(j)].to_string()), j)
             } else {
                 break;
             }
         } else if c == '"' {
-            let mut s = String::new();
-            let mut j = i + 1;
-            loop {
-                let Some(&(_, d)) = chars.get(j) else {
-                    return Err(err(pos, 1, "this string has no closing quote".into()));
-                };
-                match d {
-                    '"' => break,
-                    '\\' => {
-                        match chars.get(j + 1).map(|c| c.1) {
-                            Some(e @ ('"' | '\\')) => s.push(e),
-                            Some('n') => s.push('\n'),
-                            _ => {
-                                return Err(err(
-                                    chars[j].0,
-                                    2,
-                                    "unknown escape in a string (use \\\" or \\\\)".into(),
-                                ))
-                            }
-                        }
-                        j += 2;
-                    }
-                    d => {
-                        s.push(d);
-                        j += 1;
-                    }
-                }
-            }
-            i = j + 1;
-            Tok::Str(s)
+            scan.string(i)?
         } else if c.is_ascii_digit()
             || (c == '.' && chars.get(i + 1).is_some_and(|d| d.1.is_ascii_digit()))
         {
-            let mut j = i;
-            while j < chars.len() && (chars[j].1.is_ascii_digit() || chars[j].1 == '.') {
-                j += 1;
-            }
-            if j < chars.len() && matches!(chars[j].1, 'e' | 'E') {
-                let mut k = j + 1;
-                if k < chars.len() && matches!(chars[k].1, '+' | '-') {
-                    k += 1;
-                }
-                if k < chars.len() && chars[k].1.is_ascii_digit() {
-                    while k < chars.len() && chars[k].1.is_ascii_digit() {
-                        k += 1;
-                    }
-                    j = k;
-                }
-            }
-            let end = chars.get(j).map_or(line.len(), |c| c.0);
-            let s = &line[pos..end];
-            if j < chars.len() && is_word_start(chars[j].1) {
-                return Err(err(
-                    pos,
-                    end - pos + 1,
-                    format!("'{}' is not a number", &line[pos..=end]),
-                ));
-            }
-            let v: f64 = s
-                .parse()
-                .map_err(|_| err(pos, end - pos, format!("'{s}' is not a number")))?;
-            i = j;
-            Tok::Num(v)
+            scan.number(i)?
         } else if is_word_start(c) {
-            let mut j = i;
-            let mut depth = 0usize;
-            while j < chars.len() {
-                let d = chars[j].1;
-                if depth > 0 {
-                    match d {
-                        '{' => depth += 1,
-                        '}' => depth -= 1,
-                        _ => {}
-                    }
-                    j += 1;
-                    continue;
-                }
-                let next_letter = chars.get(j + 1).is_some_and(|n| n.1.is_alphabetic());
-                if is_word_char(d)
-                    || (d == '-' && next_letter)
-                    || (d == '.' && chars.get(j + 1).is_some_and(|n| is_word_start(n.1)))
-                {
-                    j += 1;
-                } else if d == '{' {
-                    depth = 1;
-                    j += 1;
-                } else {
-                    break;
-                }
-            }
-            if depth > 0 {
-                return Err(err(
-                    pos,
-                    line.len() - pos,
-                    "a '{' in this name is never closed".into(),
-                ));
-            }
-            i = j;
-            let end = chars.get(j).map_or(line.len(), |c| c.0);
-            Tok::Word(line[pos..end].to_string())
+            scan.word(i)?
         } else {
-            i += 1;
-            match c {
+            let tok = match c {
                 '+' | '-' | '*' | '/' | '^' | '(' | ')' | ',' | '=' => Tok::Op(c),
                 '{' => Tok::Open,
                 '}' => Tok::Close,
                 _ => {
-                    return Err(err(
-                        pos,
-                        c.len_utf8(),
-                        format!("unexpected character '{c}'"),
-                    ));
+                    return Err(scan.err(pos, c.len_utf8(), format!("unexpected character '{c}'")));
                 }
-            }
+            };
+            (tok, i + 1)
         };
-        let end = chars.get(i).map_or(line.len(), |c| c.0);
+        i = next;
+        let end = scan.end(i);
         let space_after = end == line.len() || line[end..].starts_with(char::is_whitespace);
         out.push(Token {
             tok,
@@ -227,6 +133,135 @@ pub(crate) fn lex_line(file: usize, base: usize, line: &str) -> Result<Vec<Token
         });
     }
     Ok(out)
+}
+
+/// A line being cut into tokens: its characters with their byte offsets. Each reader takes the
+/// index of a token's first character and gives the token and the index after it.
+struct Scan<'a> {
+    line: &'a str,
+    chars: Vec<(usize, char)>,
+    file: usize,
+    base: usize,
+}
+
+impl Scan<'_> {
+    /// An error over `len` bytes from byte `at` of the line.
+    fn err(&self, at: usize, len: usize, msg: String) -> SceneError {
+        SceneError::at(self.file, self.base + at..self.base + at + len.max(1), msg)
+    }
+
+    /// The byte offset of character `j` (the line's end past the last).
+    fn end(&self, j: usize) -> usize {
+        self.chars.get(j).map_or(self.line.len(), |c| c.0)
+    }
+
+    /// A string from the quote at `i`, with its escapes (`\"`, `\\`, `\n`).
+    fn string(&self, i: usize) -> Result<(Tok, usize), SceneError> {
+        let (pos, chars) = (self.chars[i].0, &self.chars);
+        let mut s = String::new();
+        let mut j = i + 1;
+        loop {
+            let Some(&(_, d)) = chars.get(j) else {
+                return Err(self.err(pos, 1, "this string has no closing quote".into()));
+            };
+            match d {
+                '"' => break,
+                '\\' => {
+                    match chars.get(j + 1).map(|c| c.1) {
+                        Some(e @ ('"' | '\\')) => s.push(e),
+                        Some('n') => s.push('\n'),
+                        _ => {
+                            return Err(self.err(
+                                chars[j].0,
+                                2,
+                                "unknown escape in a string (use \\\" or \\\\)".into(),
+                            ))
+                        }
+                    }
+                    j += 2;
+                }
+                d => {
+                    s.push(d);
+                    j += 1;
+                }
+            }
+        }
+        Ok((Tok::Str(s), j + 1))
+    }
+
+    /// A number from its first digit (or point) at `i`, an exponent included.
+    fn number(&self, i: usize) -> Result<(Tok, usize), SceneError> {
+        let (pos, chars, line) = (self.chars[i].0, &self.chars, self.line);
+        let mut j = i;
+        while j < chars.len() && (chars[j].1.is_ascii_digit() || chars[j].1 == '.') {
+            j += 1;
+        }
+        if j < chars.len() && matches!(chars[j].1, 'e' | 'E') {
+            let mut k = j + 1;
+            if k < chars.len() && matches!(chars[k].1, '+' | '-') {
+                k += 1;
+            }
+            if k < chars.len() && chars[k].1.is_ascii_digit() {
+                while k < chars.len() && chars[k].1.is_ascii_digit() {
+                    k += 1;
+                }
+                j = k;
+            }
+        }
+        let end = self.end(j);
+        let s = &line[pos..end];
+        if j < chars.len() && is_word_start(chars[j].1) {
+            return Err(self.err(
+                pos,
+                end - pos + 1,
+                format!("'{}' is not a number", &line[pos..=end]),
+            ));
+        }
+        let v: f64 = s
+            .parse()
+            .map_err(|_| self.err(pos, end - pos, format!("'{s}' is not a number")))?;
+        Ok((Tok::Num(v), j))
+    }
+
+    /// A word from its first letter at `i`: letters, digits, `_`, inner `-` and `.` before a
+    /// letter, and `{…}` parts (a name built from values).
+    fn word(&self, i: usize) -> Result<(Tok, usize), SceneError> {
+        let (pos, chars, line) = (self.chars[i].0, &self.chars, self.line);
+        let mut j = i;
+        let mut depth = 0usize;
+        while j < chars.len() {
+            let d = chars[j].1;
+            if depth > 0 {
+                match d {
+                    '{' => depth += 1,
+                    '}' => depth -= 1,
+                    _ => {}
+                }
+                j += 1;
+                continue;
+            }
+            let next_letter = chars.get(j + 1).is_some_and(|n| n.1.is_alphabetic());
+            if is_word_char(d)
+                || (d == '-' && next_letter)
+                || (d == '.' && chars.get(j + 1).is_some_and(|n| is_word_start(n.1)))
+            {
+                j += 1;
+            } else if d == '{' {
+                depth = 1;
+                j += 1;
+            } else {
+                break;
+            }
+        }
+        if depth > 0 {
+            return Err(self.err(
+                pos,
+                line.len() - pos,
+                "a '{' in this name is never closed".into(),
+            ));
+        }
+        Ok((Tok::Word(line[pos..self.end(j)].to_string()), j))
+    }
 }
 
 #[cfg(test)]

@@ -51,3 +51,9 @@ pub use compile::{compile_file, compile_str, compile_str_limited, Compiled, Scri
 pub use graph::SceneGraph;
 pub use render::Renderer;
 pub use scene::Scene;
+
+/// README's code blocks, compiled and run as doctests of this crate (the topmost library, which
+/// sees every other).
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;

@@ -192,50 +192,7 @@ impl Track {
         // Conflicts, pair by pair (scripts hold a few events per track).
         for i in 0..events.len() {
             for j in i + 1..events.len() {
-                let ((ei, pi), (ej, pj)) = (&events[i], &events[j]);
-                let ((a0, a1), (b0, b1)) = (ei.span(), ej.span());
-                let drive = matches!(ei, Event::Drive { .. }) || matches!(ej, Event::Drive { .. });
-                let sets = matches!(ei, Event::Set { .. }) && matches!(ej, Event::Set { .. });
-                let clash = if sets {
-                    a0 == b0
-                } else if drive {
-                    a0 <= b1 && b0 <= a1
-                } else {
-                    // A change may start where another ends or a key stands, not inside it;
-                    // a key at a change's end is a second key at that frame.
-                    let inside = |f: f64, s: f64, e: f64| f > s && f < e;
-                    let is_set_i = matches!(ei, Event::Set { .. });
-                    let is_set_j = matches!(ej, Event::Set { .. });
-                    if is_set_i {
-                        inside(a0, b0, b1) || a0 == b1
-                    } else if is_set_j {
-                        inside(b0, a0, a1) || b0 == a1
-                    } else {
-                        a0 < b1 && b0 < a1
-                    }
-                };
-                if clash {
-                    let (first, second) = if pi.0 == pj.0 && pj.1.start < pi.1.start {
-                        ((ej, pj), (ei, pi))
-                    } else {
-                        ((ei, pi), (ej, pj))
-                    };
-                    return Err(SceneError::at(
-                        second.1 .0,
-                        second.1 .1.clone(),
-                        format!(
-                            "{} of this track conflicts with {} on another line",
-                            second.0.what(),
-                            first.0.what()
-                        ),
-                    )
-                    .label(if sets {
-                        "a second key at the same frame"
-                    } else {
-                        "overlaps"
-                    })
-                    .also(first.1 .0, first.1 .1.clone(), "the other one"));
-                }
+                conflict(&events[i], &events[j])?;
             }
         }
         // Frame order; at one frame a key comes before a change that starts there.
@@ -406,6 +363,54 @@ fn spline(keys: &[Key], i: usize, u: f64) -> Value {
     std::array::from_fn(|k| {
         h00 * k0.value[k] + h10 * h * m0[k] + h01 * k1.value[k] + h11 * h * m1[k]
     })
+}
+
+/// Whether two events of one track clash; the error names the later line and the other one.
+/// Two keys clash at one frame, a drive with anything it overlaps, and a change may start where
+/// another ends or a key stands, not inside it (a key at a change's end is a second key there).
+fn conflict((ei, pi): &(Event, Place), (ej, pj): &(Event, Place)) -> Result<(), SceneError> {
+    let ((a0, a1), (b0, b1)) = (ei.span(), ej.span());
+    let drive = matches!(ei, Event::Drive { .. }) || matches!(ej, Event::Drive { .. });
+    let (is_set_i, is_set_j) = (
+        matches!(ei, Event::Set { .. }),
+        matches!(ej, Event::Set { .. }),
+    );
+    let sets = is_set_i && is_set_j;
+    let inside = |f: f64, s: f64, e: f64| f > s && f < e;
+    let clash = if sets {
+        a0 == b0
+    } else if drive {
+        a0 <= b1 && b0 <= a1
+    } else if is_set_i {
+        inside(a0, b0, b1) || a0 == b1
+    } else if is_set_j {
+        inside(b0, a0, a1) || b0 == a1
+    } else {
+        a0 < b1 && b0 < a1
+    };
+    if !clash {
+        return Ok(());
+    }
+    let (first, second) = if pi.0 == pj.0 && pj.1.start < pi.1.start {
+        ((ej, pj), (ei, pi))
+    } else {
+        ((ei, pi), (ej, pj))
+    };
+    Err(SceneError::at(
+        second.1 .0,
+        second.1 .1.clone(),
+        format!(
+            "{} of this track conflicts with {} on another line",
+            second.0.what(),
+            first.0.what()
+        ),
+    )
+    .label(if sets {
+        "a second key at the same frame"
+    } else {
+        "overlaps"
+    })
+    .also(first.1 .0, first.1 .1.clone(), "the other one"))
 }
 
 #[cfg(test)]

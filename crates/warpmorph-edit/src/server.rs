@@ -216,69 +216,12 @@ impl EditServer {
         let _ = req.respond(response);
     }
 
+    /// The answer to `req`: refused unless it passes [`EditServer::admit`], then routed.
     fn respond(&mut self, req: &mut Request) -> Response<std::io::Cursor<Vec<u8>>> {
-        let headers: Vec<(String, String)> = req
-            .headers()
-            .iter()
-            .map(|h| {
-                (
-                    h.field.as_str().as_str().to_ascii_lowercase(),
-                    h.value.as_str().to_string(),
-                )
-            })
-            .collect();
-        let get = |name: &str| {
-            let name = name.to_ascii_lowercase();
-            headers
-                .iter()
-                .find(|(k, _)| *k == name)
-                .map(|(_, v)| v.clone())
-        };
-        let host = get("Host").unwrap_or_default();
-        if !self.allowed_host(&host) {
-            return text(403, "forbidden: unknown Host");
-        }
         let url = req.url().to_string();
         let (path, query) = url.split_once('?').unwrap_or((&url, ""));
-        if path.contains("..") || path.contains('\\') || path.contains("%2") {
-            return text(400, "bad path");
-        }
-        let cookie_ok = get("Cookie").is_some_and(|c| {
-            c.split(';')
-                .filter_map(|kv| kv.trim().split_once('='))
-                .any(|(k, v)| k == COOKIE && v == self.token)
-        });
-        // The first load: the token in the URL becomes the cookie, and the URL loses it.
-        if *req.method() == Method::Get && path == "/" {
-            let token = query
-                .split('&')
-                .filter_map(|kv| kv.split_once('='))
-                .find(|(k, _)| *k == "token")
-                .map(|(_, v)| v);
-            if token == Some(self.token.as_str()) {
-                return Response::from_string("")
-                    .with_status_code(303)
-                    .with_header(header("Location", "/"))
-                    .with_header(header(
-                        "Set-Cookie",
-                        &format!("{COOKIE}={}; HttpOnly; SameSite=Strict; Path=/", self.token),
-                    ));
-            }
-        }
-        if !cookie_ok {
-            return text(
-                403,
-                "forbidden: open the address warpmorph edit printed (with its token)",
-            );
-        }
-        if *req.method() == Method::Post {
-            let origin = get("Origin").unwrap_or_default();
-            let ok = origin
-                .strip_prefix("http://")
-                .is_some_and(|h| self.allowed_host(h));
-            if !ok {
-                return text(403, "forbidden: foreign Origin");
-            }
+        if let Err(refusal) = self.admit(req, path, query) {
+            return refusal;
         }
         match (req.method(), path) {
             (Method::Get, "/") => Response::from_string(INDEX)
@@ -300,58 +243,123 @@ impl EditServer {
                     Err(e) => text(500, &e.to_string()),
                 }
             }
-            (Method::Get, "/api/state") => {
-                let (w, h) = self.session.size();
-                let [fa, fb] = self.session.files();
-                let (kind, cols, rows) = match self.session.kind() {
-                    Kind::Points => ("points", 0, 0),
-                    Kind::Grid { cols, rows } => ("grid", cols, rows),
-                    Kind::Lines => ("lines", 0, 0),
-                };
-                json_response(&json!({
-                    "kind": kind,
-                    "cols": cols,
-                    "rows": rows,
-                    "width": w,
-                    "height": h,
-                    "files": [fa.display().to_string(), fb.display().to_string()],
-                    "pairs": pairs_json(self.session.pairs()),
-                }))
+            (Method::Get, "/api/state") => self.state(),
+            (Method::Post, "/api/mesh" | "/api/preview" | "/api/save") => self.post(req, path),
+            _ => text(404, "not found"),
+        }
+    }
+
+    /// Refuses a request from elsewhere: an unknown Host, a path that climbs, no token cookie
+    /// (the first load with the token in its URL is answered with the cookie), a POST from a
+    /// foreign Origin.
+    fn admit(
+        &self,
+        req: &Request,
+        path: &str,
+        query: &str,
+    ) -> Result<(), Response<std::io::Cursor<Vec<u8>>>> {
+        let get = |name: &str| {
+            req.headers()
+                .iter()
+                .find(|h| h.field.as_str().as_str().eq_ignore_ascii_case(name))
+                .map(|h| h.value.as_str().to_string())
+        };
+        if !self.allowed_host(&get("Host").unwrap_or_default()) {
+            return Err(text(403, "forbidden: unknown Host"));
+        }
+        if path.contains("..") || path.contains('\\') || path.contains("%2") {
+            return Err(text(400, "bad path"));
+        }
+        let cookie_ok = get("Cookie").is_some_and(|c| {
+            c.split(';')
+                .filter_map(|kv| kv.trim().split_once('='))
+                .any(|(k, v)| k == COOKIE && v == self.token)
+        });
+        // The first load: the token in the URL becomes the cookie, and the URL loses it.
+        if *req.method() == Method::Get && path == "/" {
+            let token = query
+                .split('&')
+                .filter_map(|kv| kv.split_once('='))
+                .find(|(k, _)| *k == "token")
+                .map(|(_, v)| v);
+            if token == Some(self.token.as_str()) {
+                return Err(Response::from_string("")
+                    .with_status_code(303)
+                    .with_header(header("Location", "/"))
+                    .with_header(header(
+                        "Set-Cookie",
+                        &format!("{COOKIE}={}; HttpOnly; SameSite=Strict; Path=/", self.token),
+                    )));
             }
-            (Method::Post, "/api/mesh")
-            | (Method::Post, "/api/preview")
-            | (Method::Post, "/api/save") => {
-                let body = match read_body(req) {
-                    Ok(b) => b,
-                    Err(r) => return r,
-                };
-                let pairs = match parse_pairs(&body, self.session.pairs().len()) {
-                    Ok(p) => p,
-                    Err(e) => return text(400, &e),
-                };
-                match path {
-                    "/api/mesh" => match self.session.mesh(&pairs) {
-                        Ok(m) => json_response(&mesh_json(&m)),
-                        Err(e) => json_response(&json!({"error": e.to_string()})),
-                    },
-                    "/api/preview" => {
-                        let t = body.get("t").and_then(Value::as_f64).unwrap_or(0.5);
-                        match self.session.preview(&pairs, t) {
-                            Ok(png) => Response::from_data(png)
-                                .with_header(header("Content-Type", "image/png"))
-                                .with_header(header("Cache-Control", "no-store")),
-                            Err(e) => text(422, &e.to_string()),
-                        }
-                    }
-                    _ => match self.session.save(&pairs) {
-                        Ok(()) => json_response(
-                            &json!({"saved": true, "pairs": pairs_json(self.session.pairs())}),
-                        ),
-                        Err(e) => text(422, &e.to_string()),
-                    },
+        }
+        if !cookie_ok {
+            return Err(text(
+                403,
+                "forbidden: open the address warpmorph edit printed (with its token)",
+            ));
+        }
+        if *req.method() == Method::Post {
+            let origin = get("Origin").unwrap_or_default();
+            let ok = origin
+                .strip_prefix("http://")
+                .is_some_and(|h| self.allowed_host(h));
+            if !ok {
+                return Err(text(403, "forbidden: foreign Origin"));
+            }
+        }
+        Ok(())
+    }
+
+    /// `GET /api/state`: the files, the images' size and the pairs.
+    fn state(&self) -> Response<std::io::Cursor<Vec<u8>>> {
+        let (w, h) = self.session.size();
+        let [fa, fb] = self.session.files();
+        let (kind, cols, rows) = match self.session.kind() {
+            Kind::Points => ("points", 0, 0),
+            Kind::Grid { cols, rows } => ("grid", cols, rows),
+            Kind::Lines => ("lines", 0, 0),
+        };
+        json_response(&json!({
+            "kind": kind,
+            "cols": cols,
+            "rows": rows,
+            "width": w,
+            "height": h,
+            "files": [fa.display().to_string(), fb.display().to_string()],
+            "pairs": pairs_json(self.session.pairs()),
+        }))
+    }
+
+    /// `POST /api/mesh`, `/api/preview`, `/api/save` of the pairs in the body.
+    fn post(&mut self, req: &mut Request, path: &str) -> Response<std::io::Cursor<Vec<u8>>> {
+        let body = match read_body(req) {
+            Ok(b) => b,
+            Err(r) => return r,
+        };
+        let pairs = match parse_pairs(&body, self.session.pairs().len()) {
+            Ok(p) => p,
+            Err(e) => return text(400, &e),
+        };
+        match path {
+            "/api/mesh" => match self.session.mesh(&pairs) {
+                Ok(m) => json_response(&mesh_json(&m)),
+                Err(e) => json_response(&json!({"error": e.to_string()})),
+            },
+            "/api/preview" => {
+                let t = body.get("t").and_then(Value::as_f64).unwrap_or(0.5);
+                match self.session.preview(&pairs, t) {
+                    Ok(png) => Response::from_data(png)
+                        .with_header(header("Content-Type", "image/png"))
+                        .with_header(header("Cache-Control", "no-store")),
+                    Err(e) => text(422, &e.to_string()),
                 }
             }
-            _ => text(404, "not found"),
+            _ => match self.session.save(&pairs) {
+                Ok(()) => json_response(
+                    &json!({"saved": true, "pairs": pairs_json(self.session.pairs())}),
+                ),
+                Err(e) => text(422, &e.to_string()),
+            },
         }
     }
 }

@@ -185,6 +185,87 @@ fn loaded_pairs(a: &[Point], b: &[Point]) -> Vec<Pair> {
         .collect()
 }
 
+/// What a session's files hold, with their texts and pairs.
+type Opened = (Kind, [String; 2], Vec<Pair>);
+
+/// Two point files (empty ones made with `new`).
+fn points_files(files: [&Path; 2], new: bool) -> Result<Opened, Error> {
+    let (ta, fa) = read_or_new(files[0], new)?;
+    let (tb, fb) = read_or_new(files[1], new)?;
+    let c = Correspondence::new(fa, fb)?;
+    Ok((Kind::Points, [ta, tb], loaded_pairs(&c.a, &c.b)))
+}
+
+/// Two grid files of one size.
+fn grid_files(files: [&Path; 2]) -> Result<Opened, Error> {
+    let read = |p: &Path| -> Result<(String, GridFile), Error> {
+        let name = warpmorph_core::fmt::display_name(p);
+        let text = warpmorph_io::read_text(p).map_err(|cause| {
+            warpmorph_core::records::points::PointsError::Io {
+                file: name.clone(),
+                cause,
+            }
+        })?;
+        let g = GridFile::parse(&text, &name)?;
+        Ok((text, g))
+    };
+    let (ta, ga) = read(files[0])?;
+    let (tb, gb) = read(files[1])?;
+    ga.check_same_size(&gb)?;
+    let pairs = loaded_pairs(ga.grid.points(), gb.grid.points());
+    let kind = Kind::Grid {
+        cols: ga.grid.cols(),
+        rows: ga.grid.rows(),
+    };
+    Ok((kind, [ta, tb], pairs))
+}
+
+/// Two line files of one count (empty ones made with `new`): the lines' ends as pairs.
+fn line_files(files: [&Path; 2], new: bool) -> Result<Opened, Error> {
+    let read = |p: &Path| -> Result<(String, LineFile), Error> {
+        let name = warpmorph_core::fmt::display_name(p);
+        match warpmorph_io::read_text(p) {
+            Ok(text) => {
+                let f = if new {
+                    LineFile::parse_any(&text, &name)?
+                } else {
+                    LineFile::parse(&text, &name)?
+                };
+                Ok((text, f))
+            }
+            Err(_) if new && !p.exists() => Ok((String::new(), LineFile::parse_any("", &name)?)),
+            Err(cause) => {
+                Err(warpmorph_core::records::lines::LinesError::Io { file: name, cause }.into())
+            }
+        }
+    };
+    let (ta, la) = read(files[0])?;
+    let (tb, lb) = read(files[1])?;
+    if la.segments.len() != lb.segments.len() {
+        return Err(warpmorph_core::records::lines::LinesError::CountMismatch {
+            a: la.name,
+            na: la.segments.len(),
+            b: lb.name,
+            nb: lb.segments.len(),
+        }
+        .into());
+    }
+    let mut pairs = Vec::new();
+    for (i, (sa, sb)) in la.segments.iter().zip(&lb.segments).enumerate() {
+        pairs.push(Pair {
+            from: Some(2 * i),
+            a: sa.p,
+            b: sb.p,
+        });
+        pairs.push(Pair {
+            from: Some(2 * i + 1),
+            a: sa.q,
+            b: sb.q,
+        });
+    }
+    Ok((Kind::Lines, [ta, tb], pairs))
+}
+
 impl Session {
     /// Opens the images and point files (with `new`, missing or empty point files start with
     /// no points); the same checks as `morph` (sizes, counts, every line).
@@ -213,92 +294,9 @@ impl Session {
             .into());
         }
         let (kind, texts, pairs) = match what {
-            Files::Points => {
-                let (ta, fa) = read_or_new(files[0], new)?;
-                let (tb, fb) = read_or_new(files[1], new)?;
-                let c = Correspondence::new(fa, fb)?;
-                let pairs =
-                    c.a.iter()
-                        .zip(&c.b)
-                        .enumerate()
-                        .map(|(i, (a, b))| Pair {
-                            from: Some(i),
-                            a: *a,
-                            b: *b,
-                        })
-                        .collect();
-                (Kind::Points, [ta, tb], pairs)
-            }
-            Files::Grids => {
-                let read = |p: &Path| -> Result<(String, GridFile), Error> {
-                    let name = warpmorph_core::fmt::display_name(p);
-                    let text = warpmorph_io::read_text(p).map_err(|cause| {
-                        warpmorph_core::records::points::PointsError::Io {
-                            file: name.clone(),
-                            cause,
-                        }
-                    })?;
-                    let g = GridFile::parse(&text, &name)?;
-                    Ok((text, g))
-                };
-                let (ta, ga) = read(files[0])?;
-                let (tb, gb) = read(files[1])?;
-                ga.check_same_size(&gb)?;
-                let pairs = loaded_pairs(ga.grid.points(), gb.grid.points());
-                let kind = Kind::Grid {
-                    cols: ga.grid.cols(),
-                    rows: ga.grid.rows(),
-                };
-                (kind, [ta, tb], pairs)
-            }
-            Files::Lines => {
-                let read = |p: &Path| -> Result<(String, LineFile), Error> {
-                    let name = warpmorph_core::fmt::display_name(p);
-                    match warpmorph_io::read_text(p) {
-                        Ok(text) => {
-                            let f = if new {
-                                LineFile::parse_any(&text, &name)?
-                            } else {
-                                LineFile::parse(&text, &name)?
-                            };
-                            Ok((text, f))
-                        }
-                        Err(_) if new && !p.exists() => {
-                            Ok((String::new(), LineFile::parse_any("", &name)?))
-                        }
-                        Err(cause) => Err(warpmorph_core::records::lines::LinesError::Io {
-                            file: name,
-                            cause,
-                        }
-                        .into()),
-                    }
-                };
-                let (ta, la) = read(files[0])?;
-                let (tb, lb) = read(files[1])?;
-                if la.segments.len() != lb.segments.len() {
-                    return Err(warpmorph_core::records::lines::LinesError::CountMismatch {
-                        a: la.name,
-                        na: la.segments.len(),
-                        b: lb.name,
-                        nb: lb.segments.len(),
-                    }
-                    .into());
-                }
-                let mut pairs = Vec::new();
-                for (i, (sa, sb)) in la.segments.iter().zip(&lb.segments).enumerate() {
-                    pairs.push(Pair {
-                        from: Some(2 * i),
-                        a: sa.p,
-                        b: sb.p,
-                    });
-                    pairs.push(Pair {
-                        from: Some(2 * i + 1),
-                        a: sa.q,
-                        b: sb.q,
-                    });
-                }
-                (Kind::Lines, [ta, tb], pairs)
-            }
+            Files::Points => points_files(files, new)?,
+            Files::Grids => grid_files(files)?,
+            Files::Lines => line_files(files, new)?,
         };
         Ok(Session {
             kind,

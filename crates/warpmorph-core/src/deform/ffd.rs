@@ -24,10 +24,7 @@ pub struct Frame {
 }
 
 /// A frame that spans no area.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error(
-    "the FFD frame is degenerate: S = ({sx}, {sy}) and T = ({tx}, {ty}) are parallel (or zero)"
-)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct DegenerateFrame {
     /// S.x.
     pub sx: f64,
@@ -37,17 +34,44 @@ pub struct DegenerateFrame {
     pub tx: f64,
     /// T.y.
     pub ty: f64,
+    /// Whether the frame has a coordinate that is not finite (else S and T are parallel).
+    pub not_finite: bool,
 }
 
+impl std::fmt::Display for DegenerateFrame {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (s, t) = ((self.sx, self.sy), (self.tx, self.ty));
+        if self.not_finite {
+            write!(
+                f,
+                "the FFD frame has a coordinate that is not a finite number: S = ({}, {}), T = ({}, {})",
+                s.0, s.1, t.0, t.1
+            )
+        } else {
+            write!(
+                f,
+                "the FFD frame is degenerate: S = ({}, {}) and T = ({}, {}) are parallel (or zero)",
+                s.0, s.1, t.0, t.1
+            )
+        }
+    }
+}
+
+impl std::error::Error for DegenerateFrame {}
+
 impl Frame {
-    /// The frame, refused when S and T are parallel.
+    /// The frame, refused when a coordinate is not finite or S and T are parallel.
     pub fn new(p0: Point, s: Vec2, t: Vec2) -> Result<Frame, DegenerateFrame> {
-        if s.cross(t).abs() <= 1e-12 * (s.length() * t.length()).max(1e-300) {
+        let not_finite = ![p0.x, p0.y, s.x, s.y, t.x, t.y]
+            .iter()
+            .all(|v| v.is_finite());
+        if not_finite || s.cross(t).abs() <= 1e-12 * (s.length() * t.length()).max(1e-300) {
             return Err(DegenerateFrame {
                 sx: s.x,
                 sy: s.y,
                 tx: t.x,
                 ty: t.y,
+                not_finite,
             });
         }
         Ok(Frame { p0, s, t })
@@ -118,6 +142,12 @@ pub enum FfdError {
         m: usize,
         /// Points given.
         got: usize,
+    },
+    /// A control point that is not finite.
+    #[error("FFD control point {index} is not finite")]
+    NotFinite {
+        /// Its index, row by row.
+        index: usize,
     },
 }
 
@@ -191,6 +221,9 @@ impl Ffd {
                 m,
                 got: control.len(),
             });
+        }
+        if let Some(index) = control.iter().position(|p| !p.is_finite()) {
+            return Err(FfdError::NotFinite { index });
         }
         Ok(Ffd {
             frame,

@@ -35,6 +35,9 @@ pub enum PolylineError {
     /// A segment of zero length.
     #[error("segment {0} of the rest polyline has zero length")]
     ZeroSegment(usize),
+    /// A vertex that is not finite.
+    #[error("point {0} of the polyline is not finite")]
+    NotFinite(usize),
 }
 
 fn normal(v: Vec2) -> Vec2 {
@@ -50,6 +53,9 @@ impl PolylineDeform {
         }
         if rest.len() != moved.len() {
             return Err(PolylineError::CountMismatch(rest.len(), moved.len()));
+        }
+        if let Some(i) = rest.iter().chain(&moved).position(|p| !p.is_finite()) {
+            return Err(PolylineError::NotFinite(i % rest.len() + 1));
         }
         if let Some(i) = rest.windows(2).position(|w| w[0] == w[1]) {
             return Err(PolylineError::ZeroSegment(i + 1));

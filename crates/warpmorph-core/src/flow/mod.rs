@@ -59,7 +59,7 @@ impl Flow {
     /// assert!(Flow::new(0, 0, Vec::new(), Vec::new()).is_err());
     /// ```
     pub fn new(w: usize, h: usize, u: Vec<f32>, v: Vec<f32>) -> Result<Flow, FlowError> {
-        let n = w.checked_mul(h).unwrap_or(usize::MAX);
+        let n = w.saturating_mul(h);
         if n == 0 || u.len() != n || v.len() != n {
             return Err(FlowError::Field {
                 w,

@@ -14,11 +14,11 @@
 mod image_mesh;
 mod measure;
 
+#[cfg(not(feature = "internals"))]
+pub(crate) use image_mesh::ImageMesh;
 pub use image_mesh::{forward_plan, MAX_PLAN_VERTICES};
 #[cfg(feature = "internals")]
 pub use image_mesh::{image_mesh_for, ImageMesh};
-#[cfg(not(feature = "internals"))]
-pub(crate) use image_mesh::{image_mesh_for, ImageMesh};
 pub use measure::{interpolation_error, lattice_interpolation_error, pixel_errors};
 
 use crate::fmt::Num;

@@ -102,6 +102,16 @@ pub enum CorrespondenceError {
         /// What is wrong.
         error: super::MeshError,
     },
+    /// A point file whose points and line numbers do not pair up.
+    #[error("{file}: {points} points but {lines} line numbers")]
+    Lines {
+        /// The file.
+        file: String,
+        /// Its points.
+        points: usize,
+        /// Its line numbers.
+        lines: usize,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -125,6 +135,15 @@ pub struct Correspondence {
 impl Correspondence {
     /// Pairs two point files, which must hold the same number of points.
     pub fn new(a: PointFile, b: PointFile) -> Result<Correspondence, CorrespondenceError> {
+        for f in [&a, &b] {
+            if f.lines.len() != f.points.len() {
+                return Err(CorrespondenceError::Lines {
+                    file: f.name.clone(),
+                    points: f.points.len(),
+                    lines: f.lines.len(),
+                });
+            }
+        }
         if a.points.len() != b.points.len() {
             return Err(CorrespondenceError::CountMismatch {
                 a: a.name,

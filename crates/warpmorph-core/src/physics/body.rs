@@ -74,6 +74,18 @@ fn signed_area(poly: &[Point]) -> f64 {
 }
 
 impl BodyMesh {
+    /// The vertex nearest `p` (the first of equals) and its distance; `None` when no vertex
+    /// lies at a finite distance (no vertex, or `p` not finite).
+    pub fn nearest(&self, p: Point) -> Option<(u32, f64)> {
+        let (k, d) = self
+            .points
+            .iter()
+            .enumerate()
+            .map(|(k, q)| (k as u32, q.distance(p)))
+            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+        (d < f64::INFINITY).then_some((k, d))
+    }
+
     /// Refuses a mesh whose parts do not fit together: a vertex that is not finite, a
     /// triangle or chosen vertex beyond the vertices.
     pub fn check(&self) -> Result<(), BodyError> {

@@ -60,14 +60,28 @@ impl Default for PlateSettings {
     }
 }
 
-/// The pose of `mesh` under the plate functional with the handle vertices `handles` (at rest at
-/// their mesh positions) pulled towards `moved` by springs.
-pub fn plate_pose(
+/// Refuses the plate's weights out of range, a malformed mesh, and handles that are not there
+/// or are not one per moved position.
+fn check(
+    s: &PlateSettings,
     mesh: &BodyMesh,
     handles: &[u32],
     moved: &[Point],
-    s: PlateSettings,
-) -> Result<Vec<Point>, RubberError> {
+) -> Result<(), RubberError> {
+    mesh.check().map_err(|e| RubberError::Mesh(e.to_string()))?;
+    if let Some(h) = handles.iter().find(|&&h| h as usize >= mesh.points.len()) {
+        return Err(RubberError::Mesh(format!(
+            "handle {h} among {} vertices",
+            mesh.points.len()
+        )));
+    }
+    if handles.len() != moved.len() {
+        return Err(RubberError::Mesh(format!(
+            "{} handles and {} positions",
+            handles.len(),
+            moved.len()
+        )));
+    }
     for (what, v, positive) in [
         ("kappa", s.kappa, false),
         ("the shear modulus", s.shear, false),
@@ -88,6 +102,79 @@ pub fn plate_pose(
     if handles.is_empty() {
         return Err(RubberError::NoHandles);
     }
+    Ok(())
+}
+
+/// The edge force and moment as loads on the boundary vertices of `mesh`, each by its share
+/// of the boundary's length, added to `rhs`.
+fn add_boundary_loads(mesh: &BodyMesh, mass: &[f64], s: &PlateSettings, rhs: &mut faer::Mat<f64>) {
+    let (n, p) = (mesh.points.len(), &mesh.points);
+    // Boundary edges (used by one triangle), each sharing its length between its ends.
+    let mut share = vec![0.0; n];
+    for [a, b] in boundary_edges(&mesh.triangles) {
+        let l = p[a as usize].distance(p[b as usize]);
+        share[a as usize] += l / 2.0;
+        share[b as usize] += l / 2.0;
+    }
+    let c = mass
+        .iter()
+        .zip(p)
+        .fold(Point::new(0.0, 0.0), |acc, (m, q)| {
+            Point::new(acc.x + m * q.x, acc.y + m * q.y)
+        });
+    let mt: f64 = mass.iter().sum::<f64>().max(1e-300);
+    let c = Point::new(c.x / mt, c.y / mt);
+    // A moment M as tangential forces f_i = M·perp(r_i)·share_i / Σ share_j |r_j|².
+    let inertia: f64 = share
+        .iter()
+        .zip(p)
+        .map(|(w, q)| w * (*q - c).dot(*q - c))
+        .sum::<f64>()
+        .max(1e-300);
+    for i in 0..n {
+        if share[i] == 0.0 {
+            continue;
+        }
+        let r = p[i] - c;
+        let f = s.edge_force * share[i] + Vec2::new(-r.y, r.x) * (s.moment * share[i] / inertia);
+        rhs[(i, 0)] += f.x;
+        rhs[(i, 1)] += f.y;
+    }
+}
+
+/// The lower triangle (row >= column) of the matrix with rows `rows` (entries of one column
+/// summed), as triplets.
+fn lower_triplets(rows: Vec<Vec<(u32, f64)>>) -> Vec<Triplet<usize, usize, f64>> {
+    let mut trips = Vec::new();
+    for (i, r) in rows.into_iter().enumerate() {
+        let mut r = r;
+        r.sort_by_key(|e| e.0);
+        let mut last: Option<(u32, f64)> = None;
+        for (j, v) in r.into_iter().chain([(u32::MAX, 0.0)]) {
+            match last {
+                Some((lj, lv)) if lj == j => last = Some((lj, lv + v)),
+                Some((lj, lv)) => {
+                    if lj as usize >= i {
+                        trips.push(Triplet::new(lj as usize, i, lv));
+                    }
+                    last = Some((j, v));
+                }
+                None => last = Some((j, v)),
+            }
+        }
+    }
+    trips
+}
+
+/// The pose of `mesh` under the plate functional with the handle vertices `handles` (at rest at
+/// their mesh positions) pulled towards `moved` by springs.
+pub fn plate_pose(
+    mesh: &BodyMesh,
+    handles: &[u32],
+    moved: &[Point],
+    s: PlateSettings,
+) -> Result<Vec<Point>, RubberError> {
+    check(&s, mesh, handles, moved)?;
     let n = mesh.points.len();
     let p = &mesh.points;
     let rest_h: Vec<Point> = handles.iter().map(|&h| p[h as usize]).collect();
@@ -128,57 +215,9 @@ pub fn plate_pose(
         rhs[(i, 1)] += m * s.gravity.y;
     }
     if s.edge_force != Vec2::new(0.0, 0.0) || s.moment != 0.0 {
-        // Boundary edges (used by one triangle), each sharing its length between its ends.
-        let mut share = vec![0.0; n];
-        for [a, b] in boundary_edges(&mesh.triangles) {
-            let l = p[a as usize].distance(p[b as usize]);
-            share[a as usize] += l / 2.0;
-            share[b as usize] += l / 2.0;
-        }
-        let c = mass
-            .iter()
-            .zip(p)
-            .fold(Point::new(0.0, 0.0), |acc, (m, q)| {
-                Point::new(acc.x + m * q.x, acc.y + m * q.y)
-            });
-        let mt: f64 = mass.iter().sum::<f64>().max(1e-300);
-        let c = Point::new(c.x / mt, c.y / mt);
-        // A moment M as tangential forces f_i = M·perp(r_i)·share_i / Σ share_j |r_j|².
-        let inertia: f64 = share
-            .iter()
-            .zip(p)
-            .map(|(w, q)| w * (*q - c).dot(*q - c))
-            .sum::<f64>()
-            .max(1e-300);
-        for i in 0..n {
-            if share[i] == 0.0 {
-                continue;
-            }
-            let r = p[i] - c;
-            let f =
-                s.edge_force * share[i] + Vec2::new(-r.y, r.x) * (s.moment * share[i] / inertia);
-            rhs[(i, 0)] += f.x;
-            rhs[(i, 1)] += f.y;
-        }
+        add_boundary_loads(mesh, &mass, &s, &mut rhs);
     }
-    let mut trips = Vec::new();
-    for (i, r) in rows.into_iter().enumerate() {
-        let mut r = r;
-        r.sort_by_key(|e| e.0);
-        let mut last: Option<(u32, f64)> = None;
-        for (j, v) in r.into_iter().chain([(u32::MAX, 0.0)]) {
-            match last {
-                Some((lj, lv)) if lj == j => last = Some((lj, lv + v)),
-                Some((lj, lv)) => {
-                    if lj as usize >= i {
-                        trips.push(Triplet::new(lj as usize, i, lv));
-                    }
-                    last = Some((j, v));
-                }
-                None => last = Some((j, v)),
-            }
-        }
-    }
+    let trips = lower_triplets(rows);
     let llt = Cholesky::new(n, &trips).ok_or(RubberError::Singular)?;
     llt.solve_in_place(rhs.as_mut());
     Ok((0..n)

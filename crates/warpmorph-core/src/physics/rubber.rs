@@ -252,6 +252,111 @@ fn rotate(v: Vec2, (s, c): (f64, f64)) -> Vec2 {
     Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
+/// Refuses weights out of range, a malformed mesh, handles beyond it, and no handle without
+/// springs.
+fn check(mesh: &BodyMesh, handles: &[u32], settings: RubberSettings) -> Result<(), RubberError> {
+    for (what, value) in [
+        ("the bending weight", settings.bend),
+        ("the spring weight", settings.spring),
+    ] {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(RubberError::Weight { what, value });
+        }
+    }
+    if !(settings.stiffness.is_finite() && settings.stiffness > 0.0) {
+        return Err(RubberError::Weight {
+            what: "the stiffness",
+            value: settings.stiffness,
+        });
+    }
+    mesh.check().map_err(|e| RubberError::Mesh(e.to_string()))?;
+    if let Some(h) = handles.iter().find(|&&h| h as usize >= mesh.points.len()) {
+        return Err(RubberError::Mesh(format!(
+            "handle {h} among {} vertices",
+            mesh.points.len()
+        )));
+    }
+    if handles.is_empty() && settings.spring == 0.0 {
+        return Err(RubberError::NoHandles);
+    }
+    Ok(())
+}
+
+/// Refuses a connected part of the mesh that no handle holds (its pose is not determined).
+fn every_part_held(spokes: &Spokes, handles: &[u32], rest: &[Point]) -> Result<(), RubberError> {
+    let mut seen = vec![false; rest.len()];
+    for &h in handles {
+        seen[h as usize] = true;
+    }
+    let mut stack: Vec<u32> = handles.to_vec();
+    while let Some(v) = stack.pop() {
+        for &u in &spokes.nbr[spokes.range(v as usize)] {
+            if !seen[u as usize] {
+                seen[u as usize] = true;
+                stack.push(u);
+            }
+        }
+    }
+    match seen.iter().position(|s| !s) {
+        Some(v) => Err(RubberError::FreePart {
+            x: rest[v].x,
+            y: rest[v].y,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The free vertices (not handles, in vertex order) of `a`'s `n` vertices, each free row's
+/// coupling to the handles (by start), and the Cholesky factor of the free vertices' block.
+#[allow(clippy::type_complexity)]
+fn free_block(
+    a: &Spokes,
+    handles: &[u32],
+    n: usize,
+) -> Result<(Vec<u32>, Vec<u32>, Vec<(u32, f64)>, Cholesky), RubberError> {
+    let mut row = vec![0u32; n];
+    for &h in handles {
+        row[h as usize] = u32::MAX;
+    }
+    let mut free = Vec::with_capacity(n);
+    for (v, r) in row.iter_mut().enumerate() {
+        if *r != u32::MAX {
+            *r = free.len() as u32;
+            free.push(v as u32);
+        }
+    }
+    let m = free.len();
+    // The free vertices' block of A: its lower triangle by columns (rows in vertex order,
+    // so sorted: the free numbering keeps the vertex order), and each free row's coupling
+    // to the handles.
+    let (mut col_ptr, mut row_idx, mut values) = (vec![0usize], Vec::new(), Vec::new());
+    let (mut couple_start, mut couple) = (vec![0u32], Vec::new());
+    for &v in &free {
+        let i = row[v as usize];
+        for k in a.range(v as usize) {
+            let (u, val) = (a.nbr[k], a.w[k]);
+            let j = row[u as usize];
+            if j == u32::MAX {
+                couple.push((u, val));
+                continue;
+            }
+            if j >= i {
+                row_idx.push(j as usize);
+                values.push(val);
+            }
+        }
+        col_ptr.push(row_idx.len());
+        couple_start.push(couple.len() as u32);
+    }
+    let llt = if m == 0 {
+        Cholesky::from_lower(1, &[0, 1], &[0], &[1.0])
+    } else {
+        Cholesky::from_lower(m, &col_ptr, &row_idx, &values)
+    }
+    .ok_or(RubberError::Singular)?;
+    Ok((free, couple_start, couple, llt))
+}
+
 impl Rubber {
     /// The sheet of `mesh` held by the vertices `handles` (at least one), its system factored.
     pub fn new(
@@ -259,30 +364,7 @@ impl Rubber {
         handles: &[u32],
         settings: RubberSettings,
     ) -> Result<Rubber, RubberError> {
-        for (what, value) in [
-            ("the bending weight", settings.bend),
-            ("the spring weight", settings.spring),
-        ] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(RubberError::Weight { what, value });
-            }
-        }
-        if !(settings.stiffness.is_finite() && settings.stiffness > 0.0) {
-            return Err(RubberError::Weight {
-                what: "the stiffness",
-                value: settings.stiffness,
-            });
-        }
-        mesh.check().map_err(|e| RubberError::Mesh(e.to_string()))?;
-        if let Some(h) = handles.iter().find(|&&h| h as usize >= mesh.points.len()) {
-            return Err(RubberError::Mesh(format!(
-                "handle {h} among {} vertices",
-                mesh.points.len()
-            )));
-        }
-        if handles.is_empty() && settings.spring == 0.0 {
-            return Err(RubberError::NoHandles);
-        }
+        check(mesh, handles, settings)?;
         let n = mesh.points.len();
         let rest = mesh.points.clone();
         let spokes = Spokes::cotangent(&rest, &mesh.triangles);
@@ -291,70 +373,13 @@ impl Rubber {
         handles.dedup();
         // Every connected part needs a handle (or springs).
         if settings.spring == 0.0 {
-            let mut seen = vec![false; n];
-            for &h in &handles {
-                seen[h as usize] = true;
-            }
-            let mut stack: Vec<u32> = handles.clone();
-            while let Some(v) = stack.pop() {
-                for &u in &spokes.nbr[spokes.range(v as usize)] {
-                    if !seen[u as usize] {
-                        seen[u as usize] = true;
-                        stack.push(u);
-                    }
-                }
-            }
-            if let Some(v) = seen.iter().position(|s| !s) {
-                return Err(RubberError::FreePart {
-                    x: rest[v].x,
-                    y: rest[v].y,
-                });
-            }
+            every_part_held(&spokes, &handles, &rest)?;
         }
         let a = system(&spokes, &mass, settings);
         // The spring and bending terms pull towards rest: their part of A·p_rest,
         // w_spring·M·p + w_bend·L M⁻¹ L·p.
         let a_rest = pull_to_rest(&spokes, &mass, &rest, settings);
-        let mut row = vec![0u32; n];
-        for &h in &handles {
-            row[h as usize] = u32::MAX;
-        }
-        let mut free = Vec::with_capacity(n);
-        for (v, r) in row.iter_mut().enumerate() {
-            if *r != u32::MAX {
-                *r = free.len() as u32;
-                free.push(v as u32);
-            }
-        }
-        let m = free.len();
-        // The free vertices' block of A: its lower triangle by columns (rows in vertex order,
-        // so sorted: the free numbering keeps the vertex order), and each free row's coupling
-        // to the handles.
-        let (mut col_ptr, mut row_idx, mut values) = (vec![0usize], Vec::new(), Vec::new());
-        let (mut couple_start, mut couple) = (vec![0u32], Vec::new());
-        for &v in &free {
-            let i = row[v as usize];
-            for k in a.range(v as usize) {
-                let (u, val) = (a.nbr[k], a.w[k]);
-                let j = row[u as usize];
-                if j == u32::MAX {
-                    couple.push((u, val));
-                    continue;
-                }
-                if j >= i {
-                    row_idx.push(j as usize);
-                    values.push(val);
-                }
-            }
-            col_ptr.push(row_idx.len());
-            couple_start.push(couple.len() as u32);
-        }
-        let llt = if m == 0 {
-            Cholesky::from_lower(1, &[0, 1], &[0], &[1.0])
-        } else {
-            Cholesky::from_lower(m, &col_ptr, &row_idx, &values)
-        }
-        .ok_or(RubberError::Singular)?;
+        let (free, couple_start, couple, llt) = free_block(&a, &handles, n)?;
         let mut e = Vec::with_capacity(spokes.nbr.len());
         let mut rest_term = Vec::with_capacity(n);
         for i in 0..n {
@@ -700,130 +725,4 @@ impl Anderson {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn anderson_solves_a_linear_fixed_point_in_a_few_steps() {
-        // G(x) = M x + b with M contracting slowly (plain iteration: ~200 steps to 1e-9).
-        let m = [
-            [0.9, 0.05, 0.0, 0.02],
-            [-0.05, 0.9, 0.01, 0.0],
-            [0.0, 0.03, 0.85, 0.05],
-            [0.01, 0.0, -0.05, 0.88],
-        ];
-        let b = [1.0, -2.0, 0.5, 3.0];
-        let g = |x: &[f64]| -> Vec<f64> {
-            (0..4)
-                .map(|i| (0..4).map(|j| m[i][j] * x[j]).sum::<f64>() + b[i])
-                .collect()
-        };
-        let mut x = vec![0.0; 4];
-        let mut aa = Anderson::new(ANDERSON_DEPTH);
-        let mut steps = 0;
-        while steps < 50 {
-            let gx = g(&x);
-            let r: f64 = gx.iter().zip(&x).map(|(p, q)| (p - q).abs()).sum();
-            if r < 1e-9 {
-                break;
-            }
-            x = aa.step(&x, &gx).unwrap_or(gx);
-            steps += 1;
-        }
-        assert!(steps <= 8, "{steps} steps");
-    }
-
-    fn sheet(handles: &[Point]) -> (BodyMesh, Vec<u32>) {
-        let sq = vec![
-            Point::new(0.0, 0.0),
-            Point::new(100.0, 0.0),
-            Point::new(100.0, 60.0),
-            Point::new(0.0, 60.0),
-        ];
-        let m = BodyMesh::from_polygons(&[sq], 6.0, handles).unwrap();
-        let h = m.chosen.clone();
-        (m, h)
-    }
-
-    #[test]
-    fn a_rigid_motion_of_the_handles_moves_every_vertex_rigidly() {
-        let hs = [
-            Point::new(10.0, 10.0),
-            Point::new(90.0, 20.0),
-            Point::new(50.0, 50.0),
-        ];
-        let (m, h) = sheet(&hs);
-        let r = Rubber::new(&m, &h, RubberSettings::default()).unwrap();
-        let (s, c) = 0.6f64.sin_cos();
-        let motion = |p: Point| Point::new(c * p.x - s * p.y + 30.0, s * p.x + c * p.y - 12.5);
-        let pose = r.solve(&hs.map(motion));
-        for (p, q) in m.points.iter().zip(&pose.points) {
-            assert!(motion(*p).distance(*q) < 1e-6, "{p:?} -> {q:?}");
-        }
-    }
-
-    #[test]
-    fn handles_at_rest_leave_the_sheet_at_rest_and_stretching_is_resisted() {
-        let hs = [Point::new(5.0, 30.0), Point::new(95.0, 30.0)];
-        let (m, h) = sheet(&hs);
-        let r = Rubber::new(&m, &h, RubberSettings::default()).unwrap();
-        let pose = r.solve(&hs);
-        for (p, q) in m.points.iter().zip(&pose.points) {
-            assert!(p.distance(*q) < 1e-9);
-        }
-        // Pull one handle up: the vertices near it follow, those near the other stay.
-        let pose = r.solve(&[hs[0], Point::new(95.0, 10.0)]);
-        assert!(pose.iterations > 1 && pose.energy > 0.0);
-        let near = |p: Point| m.points.iter().position(|q| q.distance(p) < 4.0).unwrap();
-        let (a, b) = (near(Point::new(90.0, 30.0)), near(Point::new(10.0, 30.0)));
-        assert!(pose.points[a].y < 15.0 && (pose.points[b].y - m.points[b].y).abs() < 3.0);
-        // Energy never rises from iteration to iteration.
-        let mut last = f64::INFINITY;
-        for k in 1..8 {
-            let r = Rubber::new(
-                &m,
-                &h,
-                RubberSettings {
-                    iterations: k,
-                    tolerance: 0.0,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
-            let e = r.solve(&[hs[0], Point::new(95.0, 10.0)]).energy;
-            assert!(e <= last + 1e-9, "iteration {k}: {e} > {last}");
-            last = e;
-        }
-    }
-
-    #[test]
-    fn gravity_sags_a_sheet_more_when_it_is_softer() {
-        let hs = [Point::new(2.0, 2.0), Point::new(2.0, 58.0)];
-        let (m, h) = sheet(&hs);
-        let tip = m
-            .points
-            .iter()
-            .position(|p| p.x == 100.0 && p.y == 0.0)
-            .unwrap();
-        let sag = |stiffness: f64| {
-            let r = Rubber::new(
-                &m,
-                &h,
-                RubberSettings {
-                    gravity: Vec2::new(0.0, 1.0),
-                    stiffness,
-                    spring: 0.0,
-                    ..Default::default()
-                },
-            )
-            .unwrap();
-            r.solve(&hs).points[tip].y
-        };
-        let (soft, hard) = (sag(5.0), sag(50.0));
-        assert!(soft > hard && hard > 0.0, "{soft} {hard}");
-        assert!(matches!(
-            Rubber::new(&m, &[], RubberSettings::default()),
-            Err(RubberError::NoHandles)
-        ));
-    }
-}
+mod tests;

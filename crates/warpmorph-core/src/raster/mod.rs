@@ -346,6 +346,10 @@ pub fn warp_image_into(
     out: &mut RgbaImage,
 ) -> Result<(), MapError> {
     let (w, h) = source.image().dimensions();
+    if w == 0 || h == 0 || out.width() == 0 || out.height() == 0 {
+        // Nothing to read or nothing to draw into.
+        return Ok(());
+    }
     let request = PlanRequest {
         source: (w, h),
         target: out.dimensions(),

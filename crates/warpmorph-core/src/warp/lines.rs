@@ -64,6 +64,12 @@ pub enum LinesWarpError {
         /// 1-based.
         index: usize,
     },
+    /// A segment with an end that is not finite.
+    #[error("line {index} has an end that is not finite")]
+    NotFinite {
+        /// 1-based.
+        index: usize,
+    },
     /// A weight setting out of range.
     #[error("--line-{name} is {value}; it must be {rule}")]
     Param {
@@ -296,6 +302,11 @@ pub fn check_lines(
         return Err(LinesWarpError::NoLines);
     }
     for (i, s) in from.iter().chain(to).enumerate() {
+        if !(s.p.is_finite() && s.q.is_finite()) {
+            return Err(LinesWarpError::NotFinite {
+                index: i % from.len() + 1,
+            });
+        }
         if s.length() == 0.0 {
             return Err(LinesWarpError::ZeroLength {
                 index: i % from.len() + 1,

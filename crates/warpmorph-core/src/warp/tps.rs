@@ -129,6 +129,92 @@ fn qr_of_affine(c: &[(f64, f64)]) -> Option<(Vec<Reflection>, [[f64; 3]; 3])> {
     Some((refl, r))
 }
 
+/// The points centred on their mean and scaled to unit RMS radius, with the mean and scale.
+fn normalised(from: &[Point]) -> (Vec<(f64, f64)>, (f64, f64), f64) {
+    let n = from.len();
+    let (cx, cy) = from.iter().fold((0.0, 0.0), |(x, y), p| {
+        (x + p.x / n as f64, y + p.y / n as f64)
+    });
+    let rms = (from
+        .iter()
+        .map(|p| (p.x - cx).powi(2) + (p.y - cy).powi(2))
+        .sum::<f64>()
+        / n as f64)
+        .sqrt()
+        .max(1e-12);
+    let scale = 1.0 / rms;
+    let c = from
+        .iter()
+        .map(|p| ((p.x - cx) * scale, (p.y - cy) * scale))
+        .collect();
+    (c, (cx, cy), scale)
+}
+
+/// γ of Q₂ᵀ(K + λI)Q₂·γ = Q₂ᵀf in place of `rhs` (k x 2), by Cholesky of the bending block
+/// `m[3.., 3..]` (k x k, positive definite unless the points are degenerate).
+fn solve_bending(
+    m: &mut faer::Mat<f64>,
+    rhs: &mut faer::Mat<f64>,
+    k: usize,
+) -> Result<(), FitError> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::cholesky::llt;
+    use faer::reborrow::{Reborrow, ReborrowMut};
+    let par = faer::Par::Seq;
+    let mut b = m.as_mut().submatrix_mut(3, 3, k, k);
+    let mut mem = MemBuffer::new(
+        llt::factor::cholesky_in_place_scratch::<f64>(k, par, Default::default())
+            .or(llt::solve::solve_in_place_scratch::<f64>(k, 2, par)),
+    );
+    llt::factor::cholesky_in_place(
+        b.rb_mut(),
+        Default::default(),
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|_| FitError::Singular)?;
+    llt::solve::solve_in_place(b.rb(), rhs.as_mut(), par, MemStack::new(&mut mem));
+    Ok(())
+}
+
+/// The affine part a of each coordinate from R·a = (Qᵀf)[..3] - M[..3, 3..]·γ.
+fn affine_part(
+    g: &[Vec<f64>; 2],
+    m: &faer::Mat<f64>,
+    rhs: &faer::Mat<f64>,
+    r: &[[f64; 3]; 3],
+) -> [(f64, f64); 3] {
+    let k = rhs.nrows();
+    let mut affine = [(0.0, 0.0); 3];
+    for (side, gs) in g.iter().enumerate() {
+        let mut t = [0.0; 3];
+        for (row, tr) in t.iter_mut().enumerate() {
+            let mut v = gs[row];
+            for i in 0..k {
+                v -= m[(row, 3 + i)] * rhs[(i, side)];
+            }
+            *tr = v;
+        }
+        let mut a = [0.0; 3];
+        for row in (0..3).rev() {
+            let mut v = t[row];
+            for col in row + 1..3 {
+                v -= r[row][col] * a[col];
+            }
+            a[row] = v / r[row][row];
+        }
+        for (aff, av) in affine.iter_mut().zip(a) {
+            if side == 0 {
+                aff.0 = av;
+            } else {
+                aff.1 = av;
+            }
+        }
+    }
+    affine
+}
+
 impl ThinPlate {
     /// Fits the spline with `from[i] -> to[i]`; `smooth` is λ (0 interpolates), in the units of
     /// the normalised problem (points centred and scaled to unit RMS radius).
@@ -146,21 +232,7 @@ impl ThinPlate {
                 limit: MAX_TPS_POINTS,
             });
         }
-        let (cx, cy) = from.iter().fold((0.0, 0.0), |(x, y), p| {
-            (x + p.x / n as f64, y + p.y / n as f64)
-        });
-        let rms = (from
-            .iter()
-            .map(|p| (p.x - cx).powi(2) + (p.y - cy).powi(2))
-            .sum::<f64>()
-            / n as f64)
-            .sqrt()
-            .max(1e-12);
-        let scale = 1.0 / rms;
-        let c: Vec<(f64, f64)> = from
-            .iter()
-            .map(|p| ((p.x - cx) * scale, (p.y - cy) * scale))
-            .collect();
+        let (c, (cx, cy), scale) = normalised(from);
         // The system [K + λI, P; Pᵀ, 0]·[w; a] = [f; 0] with P = [1 x y] = Q·R. Its weights
         // lie in the null space of Pᵀ, spanned by the last n - 3 columns Q₂ of Q, where
         // Q₂ᵀ(K + λI)Q₂ is positive definite (the spline's bending energy): w = Q₂γ with
@@ -186,52 +258,9 @@ impl ThinPlate {
         let k = n - 3;
         let mut rhs = faer::Mat::<f64>::from_fn(k, 2, |i, j| g[j][3 + i]);
         if k > 0 {
-            use faer::dyn_stack::{MemBuffer, MemStack};
-            use faer::linalg::cholesky::llt;
-            use faer::reborrow::{Reborrow, ReborrowMut};
-            let par = faer::Par::Seq;
-            let mut b = m.as_mut().submatrix_mut(3, 3, k, k);
-            let mut mem = MemBuffer::new(
-                llt::factor::cholesky_in_place_scratch::<f64>(k, par, Default::default())
-                    .or(llt::solve::solve_in_place_scratch::<f64>(k, 2, par)),
-            );
-            llt::factor::cholesky_in_place(
-                b.rb_mut(),
-                Default::default(),
-                par,
-                MemStack::new(&mut mem),
-                Default::default(),
-            )
-            .map_err(|_| FitError::Singular)?;
-            llt::solve::solve_in_place(b.rb(), rhs.as_mut(), par, MemStack::new(&mut mem));
+            solve_bending(&mut m, &mut rhs, k)?;
         }
-        // a from R·a = (Qᵀf)[..3] - M[..3, 3..]·γ.
-        let mut affine = [(0.0, 0.0); 3];
-        for (side, gs) in g.iter().enumerate() {
-            let mut t = [0.0; 3];
-            for (row, tr) in t.iter_mut().enumerate() {
-                let mut v = gs[row];
-                for i in 0..k {
-                    v -= m[(row, 3 + i)] * rhs[(i, side)];
-                }
-                *tr = v;
-            }
-            let mut a = [0.0; 3];
-            for row in (0..3).rev() {
-                let mut v = t[row];
-                for col in row + 1..3 {
-                    v -= r[row][col] * a[col];
-                }
-                a[row] = v / r[row][row];
-            }
-            for (aff, av) in affine.iter_mut().zip(a) {
-                if side == 0 {
-                    aff.0 = av;
-                } else {
-                    aff.1 = av;
-                }
-            }
-        }
+        let affine = affine_part(&g, &m, &rhs, &r);
         // w = Q·[0; γ].
         let mut w: [Vec<f64>; 2] = [vec![0.0; n], vec![0.0; n]];
         for (side, ws) in w.iter_mut().enumerate() {
