@@ -406,3 +406,117 @@ fn adaptive_fields_stay_within_a_tenth_of_a_pixel_everywhere() {
         }
     }
 }
+
+/// `img` moved by whole pixels: pixel (x, y) of the result is pixel (x - dx, y - dy) of `img`.
+fn shifted_ok(out: &image::RgbaImage, img: &image::RgbaImage, (dx, dy): (i64, i64)) -> usize {
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let mut checked = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let (sx, sy) = (x - dx, y - dy);
+            if sx < 0 || sy < 0 || sx >= w || sy >= h {
+                continue;
+            }
+            let (a, b) = (
+                out.get_pixel(x as u32, y as u32),
+                img.get_pixel(sx as u32, sy as u32),
+            );
+            assert_eq!(a, b, "({x}, {y}) should be ({sx}, {sy}) of the input");
+            checked += 1;
+        }
+    }
+    checked
+}
+
+/// Every point moved by the same whole-pixel offset: the fitted TPS and MLS fields, and a
+/// spline grid moved so, are that translation, and the image comes out shifted exactly (no
+/// shortcut applies: the points move). A morph into the shifted image through the fitted
+/// fields is, half way, the image shifted by half the offset.
+#[test]
+fn whole_pixel_translations_through_fitted_fields_shift_the_image_exactly() {
+    let (w, h) = (90u32, 70u32);
+    let img = pattern(w, h, false);
+    let (dx, dy) = (4.0, -2.0);
+    let mut rng = Rng::new(11);
+    let mut pts = random_points(&mut rng, 14, w, h, 3.0);
+    pts.extend(border_points(w, h));
+    let to: Vec<Point> = pts.iter().map(|p| Point::new(p.x + dx, p.y + dy)).collect();
+    let s = WarpSettings::default();
+    let inside = (w as usize - 4) * (h as usize - 2);
+    for m in METHODS {
+        let warp = ScatteredWarp::new(pts.clone(), to.clone(), m).unwrap();
+        assert!(!warp.is_identity());
+        let out = warp_image(&img, &warp, &s).unwrap();
+        assert_eq!(shifted_ok(&out, &img, (4, -2)), inside, "{m}");
+    }
+    let g = Grid::regular(w, h, 5, 4).unwrap();
+    let moved = g.map_points(|p| Point::new(p.x + dx, p.y + dy)).unwrap();
+    let spline = SplineWarp::new(g, moved).unwrap();
+    let out = warp_image(&img, &spline, &s).unwrap();
+    assert_eq!(shifted_ok(&out, &img, (4, -2)), inside, "spline grid");
+    let b = image::RgbaImage::from_fn(w, h, |x, y| {
+        let (sx, sy) = (x as i64 - 4, y as i64 + 2);
+        let (sx, sy) = (sx.clamp(0, w as i64 - 1), sy.clamp(0, h as i64 - 1));
+        *img.get_pixel(sx as u32, sy as u32)
+    });
+    for m in METHODS {
+        let geometry = ScatteredMorph::new(pts.clone(), to.clone(), m, None).unwrap();
+        let morph = Morph::new(img.clone(), b.clone(), geometry, MorphSettings::default()).unwrap();
+        let mid = morph.at(0.5).unwrap();
+        // Where both sides read inside their images, both read A shifted by (2, -1).
+        for y in 1..h - 1 {
+            for x in 2..w - 2 {
+                let want = img.get_pixel(x - 2, y + 1);
+                assert_eq!(mid.get_pixel(x, y), want, "{m} at ({x}, {y})");
+            }
+        }
+    }
+}
+
+/// The identity fitted as a field (TPS and MLS through points that do not move), drawn through
+/// its dense field without the copy shortcut of an unmoved warp, is the input bit for bit.
+#[test]
+fn fitted_identity_fields_draw_the_input_bit_for_bit() {
+    use warpmorph_core::raster::{draw_pair, Drawing, PairPlan};
+    use warpmorph_core::warp::cubic::CubicField;
+    let (w, h) = (90u32, 70u32);
+    for alpha in [false, true] {
+        let img = pattern(w, h, alpha);
+        let mut rng = Rng::new(6);
+        let mut pts = random_points(&mut rng, 12, w, h, 3.0);
+        pts.extend(border_points(w, h));
+        let src = warpmorph_core::Source::new(&img);
+        for m in METHODS {
+            let fit = ScatteredMap::fit(m, &pts, &pts).unwrap();
+            let field = CubicField::new(fit, (w, h), m.dense_step());
+            let plan = PairPlan::Apart {
+                a: Some(Drawing::Dense(Box::new(field))),
+                b: None,
+                seen: None,
+            };
+            let mut out = image::RgbaImage::new(w, h);
+            let space = warpmorph_core::BlendSpace::Srgb;
+            draw_pair(&src, &src, plan, (0.0, space), Default::default(), &mut out).unwrap();
+            let want = if alpha {
+                crate::identity::normalised(&img)
+            } else {
+                img.clone()
+            };
+            assert!(out == want, "{m}, alpha {alpha}");
+        }
+        // The same through the mesh of a fitted field (the regular-step path), on the
+        // fixed-point kernel (opaque images): a fitted field is the identity within 1e-12 px,
+        // which the kernel's 1/256 px positions round away (the general sampler of images
+        // with alpha reads such a position as a blend of 1e-12 of a neighbour, which can move
+        // a value that sits on a rounding edge: the dense path above reads positions exactly).
+        if !alpha {
+            for m in METHODS {
+                let fit = ScatteredMap::fit(m, &pts, &pts).unwrap();
+                let plan = field_plan(&fit, (w, h), 4);
+                let mut out = image::RgbaImage::new(w, h);
+                warpmorph_core::raster::draw(&src, &plan, Default::default(), &mut out);
+                assert!(out == img, "{m} on a mesh");
+            }
+        }
+    }
+}

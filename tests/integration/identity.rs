@@ -17,7 +17,7 @@ use warpmorph_core::warp::Scattered;
 use warpmorph_core::warp::ScatteredMorph;
 use warpmorph_core::{BlendSpace, EdgeMode, Filter, Morph, Sampling, Source};
 
-fn normalised(img: &RgbaImage) -> RgbaImage {
+pub(crate) fn normalised(img: &RgbaImage) -> RgbaImage {
     let mut out = img.clone();
     for p in out.pixels_mut() {
         if p[3] == 0 {

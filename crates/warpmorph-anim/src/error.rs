@@ -28,13 +28,13 @@ impl Sources {
 
     /// A fingerprint of every file's text (FNV-1a): what the scene is, for naming caches.
     pub fn fingerprint(&self) -> u64 {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        use std::hash::Hasher;
+        let mut h = fnv::FnvHasher::default();
         for t in &self.texts {
-            for b in t.bytes().chain([0]) {
-                h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-            }
+            h.write(t.as_bytes());
+            h.write(&[0]);
         }
-        h
+        h.finish()
     }
 
     /// The name of file `i`.

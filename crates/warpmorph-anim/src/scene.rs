@@ -314,10 +314,11 @@ impl Scene {
     pub fn use_checkpoints(&self, dir: &std::path::Path, salt: u64) {
         for d in &self.deformers {
             if let super::content::DeformKind::Simulate { run, .. } = &d.kind {
-                let mut h = salt ^ 0xcbf2_9ce4_8422_2325;
-                for b in d.name.bytes() {
-                    h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-                }
+                use std::hash::Hasher;
+                // FNV-1a of the name, from the script's fingerprint.
+                let mut hasher = fnv::FnvHasher::with_key(salt ^ 0xcbf2_9ce4_8422_2325);
+                hasher.write(d.name.as_bytes());
+                let h = hasher.finish();
                 run.use_checkpoints(std::sync::Arc::new(
                     warpmorph_io::checkpoints::DirStore::new(dir, h),
                 ));

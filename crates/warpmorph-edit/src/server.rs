@@ -6,7 +6,7 @@
 //! are limited; it stops after `idle` without requests.
 
 use super::session::{Kind, MeshView, Pair, Session};
-use serde_json::{json, Value};
+use serde::{Deserialize, Serialize};
 use std::io::Read;
 use std::time::{Duration, Instant};
 use tiny_http::{Header, Method, Request, Response, Server};
@@ -45,26 +45,15 @@ pub struct EditServer {
     idle: Duration,
 }
 
-/// 128 random bits as hex, from the system's random source.
-fn random_token() -> String {
+/// 128 random bits as hex, from the operating system's random source.
+fn random_token() -> Result<String, Error> {
     let mut bytes = [0u8; 16];
-    let filled = std::fs::File::open("/dev/urandom")
-        .and_then(|mut f| f.read_exact(&mut bytes))
-        .is_ok();
-    if !filled {
-        use std::hash::{BuildHasher, Hasher};
-        for chunk in bytes.chunks_mut(8) {
-            let mut h = std::collections::hash_map::RandomState::new().build_hasher();
-            h.write_u128(
-                std::time::SystemTime::now()
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .map(|d| d.as_nanos())
-                    .unwrap_or(0),
-            );
-            chunk.copy_from_slice(&h.finish().to_le_bytes());
-        }
-    }
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
+    getrandom::fill(&mut bytes).map_err(|e| {
+        warpmorph_core::error::Invalid::Combination(format!(
+            "no random bits for the editor's token: {e}"
+        ))
+    })?;
+    Ok(bytes.iter().map(|b| format!("{b:02x}")).collect())
 }
 
 fn header(name: &str, value: &str) -> Header {
@@ -77,61 +66,102 @@ fn text(status: u16, body: &str) -> Response<std::io::Cursor<Vec<u8>>> {
         .with_header(header("Content-Type", "text/plain; charset=utf-8"))
 }
 
-fn json_response(v: &Value) -> Response<std::io::Cursor<Vec<u8>>> {
-    Response::from_string(v.to_string())
+fn json_response(v: &impl Serialize) -> Response<std::io::Cursor<Vec<u8>>> {
+    let body = serde_json::to_string(v).expect("plain data serializes");
+    Response::from_string(body)
         .with_header(header("Content-Type", "application/json"))
         .with_header(header("Cache-Control", "no-store"))
 }
 
-fn point_json(p: &Point) -> Value {
-    json!([p.x, p.y])
+/// A pair as the page holds it: `{"from": i | null, "a": [x, y], "b": [x, y]}`.
+#[derive(Serialize, Deserialize)]
+struct PairJson {
+    #[serde(default)]
+    from: Option<usize>,
+    a: [f64; 2],
+    b: [f64; 2],
 }
 
-fn pairs_json(pairs: &[Pair]) -> Value {
-    Value::Array(
-        pairs
-            .iter()
-            .map(|p| json!({"from": p.from, "a": point_json(&p.a), "b": point_json(&p.b)}))
-            .collect(),
-    )
+impl From<&Pair> for PairJson {
+    fn from(p: &Pair) -> PairJson {
+        PairJson {
+            from: p.from,
+            a: [p.a.x, p.a.y],
+            b: [p.b.x, p.b.y],
+        }
+    }
 }
 
-fn mesh_json(m: &MeshView) -> Value {
-    json!({
-        "a": m.a.iter().map(point_json).collect::<Vec<_>>(),
-        "b": m.b.iter().map(point_json).collect::<Vec<_>>(),
-        "triangles": m.triangles,
-        "folds": m.folds,
-        "edges": m.edges,
-    })
+fn pairs_json(pairs: &[Pair]) -> Vec<PairJson> {
+    pairs.iter().map(PairJson::from).collect()
 }
 
-fn parse_point(v: &Value) -> Option<Point> {
-    let a = v.as_array()?;
-    (a.len() == 2).then_some(())?;
-    Some(Point::new(a[0].as_f64()?, a[1].as_f64()?))
+/// A request's body: the pairs, and the time of a preview.
+#[derive(Deserialize)]
+struct Body {
+    pairs: Vec<PairJson>,
+    #[serde(default)]
+    t: Option<f64>,
 }
 
-/// The pairs of a request body (`{"pairs": [{"from": i|null, "a": [x, y], "b": [x, y]}]}`),
-/// or what is wrong with it.
-fn parse_pairs(body: &Value, loaded: usize) -> Result<Vec<Pair>, String> {
-    let list = body
-        .get("pairs")
-        .and_then(Value::as_array)
-        .ok_or("the body has no list of pairs")?;
-    let mut out = Vec::with_capacity(list.len());
+/// `GET /api/state`.
+#[derive(Serialize)]
+struct StateJson {
+    kind: &'static str,
+    cols: usize,
+    rows: usize,
+    width: u32,
+    height: u32,
+    files: [String; 2],
+    pairs: Vec<PairJson>,
+}
+
+/// `POST /api/mesh`: the mesh, or why there is none.
+#[derive(Serialize)]
+#[serde(untagged)]
+enum MeshJson {
+    Mesh {
+        a: Vec<[f64; 2]>,
+        b: Vec<[f64; 2]>,
+        triangles: Vec<[u32; 3]>,
+        folds: Vec<[u32; 3]>,
+        edges: Vec<[u32; 2]>,
+    },
+    Error {
+        error: String,
+    },
+}
+
+impl From<MeshView> for MeshJson {
+    fn from(m: MeshView) -> MeshJson {
+        let xy = |v: Vec<Point>| v.into_iter().map(|p| [p.x, p.y]).collect();
+        MeshJson::Mesh {
+            a: xy(m.a),
+            b: xy(m.b),
+            triangles: m.triangles,
+            folds: m.folds,
+            edges: m.edges,
+        }
+    }
+}
+
+/// `POST /api/save`: the pairs renumbered in file order.
+#[derive(Serialize)]
+struct SavedJson {
+    saved: bool,
+    pairs: Vec<PairJson>,
+}
+
+/// The pairs of a request body, checked: loaded pairs (`from` a loaded index) first, in
+/// their order, then new ones (`from` null).
+fn parse_pairs(body: &Body, loaded: usize) -> Result<Vec<Pair>, String> {
+    let mut out = Vec::with_capacity(body.pairs.len());
     let (mut last_from, mut new_seen) = (None, false);
-    for (i, p) in list.iter().enumerate() {
-        let from = match p.get("from") {
-            None | Some(Value::Null) => None,
-            Some(v) => Some(
-                v.as_u64()
-                    .map(|x| x as usize)
-                    .filter(|&x| x < loaded)
-                    .ok_or(format!("pair {}: 'from' is not a loaded pair", i + 1))?,
-            ),
-        };
-        match from {
+    for (i, p) in body.pairs.iter().enumerate() {
+        match p.from {
+            Some(f) if f >= loaded => {
+                return Err(format!("pair {}: 'from' is not a loaded pair", i + 1))
+            }
             Some(f) if new_seen || last_from.is_some_and(|l| f <= l) => {
                 return Err(format!(
                     "pair {}: loaded pairs come first, in their order, then new ones",
@@ -141,17 +171,11 @@ fn parse_pairs(body: &Value, loaded: usize) -> Result<Vec<Pair>, String> {
             Some(f) => last_from = Some(f),
             None => new_seen = true,
         }
-        let a = p.get("a").and_then(parse_point);
-        let b = p.get("b").and_then(parse_point);
-        match (a, b) {
-            (Some(a), Some(b)) => out.push(Pair { from, a, b }),
-            _ => {
-                return Err(format!(
-                    "pair {}: expected \"a\": [x, y] and \"b\": [x, y]",
-                    i + 1
-                ))
-            }
-        }
+        out.push(Pair {
+            from: p.from,
+            a: Point::new(p.a[0], p.a[1]),
+            b: Point::new(p.b[0], p.b[1]),
+        });
     }
     Ok(out)
 }
@@ -172,7 +196,7 @@ impl EditServer {
         Ok(EditServer {
             server,
             port,
-            token: random_token(),
+            token: random_token()?,
             session,
             idle,
         })
@@ -319,15 +343,15 @@ impl EditServer {
             Kind::Grid { cols, rows } => ("grid", cols, rows),
             Kind::Lines => ("lines", 0, 0),
         };
-        json_response(&json!({
-            "kind": kind,
-            "cols": cols,
-            "rows": rows,
-            "width": w,
-            "height": h,
-            "files": [fa.display().to_string(), fb.display().to_string()],
-            "pairs": pairs_json(self.session.pairs()),
-        }))
+        json_response(&StateJson {
+            kind,
+            cols,
+            rows,
+            width: w,
+            height: h,
+            files: [fa.display().to_string(), fb.display().to_string()],
+            pairs: pairs_json(self.session.pairs()),
+        })
     }
 
     /// `POST /api/mesh`, `/api/preview`, `/api/save` of the pairs in the body.
@@ -342,11 +366,13 @@ impl EditServer {
         };
         match path {
             "/api/mesh" => match self.session.mesh(&pairs) {
-                Ok(m) => json_response(&mesh_json(&m)),
-                Err(e) => json_response(&json!({"error": e.to_string()})),
+                Ok(m) => json_response(&MeshJson::from(m)),
+                Err(e) => json_response(&MeshJson::Error {
+                    error: e.to_string(),
+                }),
             },
             "/api/preview" => {
-                let t = body.get("t").and_then(Value::as_f64).unwrap_or(0.5);
+                let t = body.t.unwrap_or(0.5);
                 match self.session.preview(&pairs, t) {
                     Ok(png) => Response::from_data(png)
                         .with_header(header("Content-Type", "image/png"))
@@ -355,9 +381,10 @@ impl EditServer {
                 }
             }
             _ => match self.session.save(&pairs) {
-                Ok(()) => json_response(
-                    &json!({"saved": true, "pairs": pairs_json(self.session.pairs())}),
-                ),
+                Ok(()) => json_response(&SavedJson {
+                    saved: true,
+                    pairs: pairs_json(self.session.pairs()),
+                }),
                 Err(e) => text(422, &e.to_string()),
             },
         }
@@ -365,7 +392,7 @@ impl EditServer {
 }
 
 /// A request's JSON body, at most [`MAX_BODY`] bytes.
-fn read_body(req: &mut Request) -> Result<Value, Response<std::io::Cursor<Vec<u8>>>> {
+fn read_body(req: &mut Request) -> Result<Body, Response<std::io::Cursor<Vec<u8>>>> {
     if req.body_length().is_some_and(|n| n > MAX_BODY) {
         return Err(text(413, "request too large"));
     }

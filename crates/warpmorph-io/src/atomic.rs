@@ -1,7 +1,9 @@
 //! Writing output files the way users expect.
 //!
 //! - A regular file (or a new one) is written atomically: a hidden temporary file in the same
-//!   folder, renamed over the target, so readers see the old file or the whole new one. The new
+//!   folder, synced to the disk and renamed over the target (the folder synced before and
+//!   after the rename), so readers, and a machine that crashes, see the old file or the whole
+//!   new one. The new
 //!   file gets the permissions a plain create gives under the umask (an existing file keeps its
 //!   own).
 //! - A symbolic link is followed: the file it points to is replaced atomically and the link
@@ -113,10 +115,16 @@ fn folder(p: &Path) -> &Path {
     }
 }
 
+/// Where an [`Output`]'s bytes go: a temporary file (synced before it is renamed) or a stream.
+enum Sink {
+    File(std::io::BufWriter<File>),
+    Stream(Box<dyn Write + Send + Sync>),
+}
+
 /// A file being written: bytes go to a temporary sibling (or straight to a stream), and
 /// [`Output::commit`] puts it in place. Dropped without a commit, the temporary file is removed.
 pub struct Output {
-    file: Option<Box<dyn Write + Send + Sync>>,
+    sink: Option<Sink>,
     temp: Option<PathBuf>,
     target: Option<PathBuf>,
 }
@@ -126,19 +134,21 @@ impl Output {
     pub fn create(path: &Path) -> std::io::Result<Output> {
         match resolve(path)? {
             Target::Stdout => Ok(Output {
-                file: Some(Box::new(std::io::stdout())),
+                sink: Some(Sink::Stream(Box::new(std::io::stdout()))),
                 temp: None,
                 target: None,
             }),
             Target::Stream(p, _) => Ok(Output {
-                file: Some(Box::new(OpenOptions::new().write(true).open(p)?)),
+                sink: Some(Sink::Stream(Box::new(
+                    OpenOptions::new().write(true).open(p)?,
+                ))),
                 temp: None,
                 target: None,
             }),
             Target::File(p) => {
                 let (file, temp) = temporary(&p)?;
                 Ok(Output {
-                    file: Some(Box::new(std::io::BufWriter::new(file))),
+                    sink: Some(Sink::File(std::io::BufWriter::new(file))),
                     temp: Some(temp),
                     target: Some(p),
                 })
@@ -146,13 +156,19 @@ impl Output {
         }
     }
 
-    /// Puts the written file in place.
+    /// Puts the written file in place: its bytes synced to the disk, renamed over the target,
+    /// the folder synced before and after the rename, so a crash leaves the old file or the
+    /// whole new one.
     pub fn commit(mut self) -> std::io::Result<()> {
-        let mut w = self.file.take().expect("open until committed");
-        w.flush()?;
-        drop(w);
+        match self.sink.take().expect("open until committed") {
+            Sink::Stream(mut w) => w.flush()?,
+            Sink::File(w) => {
+                let file = w.into_inner().map_err(|e| e.into_error())?;
+                file.sync_all()?;
+            }
+        }
         if let (Some(temp), Some(target)) = (self.temp.take(), self.target.take()) {
-            let r = std::fs::rename(&temp, &target);
+            let r = durable_rename(&temp, &target);
             unregister(&temp);
             if r.is_err() {
                 let _ = std::fs::remove_file(&temp);
@@ -161,20 +177,49 @@ impl Output {
         }
         Ok(())
     }
+
+    fn writer(&mut self) -> &mut dyn Write {
+        match self.sink.as_mut().expect("open") {
+            Sink::File(w) => w,
+            Sink::Stream(w) => w,
+        }
+    }
+}
+
+/// Renames `temp` over `target` with the folder synced before (the temporary's entry) and
+/// after (the rename itself).
+fn durable_rename(temp: &Path, target: &Path) -> std::io::Result<()> {
+    let dir = folder(target);
+    sync_dir(dir)?;
+    std::fs::rename(temp, target)?;
+    sync_dir(dir)
+}
+
+/// Syncs a folder's entries to the disk where the system can (a file system that does not
+/// sync folders answers EINVAL, which is not an error; a folder that cannot be opened for
+/// reading is left as it is).
+fn sync_dir(dir: &Path) -> std::io::Result<()> {
+    match File::open(dir) {
+        Ok(d) => match d.sync_all() {
+            Err(e) if e.kind() == std::io::ErrorKind::InvalidInput => Ok(()),
+            r => r,
+        },
+        Err(_) => Ok(()),
+    }
 }
 
 impl Write for Output {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.file.as_mut().expect("open").write(buf)
+        self.writer().write(buf)
     }
     fn flush(&mut self) -> std::io::Result<()> {
-        self.file.as_mut().expect("open").flush()
+        self.writer().flush()
     }
 }
 
 impl Drop for Output {
     fn drop(&mut self) {
-        self.file.take();
+        self.sink.take();
         if let Some(t) = self.temp.take() {
             let _ = std::fs::remove_file(&t);
             unregister(&t);
@@ -219,7 +264,10 @@ impl Reserved {
     /// Puts the file in place.
     pub fn commit(mut self) -> std::io::Result<()> {
         let temp = self.temp.take().expect("reserved until committed");
-        let r = std::fs::rename(&temp, &self.target);
+        // The other program wrote and closed it: its bytes synced here, then the rename.
+        let r = File::open(&temp)
+            .and_then(|f| f.sync_all())
+            .and_then(|_| durable_rename(&temp, &self.target));
         unregister(&temp);
         if r.is_err() {
             let _ = std::fs::remove_file(&temp);

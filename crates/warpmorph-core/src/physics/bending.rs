@@ -47,43 +47,18 @@ fn quadratic_gradient(points: &[Point], v: usize, nbr: &[u32]) -> Option<Vec<(u3
             }
         }
     }
-    // (AᵀA)⁻¹'s first two rows, by Gauss-Jordan with partial pivoting on [AᵀA | I].
-    let mut m = [[0.0f64; 10]; 5];
-    for i in 0..5 {
-        m[i][..5].copy_from_slice(&ata[i]);
-        m[i][5 + i] = 1.0;
-    }
-    let scale = (0..5).map(|i| ata[i][i]).fold(0.0f64, f64::max);
-    for c in 0..5 {
-        let p = (c..5).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
-        m.swap(c, p);
-        if m[c][c].abs() <= 1e-8 * scale {
-            return None;
-        }
-        let inv = 1.0 / m[c][c];
-        for x in &mut m[c] {
-            *x *= inv;
-        }
-        for r in 0..5 {
-            if r != c {
-                let k = m[r][c];
-                if k != 0.0 {
-                    let pivot = m[c];
-                    for (x, p) in m[r].iter_mut().zip(pivot) {
-                        *x -= k * p;
-                    }
-                }
-            }
-        }
-    }
+    // (AᵀA)⁻¹'s first two rows (= its first two columns: it is symmetric), by Cholesky.
+    let a = faer::Mat::<f64>::from_fn(5, 5, |i, j| ata[i][j]);
+    let mut inv = faer::Mat::<f64>::from_fn(5, 2, |i, j| if i == j { 1.0 } else { 0.0 });
+    super::cholesky::dense_spd_solve(a, &mut inv, 1e-8)?;
     let mut out = Vec::with_capacity(nbr.len() + 1);
     let mut own = Vec2::new(0.0, 0.0);
     for &u in nbr {
         let r = row(u);
         let (mut gx, mut gy) = (0.0, 0.0);
         for k in 0..5 {
-            gx += m[0][5 + k] * r[k];
-            gy += m[1][5 + k] * r[k];
+            gx += inv[(k, 0)] * r[k];
+            gy += inv[(k, 1)] * r[k];
         }
         // Back from units of h.
         let c = Vec2::new(gx / h, gy / h);

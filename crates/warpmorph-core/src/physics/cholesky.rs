@@ -91,6 +91,45 @@ impl Cholesky {
     }
 }
 
+/// Solves `a · X = b` for a small dense symmetric positive definite `a` (faer's Cholesky, on
+/// one thread), `b` replaced by X. `None` when `a` is not positive definite or a pivot L_ii²
+/// falls to `min_pivot` times a's largest diagonal entry or below (a fit too poorly
+/// conditioned to trust), or X is not finite.
+pub(crate) fn dense_spd_solve(
+    mut a: faer::Mat<f64>,
+    b: &mut faer::Mat<f64>,
+    min_pivot: f64,
+) -> Option<()> {
+    use faer::linalg::cholesky::llt;
+    use faer::reborrow::{Reborrow, ReborrowMut};
+    let n = a.nrows();
+    let scale = (0..n).map(|i| a[(i, i)]).fold(0.0f64, f64::max);
+    let par = Par::Seq;
+    let mut mem = MemBuffer::new(
+        llt::factor::cholesky_in_place_scratch::<f64>(n, par, Default::default())
+            .or(llt::solve::solve_in_place_scratch::<f64>(n, b.ncols(), par)),
+    );
+    llt::factor::cholesky_in_place(
+        a.as_mut(),
+        Default::default(),
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .ok()?;
+    if (0..n).any(|i| a[(i, i)] * a[(i, i)] <= min_pivot * scale) {
+        return None;
+    }
+    llt::solve::solve_in_place(
+        a.as_ref().rb(),
+        b.as_mut().rb_mut(),
+        par,
+        MemStack::new(&mut mem),
+    );
+    let finite = (0..b.nrows()).all(|i| (0..b.ncols()).all(|j| b[(i, j)].is_finite()));
+    finite.then_some(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

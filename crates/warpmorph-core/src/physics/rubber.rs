@@ -672,48 +672,19 @@ impl Anderson {
         if m == 0 {
             return None;
         }
-        // Normal equations (ΔFᵀΔF + εI) γ = ΔFᵀ f, solved by Gaussian elimination with
-        // partial pivoting (m ≤ depth).
-        let mut a: Vec<Vec<f64>> = self
-            .gram
-            .iter()
-            .zip(&self.df)
-            .map(|(g_row, di)| {
-                let mut row: Vec<f64> = g_row.iter().copied().collect();
-                row.push(dot(di, &f));
-                row
-            })
-            .collect();
-        let trace: f64 = (0..m).map(|i| a[i][i]).sum();
+        // Normal equations (ΔFᵀΔF + εI) γ = ΔFᵀ f (symmetric positive definite with the
+        // regularisation), solved by Cholesky (m ≤ depth).
+        let trace: f64 = (0..m).map(|i| self.gram[i][i]).sum();
         if !(trace > 0.0 && trace.is_finite()) {
             return None;
         }
-        for (i, row) in a.iter_mut().enumerate() {
-            row[i] += 1e-10 * trace / m as f64;
-        }
-        for c in 0..m {
-            let pivot = (c..m).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-            a.swap(c, pivot);
-            if a[c][c].abs() <= 1e-300 {
-                return None;
-            }
-            let (top, rest) = a.split_at_mut(c + 1);
-            let pivot_row = &top[c];
-            for r in rest.iter_mut() {
-                let k = r[c] / pivot_row[c];
-                for (x, p) in r[c..].iter_mut().zip(&pivot_row[c..]) {
-                    *x -= k * p;
-                }
-            }
-        }
-        let mut gamma = vec![0.0; m];
-        for c in (0..m).rev() {
-            let s: f64 = (c + 1..m).map(|j| a[c][j] * gamma[j]).sum();
-            gamma[c] = (a[c][m] - s) / a[c][c];
-        }
-        if gamma.iter().any(|v| !v.is_finite()) {
-            return None;
-        }
+        let eps = 1e-10 * trace / m as f64;
+        let a = faer::Mat::<f64>::from_fn(m, m, |i, j| {
+            self.gram[i][j] + if i == j { eps } else { 0.0 }
+        });
+        let mut rhs = faer::Mat::<f64>::from_fn(m, 1, |i, _| dot(&self.df[i], &f));
+        super::cholesky::dense_spd_solve(a, &mut rhs, 0.0)?;
+        let gamma: Vec<f64> = (0..m).map(|i| rhs[(i, 0)]).collect();
         let mut out = g.to_vec();
         for (gj, dg) in gamma.iter().zip(&self.dg) {
             for (o, d) in out.iter_mut().zip(dg) {
