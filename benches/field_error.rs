@@ -82,7 +82,7 @@ fn main() {
     };
     let (a1, b1) = (read1k("astronaut.txt"), read1k("cat.txt"));
     let mid1: Vec<Point> = a1.iter().zip(&b1).map(|(p, q)| p.midpoint(*q)).collect();
-    let (from, to) = fields::random_70(1024, &mut fields::Lcg(99));
+    let (from, to) = fields::random_70(1024, &mut fields::Lcg::new(99));
     for m in methods {
         let sample = ScatteredMap::fit(m, &mid1, &a1).unwrap();
         println!(

@@ -99,7 +99,7 @@ fn dense_warps(c: &mut Criterion) {
         })
     });
 
-    let mut lcg = fields::Lcg(99);
+    let mut lcg = fields::Lcg::new(99);
     let (src, dst) = fields::random_70(size, &mut lcg);
     let mut rnd = || lcg.unit();
     let tps = Scattered::Tps { smooth: 0.0 };

@@ -4,19 +4,7 @@
 use warpmorph_core::geom::Point;
 use warpmorph_core::mesh::border_points;
 
-/// A 64-bit linear congruential generator (Knuth's MMIX constants).
-pub struct Lcg(pub u64);
-
-impl Lcg {
-    /// A uniform number in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+pub use warpmorph_core::testutil::Lcg;
 
 /// The 70 points (source, moved) of a `size`² image, drawn from `rng` (seed 99 in the benches).
 pub fn random_70(size: u32, rng: &mut Lcg) -> (Vec<Point>, Vec<Point>) {

@@ -2,6 +2,7 @@
 
 use super::{run_job, Common, MethodArgs, SamplingArgs, SequenceArgs};
 use crate::ops::{key_morph, morph, KeyMorphJob, MorphJob, Output, Resize};
+use warpmorph_io::inputs::MorphFiles;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -186,7 +187,7 @@ pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
         )?
     };
     let output = image_or_frames(&args, args.frames.unwrap_or(30) as usize, matte);
-    let job = MorphJob {
+    let files = MorphFiles {
         a,
         b,
         correspond,
@@ -204,10 +205,10 @@ pub fn run(args: MorphArgs) -> anyhow::Result<ExitCode> {
                 BlendSpace::Srgb
             },
         },
-        output,
         max_pixels: args.common.max_pixels,
     };
-    args.method.warn_unused(job.correspond.inputs());
+    let job = MorphJob { files, output };
+    args.method.warn_unused(job.files.correspond.inputs());
     run_job(&args.common, "morphing", |r| morph(&job, r))?;
     Ok(ExitCode::SUCCESS)
 }

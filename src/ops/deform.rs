@@ -13,10 +13,8 @@ use warpmorph_core::raster::{draw, Filter, Sampling};
 use warpmorph_core::records::grid::GridFile;
 use warpmorph_core::records::points::PointFile;
 use warpmorph_io::inputs::load_image;
-use warpmorph_io::sequence::Frame as SeqFrame;
 use warpmorph_io::ReadRecord;
 use warpmorph_vector::deform::deform_drawing;
-use warpmorph_vector::render::render;
 use warpmorph_vector::{svg, Rgba};
 
 /// An FFD: its moved control lattice (a grid file of (l+1) x (m+1) points) on a frame.
@@ -313,27 +311,11 @@ fn deform_svg(job: &DeformJob, report: &dyn Report) -> Result<Done, Error> {
         deform_drawing(&drawing, m, job.tolerance).map_err(|e| Error::from(e).within(name.clone()))
     };
     let full = deformed(&chain)?;
-    let svg_file = matches!(&job.output, Output::Image { path, .. } if is_svg(path));
-    let encoding = if svg_file {
-        warpmorph_io::image::Encoding::png(true)
-    } else {
-        job.output.encoding(job.background.is_none())?
-    };
-    let sidecars =
-        svg_file || matches!(&job.output, Output::Frames { sequence, .. } if sequence.svg);
-    super::emit(&job.output, encoding, report, |t| {
-        let d = if t >= 1.0 {
-            full.clone()
+    super::emit_drawings(&job.output, job.background, report, |t| {
+        if t >= 1.0 {
+            Ok(full.clone())
         } else {
-            deformed(&chain.at(t.max(0.0)))?
-        };
-        Ok(SeqFrame {
-            image: if svg_file {
-                RgbaImage::new(1, 1)
-            } else {
-                render(&d, job.background)
-            },
-            svg: sidecars.then(|| svg::write_svg_on(&d, job.background)),
-        })
+            deformed(&chain.at(t.max(0.0)))
+        }
     })
 }

@@ -35,6 +35,7 @@ pub use warp::{warp, WarpJob};
 pub use warpmorph_core::method::{Inputs, Method, MethodOptions};
 pub use warpmorph_core::report::{Report, Silent};
 pub use warpmorph_io::image::Loaded;
+pub(crate) use warpmorph_io::sequence::Frame as SeqFrame;
 pub use warpmorph_io::inputs::{Correspond, Resize};
 
 use std::path::PathBuf;
@@ -175,6 +176,50 @@ pub(crate) fn emit(
             write_frames(&seq, report, |k| frame_at(ease.apply(seq.time(k))))
         }
     }
+}
+
+/// The body of an image for a mesh: its alpha channel when it has one, and the mesh size
+/// asked for, else the one that gives about `vertices` vertices over the frame.
+pub(crate) fn image_body(
+    img: &Loaded,
+    mesh_size: Option<f64>,
+    vertices: f64,
+) -> (Option<Vec<u8>>, f64) {
+    let (w, h) = img.image.dimensions();
+    let alpha = img
+        .has_alpha
+        .then(|| img.image.pixels().map(|p| p[3]).collect());
+    let size = mesh_size.unwrap_or_else(|| ((w as f64 * h as f64) / vertices).sqrt().max(1.0));
+    (alpha, size)
+}
+
+/// Writes an operation on a drawing from `drawing_at(t)`: an SVG target gets the drawing's SVG,
+/// other images and frames its rendering on `background` (with SVG files beside the frames
+/// when the sequence asks for them).
+pub(crate) fn emit_drawings(
+    output: &Output,
+    background: Option<warpmorph_vector::Rgba>,
+    report: &dyn Report,
+    drawing_at: impl Fn(f64) -> Result<warpmorph_vector::Drawing, Error> + Sync,
+) -> Result<Done, Error> {
+    let svg_file = matches!(output, Output::Image { path, .. } if is_svg(path));
+    let encoding = if svg_file {
+        Encoding::png(true)
+    } else {
+        output.encoding(background.is_none())?
+    };
+    let sidecars = svg_file || matches!(output, Output::Frames { sequence, .. } if sequence.svg);
+    emit(output, encoding, report, |t| {
+        let d = drawing_at(t)?;
+        Ok(SeqFrame {
+            image: if svg_file {
+                image::RgbaImage::new(1, 1)
+            } else {
+                warpmorph_vector::render(&d, background)
+            },
+            svg: sidecars.then(|| warpmorph_vector::svg::write_svg_on(&d, background)),
+        })
+    })
 }
 
 /// Writes a sequence, telling `report` of progress and of stale frames.

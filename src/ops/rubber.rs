@@ -13,10 +13,8 @@ use warpmorph_core::physics::{
 use warpmorph_core::raster::{draw, Filter, Sampling};
 use warpmorph_core::records::points::PointFile;
 use warpmorph_io::inputs::load_image;
-use warpmorph_io::sequence::Frame as SeqFrame;
 use warpmorph_io::ReadRecord;
 use warpmorph_vector::deform::deform_drawing;
-use warpmorph_vector::render::render;
 use warpmorph_vector::{svg, Rgba};
 
 /// A rubber-sheet deformation of an image or SVG drawing.
@@ -183,30 +181,12 @@ fn rubber_svg(job: &RubberJob, handles: &Handles, report: &dyn Report) -> Result
             remedy: RUBBER_FOLD_REMEDY,
         });
     }
-    let svg_file = matches!(&job.output, Output::Image { path, .. } if super::is_svg(path));
-    let encoding = if svg_file {
-        warpmorph_io::image::Encoding::png(true)
-    } else {
-        job.output.encoding(job.background.is_none())?
-    };
-    let sidecars =
-        svg_file || matches!(&job.output, Output::Frames { sequence, .. } if sequence.svg);
-    super::emit(&job.output, encoding, report, |t| {
-        let d = if t <= 0.0 || still {
-            drawing.clone()
-        } else {
-            let m = if t >= 1.0 { full.clone() } else { carry(t)? };
-            deform_drawing(&drawing, &m, job.tolerance)
-                .map_err(|e| Error::from(e).within(name.clone()))?
-        };
-        Ok(SeqFrame {
-            image: if svg_file {
-                RgbaImage::new(1, 1)
-            } else {
-                render(&d, job.background)
-            },
-            svg: sidecars.then(|| svg::write_svg_on(&d, job.background)),
-        })
+    super::emit_drawings(&job.output, job.background, report, |t| {
+        if t <= 0.0 || still {
+            return Ok(drawing.clone());
+        }
+        let m = if t >= 1.0 { full.clone() } else { carry(t)? };
+        deform_drawing(&drawing, &m, job.tolerance).map_err(|e| Error::from(e).within(name.clone()))
     })
 }
 
@@ -216,12 +196,7 @@ fn rubber_image(job: &RubberJob, handles: &Handles, report: &dyn Report) -> Resu
     let handles_at = |t: f64| handles.at(t);
     let img = load_image(&job.input, job.max_pixels)?;
     let (w, h) = img.image.dimensions();
-    let alpha: Option<Vec<u8>> = img
-        .has_alpha
-        .then(|| img.image.pixels().map(|p| p[3]).collect());
-    let size = job
-        .mesh_size
-        .unwrap_or_else(|| ((w as f64 * h as f64) / DEFAULT_VERTICES).sqrt().max(1.0));
+    let (alpha, size) = super::image_body(&img, job.mesh_size, DEFAULT_VERTICES);
     let mesh = BodyMesh::from_image(w, h, alpha.as_deref(), size, &rest.points)
         .map_err(|e| body_error(e, rest))?;
     let poser = Poser::new(&mesh, job)?;

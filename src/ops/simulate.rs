@@ -159,12 +159,7 @@ fn read_content(job: &SimulateJob) -> Result<(Content, u32, u32, Vec<Vec<Vec<Poi
     }
     let img = load_image(&job.input, job.max_pixels)?;
     let (w, h) = img.image.dimensions();
-    let alpha: Option<Vec<u8>> = img
-        .has_alpha
-        .then(|| img.image.pixels().map(|p| p[3]).collect());
-    let size = job
-        .mesh_size
-        .unwrap_or(((w as f64 * h as f64) / DEFAULT_VERTICES).sqrt().max(1.0));
+    let (alpha, size) = super::image_body(&img, job.mesh_size, DEFAULT_VERTICES);
     let poly = vec![warpmorph_core::physics::body::image_polygons(
         w,
         h,

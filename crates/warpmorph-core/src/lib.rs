@@ -48,8 +48,9 @@ pub mod raster;
 pub mod records;
 pub mod report;
 pub mod suggest;
-#[cfg(test)]
-mod testutil;
+/// A small deterministic random generator for tests and benches (the `internals` feature).
+#[cfg(any(test, feature = "internals"))]
+pub mod testutil;
 pub mod warp;
 
 pub use deform::{Chain, Ffd, Lattice, PolylineDeform, Pull};

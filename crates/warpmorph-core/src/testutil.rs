@@ -1,4 +1,4 @@
-//! Helpers for the library's unit tests.
+//! Helpers for the tests and benches: a deterministic random stream.
 
 /// A small deterministic generator (a 64-bit LCG, top 53 bits): uniform in [0, 1).
 pub struct Lcg(u64);

@@ -334,7 +334,7 @@ mod tests {
 
     #[test]
     fn the_chosen_rotation_is_the_minimum_over_all_rotations() {
-        let mut g = crate::testutil::Lcg::new(3);
+        let mut g = warpmorph_core::testutil::Lcg::new(3);
         let mut rnd = || g.unit();
         for case in 0..60 {
             // Short ones summed directly, long ones by FFT.

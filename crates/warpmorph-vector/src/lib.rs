@@ -15,8 +15,6 @@ pub mod render;
 pub mod svg;
 mod svg_tree;
 mod svg_write;
-#[cfg(test)]
-mod testutil;
 pub mod tween;
 
 pub use deform::deform_drawing;
