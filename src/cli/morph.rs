@@ -2,11 +2,11 @@
 
 use super::{run_job, Common, MethodArgs, SamplingArgs, SequenceArgs};
 use crate::ops::{key_morph, morph, KeyMorphJob, MorphJob, Output, Resize};
-use warpmorph_io::inputs::MorphFiles;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use warpmorph_core::{BlendSpace, Ease, MorphSettings};
+use warpmorph_io::inputs::MorphFiles;
 
 /// Morph image A into image B: a PNG frame sequence (or one frame with --at).
 ///

@@ -35,8 +35,8 @@ pub use warp::{warp, WarpJob};
 pub use warpmorph_core::method::{Inputs, Method, MethodOptions};
 pub use warpmorph_core::report::{Report, Silent};
 pub use warpmorph_io::image::Loaded;
-pub(crate) use warpmorph_io::sequence::Frame as SeqFrame;
 pub use warpmorph_io::inputs::{Correspond, Resize};
+pub(crate) use warpmorph_io::sequence::Frame as SeqFrame;
 
 use std::path::PathBuf;
 use warpmorph_core::ease::Ease;
