@@ -442,39 +442,6 @@ fn physics(c: &mut Criterion) {
             pose_frame(&mesh, &sheet)
         })
     };
-    // XPBD: a cloth of about 20 000 constraints pinned at its top corners, one frame of 10
-    // substeps.
-    {
-        use warpmorph_core::physics::{Sim, SimSettings};
-        let mesh = BodyMesh::from_image(1024, 1024, None, 16.6, &[]).unwrap();
-        let pins: Vec<u32> = [Point::new(0.0, 0.0), Point::new(1023.0, 0.0)]
-            .iter()
-            .map(|p| {
-                (0..mesh.points.len())
-                    .min_by(|&a, &b| {
-                        mesh.points[a]
-                            .distance(*p)
-                            .total_cmp(&mesh.points[b].distance(*p))
-                    })
-                    .unwrap() as u32
-            })
-            .collect();
-        let far = (Point::new(-1e6, -1e6), Point::new(1e6, 1e6));
-        let settings = SimSettings {
-            stiffness: 4e4,
-            ..SimSettings::default()
-        };
-        let mut sim =
-            Sim::from_mesh(&mesh, vec![0; mesh.points.len()], &pins, settings, far).unwrap();
-        eprintln!(
-            "simulate: {} vertices, {} constraints",
-            mesh.points.len(),
-            sim.links().len()
-        );
-        g.bench_function("simulate_frame_20k_constraints_10_substeps", |b| {
-            b.iter(|| sim.step().unwrap())
-        });
-    }
     g.bench_function("rubber_frame_1024px", |b| b.iter(|| frame(&one)));
     g.bench_function("rubber_frame_1024px_2t", |b| b.iter(|| frame(&two)));
     // One frame of a `--frames N` animation: the mesh and the factored system are made once

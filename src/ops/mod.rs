@@ -29,7 +29,7 @@ pub use keymorph::{key_morph, KeyMorphJob};
 pub use morph::{morph, MorphJob};
 pub use overlay::{overlay, OverlayJob};
 pub use rubber::{rubber, RubberJob};
-pub use simulate::{simulate, SimulateJob};
+pub use simulate::{simulate, SimOutput, SimulateJob};
 pub use tween::{align, tween, AlignJob, TweenJob};
 pub use warp::{warp, WarpJob};
 pub use warpmorph_core::method::{Inputs, Method, MethodOptions};

@@ -1,13 +1,15 @@
-//! `simulate`: an image or SVG drawing as mass-spring bodies under gravity (XPBD), rendered
-//! frame by frame through their deformed meshes.
+//! `simulate`: an image or SVG drawing as elastic bodies in physical units (quadratic finite
+//! elements, Newmark steps; see warpmorph-core's `physics::sim`), rendered frame by frame
+//! through their deformed meshes, or their equilibrium as one picture (`--static`).
 
-use super::{write_frames, Done, Report};
+use super::{write_frames, Done, Output, Report};
 use image::RgbaImage;
 use std::path::PathBuf;
-use warpmorph_core::error::{Error, Invalid};
+use std::sync::Arc;
+use warpmorph_core::error::{Error, Invalid, Warning};
 use warpmorph_core::geom::{Affine, Point, Vec2};
 use warpmorph_core::map::{Map, PlanRequest};
-use warpmorph_core::physics::{BodyMesh, Carry, Sim, SimSettings};
+use warpmorph_core::physics::{BodyMesh, Carry, Pin, Sim, SimRun, SimSettings};
 use warpmorph_core::raster::{draw, Filter, Sampling};
 use warpmorph_io::inputs::load_image;
 use warpmorph_io::sequence::{Frame, Sequence};
@@ -15,21 +17,32 @@ use warpmorph_vector::deform::deform_drawing;
 use warpmorph_vector::render::render;
 use warpmorph_vector::{svg, Drawing, Rgba};
 
+/// What a simulation writes.
+#[derive(Clone, Debug)]
+pub enum SimOutput {
+    /// The frames of the run (its count is the number of frames; frame 0 is the rest state).
+    Frames(Sequence),
+    /// The equilibrium under the loads and pins, as one image (or SVG, for a drawing).
+    Equilibrium(Output),
+}
+
 /// A simulation of an image or SVG drawing.
 #[derive(Clone, Debug)]
 pub struct SimulateJob {
     /// The image, or an SVG drawing (each filled element one body).
     pub input: PathBuf,
-    /// Pinned points (each snaps to the nearest vertex within two mesh sizes).
-    pub pins: Vec<Point>,
+    /// What holds the bodies.
+    pub pins: Vec<Pin>,
     /// The physics.
     pub settings: SimSettings,
     /// Target edge length of the meshes (default: about 3000 vertices in all).
     pub mesh_size: Option<f64>,
     /// Pixels added on every side of the canvas, for bodies that leave it.
     pub pad: u32,
-    /// Where the frames go (its count is the number of frames; frame 0 is the rest state).
-    pub sequence: Sequence,
+    /// Where the frames or the equilibrium go.
+    pub output: SimOutput,
+    /// Where checkpoints are kept (every 24 frames), so that a slice starts from the nearest.
+    pub cache: Option<PathBuf>,
     /// SVG: how far a deformed outline may stray from the exact deformed shape.
     pub tolerance: f64,
     /// Reconstruction filter of images.
@@ -40,8 +53,9 @@ pub struct SimulateJob {
     pub max_pixels: u64,
 }
 
-/// Target vertex count of the default meshes.
-const DEFAULT_VERTICES: f64 = 3000.0;
+/// Target vertex count of the default meshes (each triangle a quadratic element: about four
+/// times as many nodes).
+const DEFAULT_VERTICES: f64 = 1000.0;
 
 /// The bodies of the input, meshed into one vertex set: the mesh and each vertex's body.
 fn bodies(polygons_by_body: &[Vec<Vec<Point>>], size: f64) -> Result<(BodyMesh, Vec<u32>), Error> {
@@ -78,18 +92,31 @@ enum Content {
     Svg(Drawing),
 }
 
+fn sim_error(e: warpmorph_core::physics::SimError) -> Error {
+    Invalid::Combination(e.to_string()).into()
+}
+
 /// Runs a simulation job.
 pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
-    job.settings
-        .check()
-        .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
+    job.settings.check().map_err(sim_error)?;
+    let density = job.settings.material.density;
+    if density < 10.0 {
+        report.warn(&Warning::Note(format!(
+            "--density {} kg/m³ is lighter than air: densities are kg/m³ now (rubber is 1100), a value meant per pixel² no longer applies",
+            warpmorph_core::fmt::Num(density)
+        )));
+    }
     if let Some(s) = job.mesh_size {
         if !(s.is_finite() && s > 0.0) {
             return Err(Invalid::number("the mesh size", s, "must be a positive number").into());
         }
     }
-    if job.sequence.count < 1 {
-        return Err(Invalid::Combination("--frames must be 1 or more".into()).into());
+    match &job.output {
+        SimOutput::Frames(seq) if seq.count < 1 => {
+            return Err(Invalid::Combination("--frames must be 1 or more".into()).into())
+        }
+        SimOutput::Frames(seq) => warpmorph_io::sequence::prepare::<Error>(seq)?,
+        SimOutput::Equilibrium(out) => super::check_output(out, super::is_svg(&job.input))?,
     }
     let (content, w, h, polygons) = read_content(job)?;
     let area: f64 = polygons
@@ -102,39 +129,70 @@ pub fn simulate(job: &SimulateJob, report: &dyn Report) -> Result<Done, Error> {
         .mesh_size
         .unwrap_or_else(|| (area / DEFAULT_VERTICES).sqrt().max(0.5));
     let (mesh, body) = bodies(&polygons, size)?;
-    let pins = pin_vertices(&mesh, &job.pins, size)?;
     let (fw, fh) = (w as f64, h as f64);
     let bounds = (
         Point::new(-49.5 * fw, -49.5 * fh),
         Point::new(50.5 * fw, 50.5 * fh),
     );
-    let settings = SimSettings {
-        radius: warpmorph_core::physics::sim::contact_radius(size),
-        ..job.settings
-    };
-    let mut sim = Sim::from_mesh(&mesh, body, &pins, settings, bounds)
-        .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
-    let last = job
-        .sequence
-        .slice
-        .as_ref()
-        .map_or(job.sequence.count - 1, |s| *s.end());
-    let mut states = vec![mesh.points.clone()];
-    for _ in 0..last {
-        sim.step()
-            .map_err(|e| Error::from(Invalid::Combination(e.to_string())))?;
-        states.push(sim.positions().to_vec());
-    }
-    let frames = Frames {
-        job,
-        mesh: &mesh,
-        states: &states,
-        size: (w, h),
+    let sim = Sim::from_mesh(&mesh, body, &job.pins, job.settings, bounds).map_err(sim_error)?;
+    let frames = match &job.output {
+        SimOutput::Equilibrium(_) => {
+            let mut held = sim.clone();
+            held.settle().map_err(sim_error)?;
+            Frames {
+                job,
+                rest: sim.rest().to_vec(),
+                triangles: sim.triangles().to_vec(),
+                states: vec![None, Some(Arc::new(held.positions().to_vec()))],
+                size: (w, h),
+            }
+        }
+        SimOutput::Frames(seq) => run(job, seq, sim, (w, h), report)?,
     };
     match content {
         Content::Image(img) => frames.image(&img, report),
         Content::Svg(d) => frames.svg(&d, report),
     }
+}
+
+/// The states of the frames a sequence writes, simulated in order (from the nearest
+/// checkpoint in `--cache`, if any), all before the first frame is written.
+fn run<'a>(
+    job: &'a SimulateJob,
+    seq: &Sequence,
+    sim: Sim,
+    size: (u32, u32),
+    report: &dyn Report,
+) -> Result<Frames<'a>, Error> {
+    let rest = sim.rest().to_vec();
+    let triangles = sim.triangles().to_vec();
+    let run = SimRun::new(sim);
+    if let Some(dir) = &job.cache {
+        run.use_checkpoints(Arc::new(warpmorph_io::checkpoints::DirStore::new(
+            dir,
+            run.fingerprint(),
+        )));
+    }
+    let wanted: Vec<usize> = match &seq.slice {
+        Some(s) => s.clone().collect(),
+        None => (0..seq.count).collect(),
+    };
+    let mut states = vec![None; seq.count];
+    for &k in &wanted {
+        if k > 0 {
+            states[k] = Some(run.positions(k).map_err(sim_error)?);
+        }
+    }
+    for w in run.warnings() {
+        report.warn(&Warning::Note(w));
+    }
+    Ok(Frames {
+        job,
+        rest,
+        triangles,
+        states,
+        size,
+    })
 }
 
 /// The input read, with its size and the filled outlines of its bodies (one list per body).
@@ -169,30 +227,13 @@ fn read_content(job: &SimulateJob) -> Result<(Content, u32, u32, Vec<Vec<Vec<Poi
     Ok((Content::Image(img), w, h, poly))
 }
 
-/// The vertex of `mesh` nearest each pin, refused beyond two mesh sizes.
-fn pin_vertices(mesh: &BodyMesh, pins: &[Point], size: f64) -> Result<Vec<u32>, Error> {
-    let mut ids = Vec::new();
-    for p in pins {
-        let (k, d) = mesh.nearest(*p).unwrap_or((0, f64::INFINITY));
-        if d > 2.0 * size {
-            return Err(Invalid::Combination(format!(
-                "--pin {},{}: no vertex of the body within {} (two mesh sizes); pins must lie on the body",
-                warpmorph_core::fmt::Num(p.x),
-                warpmorph_core::fmt::Num(p.y),
-                warpmorph_core::fmt::Num(2.0 * size)
-            ))
-            .into());
-        }
-        ids.push(k);
-    }
-    Ok(ids)
-}
-
-/// The frames of a simulation: its mesh's states, drawn on a canvas padded on every side.
+/// The frames of a simulation: its nodes' states, drawn on a canvas padded on every side.
 struct Frames<'a> {
     job: &'a SimulateJob,
-    mesh: &'a BodyMesh,
-    states: &'a [Vec<Point>],
+    rest: Vec<Point>,
+    triangles: Vec<[u32; 3]>,
+    /// By frame; None at rest (frame 0) and for frames not written.
+    states: Vec<Option<Arc<Vec<Point>>>>,
     size: (u32, u32),
 }
 
@@ -204,67 +245,95 @@ impl Frames<'_> {
         (w + 2 * pad, h + 2 * pad, Vec2::new(pad as f64, pad as f64))
     }
 
-    /// The map from the rest mesh to frame `k`'s state.
-    fn carry(&self, k: usize) -> Result<Carry, Error> {
-        Ok(Carry::new(
-            self.mesh.points.clone(),
-            self.states[k].clone(),
-            self.mesh.triangles.clone(),
-        )?)
+    /// The map from the rest mesh to frame `k`'s state (None: at rest).
+    fn carry(&self, k: usize) -> Result<Option<Carry>, Error> {
+        let Some(Some(state)) = self.states.get(k) else {
+            return Ok(None);
+        };
+        Ok(Some(Carry::new(
+            self.rest.clone(),
+            state.to_vec(),
+            self.triangles.clone(),
+        )?))
     }
 
-    /// Writes the frames of an image (its pixels carried by the mesh; RGBA).
+    /// The frame index of an output's time: the equilibrium is frame 1.
+    fn frame_of(t: f64) -> usize {
+        usize::from(t > 0.0)
+    }
+
+    /// Writes the frames (or the equilibrium) of an image: its pixels carried by the mesh.
     fn image(&self, img: &warpmorph_io::image::Loaded, report: &dyn Report) -> Result<Done, Error> {
-        let (job, (w, h)) = (self.job, self.size);
+        let job = self.job;
+        let (w, h) = self.size;
         let (cw, ch, shift) = self.canvas();
-        let mut seq = job.sequence.clone();
-        seq.encoding = warpmorph_io::image::Encoding::png(true);
         let source = warpmorph_io::inputs::source(img);
         let sampling = Sampling {
             filter: job.filter,
             ..Sampling::default()
         };
-        write_frames(&seq, report, |k| {
+        let frame = |k: usize| -> Result<RgbaImage, Error> {
             let mut out = RgbaImage::new(cw, ch);
-            if k == 0 {
-                image::imageops::replace(&mut out, &img.image, job.pad as i64, job.pad as i64);
-                return Ok(out.into());
+            match self.carry(k)? {
+                None => {
+                    image::imageops::replace(&mut out, &img.image, job.pad as i64, job.pad as i64)
+                }
+                Some(carry) => {
+                    let plan = carry
+                        .plan(&PlanRequest::same_size(w, h))?
+                        .map_positions(|p| p + shift, |p| p);
+                    draw(&source, &plan, sampling, &mut out);
+                }
             }
-            let plan = self
-                .carry(k)?
-                .plan(&PlanRequest::same_size(w, h))?
-                .map_positions(|p| p + shift, |p| p);
-            draw(&source, &plan, sampling, &mut out);
-            Ok(out.into())
-        })
+            Ok(out)
+        };
+        match &job.output {
+            SimOutput::Frames(seq) => {
+                let mut seq = seq.clone();
+                seq.encoding = warpmorph_io::image::Encoding::png(true);
+                write_frames(&seq, report, |k| Ok(frame(k)?.into()))
+            }
+            SimOutput::Equilibrium(out) => {
+                let encoding = out.encoding(true)?;
+                super::emit(out, encoding, report, |t| {
+                    Ok(frame(Self::frame_of(t))?.into())
+                })
+            }
+        }
     }
 
-    /// Writes the frames of a drawing (its outlines' vertices carried; SVG too when asked).
+    /// Writes the frames (or the equilibrium) of a drawing: its outlines' vertices carried.
     fn svg(&self, d: &Drawing, report: &dyn Report) -> Result<Done, Error> {
         let job = self.job;
         let (cw, ch, shift) = self.canvas();
-        let mut seq = job.sequence.clone();
-        seq.encoding = warpmorph_io::image::Encoding::png(job.background.is_none());
         let name = warpmorph_core::fmt::display_name(&job.input);
-        let want_svg = seq.svg;
-        let place = |mut d: Drawing| {
-            d.transform(&Affine::translate(shift));
-            (d.width, d.height) = (cw as f32, ch as f32);
-            d
-        };
-        write_frames(&seq, report, |k| {
-            let moved = if k == 0 {
-                d.clone()
-            } else {
-                deform_drawing(d, &self.carry(k)?, job.tolerance)
-                    .map_err(|e| Error::from(e).within(name.clone()))?
+        let drawing = |k: usize| -> Result<Drawing, Error> {
+            let mut out = match self.carry(k)? {
+                None => d.clone(),
+                Some(carry) => deform_drawing(d, &carry, job.tolerance)
+                    .map_err(|e| Error::from(e).within(name.clone()))?,
             };
-            let out = place(moved);
-            Ok(Frame {
-                image: render(&out, job.background),
-                svg: want_svg.then(|| svg::write_svg_on(&out, job.background)),
-            })
-        })
+            out.transform(&Affine::translate(shift));
+            (out.width, out.height) = (cw as f32, ch as f32);
+            Ok(out)
+        };
+        match &job.output {
+            SimOutput::Frames(seq) => {
+                let mut seq = seq.clone();
+                seq.encoding = warpmorph_io::image::Encoding::png(job.background.is_none());
+                let want_svg = seq.svg;
+                write_frames(&seq, report, |k| {
+                    let out = drawing(k)?;
+                    Ok(Frame {
+                        image: render(&out, job.background),
+                        svg: want_svg.then(|| svg::write_svg_on(&out, job.background)),
+                    })
+                })
+            }
+            SimOutput::Equilibrium(out) => {
+                super::emit_drawings(out, job.background, report, |t| drawing(Self::frame_of(t)))
+            }
+        }
     }
 }
 

@@ -8,7 +8,9 @@ use warpmorph_core::deform::Frame;
 use warpmorph_core::flow::{Flow, FlowMorph, FlowSettings};
 use warpmorph_core::geom::Segment;
 use warpmorph_core::mesh::Correspondence;
-use warpmorph_core::physics::{BodyMesh, Carry, Rubber, RubberSettings, Sim, SimSettings};
+use warpmorph_core::physics::{
+    BodyMesh, Carry, Material, Pin, Rubber, RubberSettings, Sim, SimSettings,
+};
 use warpmorph_core::raster::{draw_pair, PairPlan};
 use warpmorph_core::records::points::PointFile;
 use warpmorph_core::warp::lines::{LineParams, LinesMorph};
@@ -308,41 +310,86 @@ fn physics_constructors_refuse_bad_input() {
         BodyMesh::from_polygons(&[with_nan()], 2.0, &[])
     });
     let far = (p(-1e6, -1e6), p(1e6, 1e6));
-    refused("Sim mismatched", || {
-        Sim::new(
-            square(),
-            vec![1.0; 3],
-            vec![0; 4],
-            Vec::new(),
-            SimSettings::default(),
-            far,
-        )
-    });
-    refused("Sim NaN", || {
-        Sim::new(
-            with_nan(),
-            vec![1.0; 4],
-            vec![0; 4],
-            Vec::new(),
-            SimSettings::default(),
-            far,
-        )
-    });
-    refused("Sim settings NaN", || {
-        let s = SimSettings {
-            stiffness: NAN,
-            ..SimSettings::default()
-        };
-        Sim::new(square(), vec![1.0; 4], vec![0; 4], Vec::new(), s, far)
-    });
     let mesh = BodyMesh::from_polygons(&[square()], 4.0, &[]).unwrap();
-    refused("Sim pin", || {
-        Sim::from_mesh(
-            &mesh,
-            vec![0; mesh.points.len()],
-            &[9999],
+    let sim =
+        |body: Vec<u32>, pins: &[Pin], s: SimSettings| Sim::from_mesh(&mesh, body, pins, s, far);
+    let n = mesh.points.len();
+    refused("Sim mismatched bodies", || {
+        sim(vec![0; 3], &[], SimSettings::default())
+    });
+    for (what, bad) in [
+        (
+            "Sim young NaN",
+            Material {
+                young: NAN,
+                ..Material::default()
+            },
+        ),
+        (
+            "Sim young 0",
+            Material {
+                young: 0.0,
+                ..Material::default()
+            },
+        ),
+        (
+            "Sim poisson 0.5",
+            Material {
+                poisson: 0.5,
+                ..Material::default()
+            },
+        ),
+        (
+            "Sim density -1",
+            Material {
+                density: -1.0,
+                ..Material::default()
+            },
+        ),
+    ] {
+        refused(what, || {
+            sim(
+                vec![0; n],
+                &[],
+                SimSettings {
+                    material: bad,
+                    ..SimSettings::default()
+                },
+            )
+        });
+    }
+    refused("Sim scale 0", || {
+        sim(
+            vec![0; n],
+            &[],
+            SimSettings {
+                px_per_metre: 0.0,
+                ..SimSettings::default()
+            },
+        )
+    });
+    refused("Sim pin far", || {
+        sim(
+            vec![0; n],
+            &[Pin::Point(p(9999.0, 0.0))],
             SimSettings::default(),
-            far,
+        )
+    });
+    refused("Sim pin NaN", || {
+        sim(
+            vec![0; n],
+            &[Pin::Point(p(NAN, 0.0))],
+            SimSettings::default(),
+        )
+    });
+    refused("Sim pin rect empty", || {
+        sim(
+            vec![0; n],
+            &[Pin::Rect {
+                min: p(500.0, 500.0),
+                max: p(600.0, 600.0),
+            }],
+            SimSettings::default(),
         )
     });
     let mut broken = mesh.clone();

@@ -14,6 +14,7 @@ mod identity;
 mod lines;
 mod morph;
 mod outputs;
+mod physics;
 mod robust;
 mod rubber;
 mod scene;

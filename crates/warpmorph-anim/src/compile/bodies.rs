@@ -64,30 +64,27 @@ impl Cx {
         })
     }
 
-    /// `simulate S on NAME [gravity GX GY] [pin X Y]… [density D] [stiffness K]
-    /// [bend-stiffness K] [damping D] [friction F] [plastic Y] [ground Y] [substeps N]
-    /// [mesh-size PX] [from frame A]`: the object's body as a mass-spring system (XPBD) at the
-    /// scene's fps, at rest until frame A (default 0).
+    /// `simulate S on NAME [material M] [young E] [poisson NU] [density RHO] [thickness T]
+    /// [px-per-metre S] [gravity GX GY] [pin X Y | pin X0 Y0 X1 Y1]… [ground Y] [walls XL XR]
+    /// [friction F] [damping A] [damping-stiffness B] [plastic Y] [substeps N] [mesh-size PX]
+    /// [from frame A]`: the object's body as an elastic sheet (as `warpmorph simulate` moves
+    /// it) at the scene's fps, at rest until frame A (default 0).
     pub(super) fn simulation(
         &mut self,
         object: usize,
         p: &mut Parser,
         file: usize,
     ) -> Result<(DeformKind, Vec<Point>), SceneError> {
-        use warpmorph_core::physics::{Sim, SimRun};
+        use warpmorph_core::physics::{BodyMesh, Sim, SimError, SimRun};
         let start = p.here();
-        let mut w = self.simulation_words(p, file)?;
-        w.settings.check().map_err(|e| {
-            SceneError::at(
-                file,
-                start.start..p.here().start.max(start.end),
-                e.to_string(),
-            )
-        })?;
-        let (mesh, size, extent) = self
+        let w = self.simulation_words(p, file)?;
+        let whole = start.start..p.here().start.max(start.end);
+        w.settings
+            .check()
+            .map_err(|e| SceneError::at(file, whole.clone(), e.to_string()))?;
+        let (mesh, _, extent) = self
             .body_mesh(object, 3_000.0, w.size, &[])
             .map_err(|e| SceneError::at(file, start.clone(), e))?;
-        let pin_ids = pin_vertices(&mesh, &w.pins, size, file)?;
         let (wd, ht) = extent;
         let c = mesh.points.iter().fold(Point::new(0.0, 0.0), |a, q| {
             Point::new(
@@ -99,14 +96,45 @@ impl Cx {
             Point::new(c.x - 50.0 * wd, c.y - 50.0 * ht),
             Point::new(c.x + 50.0 * wd, c.y + 50.0 * ht),
         );
-        w.settings.radius = warpmorph_core::physics::sim::contact_radius(size);
         let body = vec![0; mesh.points.len()];
-        let sim = Sim::from_mesh(&mesh, body, &pin_ids, w.settings, bounds)
-            .map_err(|e| SceneError::at(file, start.clone(), e.to_string()))?;
-        let rest = mesh.points.clone();
+        let pins: Vec<_> = w.pins.iter().map(|(pin, _)| *pin).collect();
+        let sim = Sim::from_mesh(&mesh, body, &pins, w.settings, bounds).map_err(|e| {
+            // A pin's error points at that pin.
+            let at = match &e {
+                SimError::Pin { x, y, .. } => w.pins.iter().find(|(pin, _)| {
+                    matches!(pin, warpmorph_core::physics::Pin::Point(q) if q.x == *x && q.y == *y)
+                }),
+                SimError::PinRect { x0, y0, .. } => w.pins.iter().find(|(pin, _)| {
+                    matches!(pin, warpmorph_core::physics::Pin::Rect { min, .. } if min.x == *x0 && min.y == *y0)
+                }),
+                _ => None,
+            };
+            match (at, &e) {
+                (Some((_, span)), SimError::Pin { within, .. }) => SceneError::at(
+                    file,
+                    span.clone(),
+                    format!(
+                        "this pin has no vertex of the body within {} (two mesh sizes)",
+                        warpmorph_core::fmt::Num(*within)
+                    ),
+                ),
+                (Some((_, span)), _) => SceneError::at(
+                    file,
+                    span.clone(),
+                    "this pin's rectangle holds no node of the body",
+                ),
+                (None, _) => SceneError::at(file, whole.clone(), e.to_string()),
+            }
+        })?;
+        let rest = sim.rest().to_vec();
+        let drawn = BodyMesh {
+            points: rest.clone(),
+            triangles: sim.triangles().to_vec(),
+            chosen: Vec::new(),
+        };
         Ok((
             DeformKind::Simulate {
-                mesh: Arc::new(mesh),
+                mesh: Arc::new(drawn),
                 run: Arc::new(SimRun::new(sim)),
                 from: w.from,
             },
@@ -116,6 +144,7 @@ impl Cx {
 
     /// The words of a `simulate` line, up to the first that is not one of them.
     fn simulation_words(&mut self, p: &mut Parser, file: usize) -> Result<SimWords, SceneError> {
+        use warpmorph_core::physics::{Material, Pin};
         let mut w = SimWords {
             settings: warpmorph_core::physics::SimSettings {
                 fps: self.scene.fps,
@@ -125,6 +154,7 @@ impl Cx {
             size: None,
             from: 0.0,
         };
+        let mut gravity = None;
         let s = &mut w.settings;
         while let Some(Token {
             tok: Tok::Word(word),
@@ -148,85 +178,104 @@ impl Cx {
             }
             p.pos += 1;
             match word.as_str() {
+                "material" => {
+                    let name = self.name(p)?;
+                    s.material = Material::preset(&name)
+                        .map_err(|e| SceneError::at(file, at.start..p.here().start, e.to_string()))?;
+                }
+                "young" => s.material.young = positive(self.num(p)?, "young (Pa)")?,
+                "poisson" => s.material.poisson = self.num(p)?,
+                "density" => s.material.density = positive(self.num(p)?, "a density (kg/m³)")?,
+                "thickness" => s.material.thickness = positive(self.num(p)?, "a thickness (m)")?,
+                "px-per-metre" => s.px_per_metre = positive(self.num(p)?, "px-per-metre")?,
                 "gravity" => {
                     let g = self.point(p)?;
-                    s.gravity = Vec2::new(g.x, g.y);
+                    gravity = Some(Vec2::new(g.x, g.y));
                 }
-                "pin" => w.pins.push((self.point(p)?, at)),
-                "density" => s.density = positive(self.num(p)?, "a density")?,
-                "stiffness" => s.stiffness = positive(self.num(p)?, "a stiffness")?,
-                "bend-stiffness" => s.bend_stiffness = positive(self.num(p)?, "a stiffness")?,
+                "pin" => {
+                    let a = self.point(p)?;
+                    let more = matches!(
+                        p.peek().map(|t| &t.tok),
+                        Some(Tok::Num(_)) | Some(Tok::Op('-')) | Some(Tok::Op('('))
+                    );
+                    let pin = if more {
+                        let b = self.point(p)?;
+                        Pin::Rect {
+                            min: Point::new(a.x.min(b.x), a.y.min(b.y)),
+                            max: Point::new(a.x.max(b.x), a.y.max(b.y)),
+                        }
+                    } else {
+                        Pin::Point(a)
+                    };
+                    w.pins.push((pin, at.start..p.here().start.max(at.end)));
+                }
                 "damping" => s.damping = self.num(p)?.max(0.0),
+                "damping-stiffness" => s.damping_stiffness = self.num(p)?.max(0.0),
                 "friction" => s.friction = self.num(p)?.max(0.0),
                 "plastic" => s.plastic = Some(positive(self.num(p)?, "a yield")?),
                 "ground" => s.ground = Some(self.num(p)?),
+                "walls" => {
+                    let q = self.point(p)?;
+                    s.walls = Some((q.x, q.y));
+                }
                 "substeps" => {
                     let n = self.num(p)?;
-                    if !((1.0..=10_000.0).contains(&n) && n.fract() == 0.0) {
+                    if !((1.0..=2000.0).contains(&n) && n.fract() == 0.0) {
                         return Err(SceneError::at(
                             file,
                             at,
-                            "substeps is a whole number from 1 to 10000",
+                            "substeps is a whole number from 1 to 2000",
                         ));
                     }
-                    s.substeps = n as usize;
+                    s.substeps = Some(n as usize);
                 }
                 "mesh-size" => w.size = Some(positive(self.num(p)?, "a mesh size")?),
+                "stiffness" | "bend-stiffness" => {
+                    return Err(SceneError::at(
+                        file,
+                        at,
+                        "stiffness and bend-stiffness are gone: give the material (young E in Pa, poisson, or material rubber|gel|leather|cardboard|steel-sheet|cloth)",
+                    ))
+                }
                 _ => w.from = self.frame(p)?,
             }
         }
+        let s = &mut w.settings;
+        s.gravity = gravity.unwrap_or(Vec2::new(0.0, 9.81 * s.px_per_metre));
         Ok(w)
     }
 }
 
 /// The words a `simulate` line may hold, each followed by its values.
-const SIM_WORDS: [&str; 12] = [
+const SIM_WORDS: [&str; 19] = [
+    "material",
+    "young",
+    "poisson",
+    "density",
+    "thickness",
+    "px-per-metre",
     "gravity",
     "pin",
-    "density",
-    "stiffness",
-    "bend-stiffness",
-    "damping",
-    "friction",
-    "plastic",
     "ground",
+    "walls",
+    "friction",
+    "damping",
+    "damping-stiffness",
+    "plastic",
     "substeps",
     "mesh-size",
     "from",
+    "stiffness",
+    "bend-stiffness",
 ];
 
 /// What a `simulate` line says: the settings, the pins (with their places), the mesh size and
 /// the frame it starts at.
 struct SimWords {
     settings: warpmorph_core::physics::SimSettings,
-    pins: Vec<(Point, Range<usize>)>,
+    pins: Vec<(warpmorph_core::physics::Pin, Range<usize>)>,
     size: Option<f64>,
     from: f64,
-}
-
-/// The vertex of `mesh` nearest each pin, refused beyond two mesh sizes.
-fn pin_vertices(
-    mesh: &warpmorph_core::physics::BodyMesh,
-    pins: &[(Point, Range<usize>)],
-    size: f64,
-    file: usize,
-) -> Result<Vec<u32>, SceneError> {
-    let mut ids = Vec::new();
-    for (q, at) in pins {
-        let (k, d) = mesh.nearest(*q).unwrap_or((0, f64::INFINITY));
-        if d > 2.0 * size {
-            return Err(SceneError::at(
-                file,
-                at.clone(),
-                format!(
-                    "this pin has no vertex of the body within {} (two mesh sizes)",
-                    warpmorph_core::fmt::Num(2.0 * size)
-                ),
-            ));
-        }
-        ids.push(k);
-    }
-    Ok(ids)
 }
 
 #[cfg(test)]
@@ -238,7 +287,7 @@ mod tests {
     fn simulations_and_rubber_sheets_mesh_their_bodies() {
         let c = compiled(
             "canvas 512 512\nframes 4\nimage p \"../astronaut.png\"\n\
-             simulate s on p pin 0 0 pin 511 0 stiffness 4e4 mesh-size 32 substeps 4 from frame 1\n",
+             simulate s on p pin 0 0 pin 0 500 20 511 material cloth young 1e6 mesh-size 32 substeps 4 from frame 1\n",
         );
         let DeformKind::Simulate { mesh, from, .. } = &c.scene.deformers[0].kind else {
             panic!("a simulation");
@@ -249,6 +298,14 @@ mod tests {
         assert!(e.contains("substeps is a whole number"), "{e}");
         let e = error("canvas 8 8\nimage p \"../cat.png\"\nsimulate s on p pin -900 -900\n");
         assert!(e.contains("this pin has no vertex"), "{e}");
+        let e = error("canvas 8 8\nimage p \"../cat.png\"\nsimulate s on p pin 600 600 620 620\n");
+        assert!(e.contains("this pin's rectangle holds no node"), "{e}");
+        let e = error("canvas 8 8\nimage p \"../cat.png\"\nsimulate s on p stiffness 4e4\n");
+        assert!(e.contains("stiffness and bend-stiffness are gone"), "{e}");
+        let e = error("canvas 8 8\nimage p \"../cat.png\"\nsimulate s on p poisson 0.5\n");
+        assert!(e.contains("--poisson 0.5"), "{e}");
+        let e = error("canvas 8 8\nimage p \"../cat.png\"\nsimulate s on p material jelly\n");
+        assert!(e.contains("no material named 'jelly'"), "{e}");
         let e = error("canvas 8 8\nimage p \"../cat.png\"\nrubber r on p handles \"../astronaut-arm-rest.txt\" mesh-size 0\n");
         assert!(e.contains("a mesh size is positive"), "{e}");
     }

@@ -398,6 +398,29 @@ fn alpha_outlines(width: u32, height: u32, alpha: &[u8], cell: f64) -> Vec<Vec<P
     loops
 }
 
+/// Boundary edges of every body as directed vertex pairs, each with its body's interior on its
+/// left in y-down coordinates (the winding of the body mesh's triangles, whose signed areas are
+/// positive): `(b − a) × (p − a) > 0` for a point p inside.
+pub(crate) fn boundary_edges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
+    let mut count: std::collections::HashMap<(u32, u32), u32> = Default::default();
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *count.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    let mut out = Vec::new();
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if count[&(a.min(b), a.max(b))] == 1 {
+                out.push([a, b]);
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

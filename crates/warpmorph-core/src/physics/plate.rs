@@ -16,9 +16,9 @@
 //! sparse linear system, factored by faer's sparse Cholesky.
 
 use super::bending::add_bending;
+use super::body::boundary_edges;
 use super::body::BodyMesh;
 use super::cholesky::Cholesky;
-use super::contact::boundary_edges;
 use super::laplace::{hat_gradients, lumped_mass};
 use super::rubber::{rigid_fit, RubberError};
 use crate::geom::{Point, Vec2};

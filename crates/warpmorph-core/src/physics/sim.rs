@@ -1,76 +1,88 @@
-//! Mass-spring dynamics by XPBD (extended position-based dynamics, Macklin et al. 2016): masses
-//! at a body's vertices, distance constraints along its edges (structural, `stiffness`) and
-//! between the far vertices of every two triangles that share an edge (shear and bending in the
-//! plane, `bend_stiffness`), gravity,
-//! damping, pins, a ground line and walls with friction, contacts between bodies (vertex against
-//! vertex and against boundary edge), and
-//! plasticity (a constraint stretched beyond its yield keeps part of its stretch: dripping).
+//! Elastic bodies in physical units: plane-stress hyperelasticity (stable neo-Hookean, see
+//! [`super::material`]) on quadratic triangles over each body's mesh ([`super::fem`]), moved
+//! by the average vector field rule (Quispel and McLaren 2008; on a linear problem it is the
+//! trapezoidal rule: second order, no numerical damping, unconditionally stable; on the
+//! nonlinear elastic energy it keeps the energy exactly, where the trapezoidal rule can blow
+//! up), every step solved to a residual tolerance by L-BFGS on one prefactored Hessian.
+//! Gravity, Rayleigh damping (mass- and stiffness-proportional), pins (a point: the nearest
+//! vertex; a rectangle: every node inside), the ground and walls, contacts between bodies
+//! (penalty energies in the step, Coulomb friction after it, see [`super::contact`]) and
+//! plasticity (a stretch beyond the yield becomes rest shape).
 //!
-//! A constraint's compliance is α = 1 / (K·m̄), with K the stiffness (1/s², a stiffness per unit
-//! of mass, so bodies of any size and mesh behave alike) and m̄ the mean mass of its ends; XPBD
-//! divides it by the substep's h², so the result does not change with the substep count or the
-//! frame rate beyond the integration error. Steps are sequential and in a fixed order: the same
-//! input gives the same states whatever the thread count.
+//! Lengths are metres inside and pixels outside, at `px_per_metre`; forces are newtons, times
+//! seconds. Each step u = xₙ₊₁ − xₙ is the minimum of
+//!
+//!   Φ(u) = (1/h²)‖u − h vₙ‖²_M + Q(u) − Mg·u + (damping at u/h) + (contacts at xₙ₊₁),
+//!   Q(u) = ∫₀¹ (E(xₙ + σu) − E(xₙ))/σ dσ,
+//!
+//! whose stationarity is M(vₙ₊₁ − vₙ)/h = −∫₀¹ ∇E(xₙ + σu) dσ + Mg with u = h(vₙ + vₙ₊₁)/2;
+//! then vₙ₊₁ = 2u/h − vₙ. With no damping and no contact the energy of the step's end equals
+//! that of its start to the solve's tolerance. Reductions run in a fixed order: the same bytes
+//! whatever the thread count.
 
 use super::body::BodyMesh;
-use super::contact::{self, Particles};
+use super::contact::Contact;
+use super::fem::Fem;
+use super::lbfgs::{self, Goal, Outcome};
+use super::material::{Material, MaterialError, M2};
+use super::newton;
+use super::precond::Precond;
+use crate::fmt::Num;
 use crate::geom::{Point, Vec2};
 
-/// The contact radius for a body meshed at `size`: a tenth of it. Vertices of different bodies
-/// stay twice that apart, and a vertex stays that far from another body's boundary edges (so
-/// bodies rest visibly on each other: with vertex-vertex contacts alone the radius had to be
-/// 0.4 mesh sizes to stop vertices slipping between others, which left a gap of 0.8 sizes).
-pub fn contact_radius(size: f64) -> f64 {
-    0.1 * size
-}
-
-/// Settings of a simulation.
+/// Settings of a simulation. Lengths in pixels, times in seconds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimSettings {
-    /// Gravity (units/s²; y down).
+    /// The material of every body.
+    pub material: Material,
+    /// The scale: pixels per metre.
+    pub px_per_metre: f64,
+    /// Gravity, pixels/s² (y down).
     pub gravity: Vec2,
-    /// Mass per unit area.
-    pub density: f64,
-    /// Structural and shear stiffness K (1/s²).
-    pub stiffness: f64,
-    /// Bending stiffness (1/s²).
-    pub bend_stiffness: f64,
-    /// Velocity damping (1/s).
+    /// Mass-proportional Rayleigh damping α (1/s): a drag on every velocity.
     pub damping: f64,
-    /// Coulomb friction at the ground and walls (0..).
+    /// Stiffness-proportional Rayleigh damping β (s): a viscosity of the strain rate, damping a
+    /// mode of frequency ω by the ratio βω/2.
+    pub damping_stiffness: f64,
+    /// Coulomb friction at the ground, the walls and between bodies.
     pub friction: f64,
-    /// Substeps per frame.
-    pub substeps: usize,
-    /// Frames per second (the time step is 1/fps).
+    /// Substeps per frame; None: enough that the slowest mode is resolved (ω₁h ≤ 0.4), at
+    /// least 2.
+    pub substeps: Option<usize>,
+    /// Frames per second (a frame lasts 1/fps).
     pub fps: f64,
-    /// The ground line y, if any.
+    /// The ground line y (pixels), if any.
     pub ground: Option<f64>,
-    /// Walls at x = left and x = right, if any.
+    /// Walls at x = left and x = right (pixels), if any.
     pub walls: Option<(f64, f64)>,
-    /// Plastic yield: a stretch (strain) beyond it is kept (None: elastic).
+    /// Plastic yield: a principal stretch beyond 1 + yield becomes rest shape (None: elastic).
     pub plastic: Option<f64>,
-    /// Contact radius of vertices of different bodies.
-    pub radius: f64,
+    /// The solve stops when no free node's unbalanced force over its mass exceeds this
+    /// fraction of g (of 9.81 m/s² without gravity).
+    pub tolerance: f64,
 }
 
 impl Default for SimSettings {
     fn default() -> Self {
         SimSettings {
-            gravity: Vec2::new(0.0, 980.0),
-            density: 1.0,
-            stiffness: 1e6,
-            bend_stiffness: 1e4,
+            material: Material::default(),
+            px_per_metre: 100.0,
+            gravity: Vec2::new(0.0, 9.81 * 100.0),
             damping: 0.5,
+            damping_stiffness: 1e-3,
             friction: 0.5,
-            substeps: 10,
+            substeps: None,
             fps: 30.0,
             ground: None,
             walls: None,
             plastic: None,
-            radius: 2.0,
+            tolerance: 1e-4,
         }
     }
 }
+
+/// Most substeps a frame may take.
+pub const MAX_SUBSTEPS: usize = 2000;
 
 /// Why a simulation cannot be set up or goes on.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -86,8 +98,11 @@ pub enum SimError {
         /// The value.
         value: f64,
     },
-    /// A pin with no vertex near it.
-    #[error("the pin at ({x}, {y}) has no vertex of the body within {within} (two mesh sizes)")]
+    /// A material value out of range.
+    #[error(transparent)]
+    Material(#[from] MaterialError),
+    /// A point pin with no vertex near it.
+    #[error("--pin {},{}: no vertex of the body within {} (two mesh sizes); pins must lie on the body", Num(*x), Num(*y), Num(*within))]
     Pin {
         /// Its x.
         x: f64,
@@ -96,55 +111,43 @@ pub enum SimError {
         /// The search radius.
         within: f64,
     },
-    /// Particles, masses, bodies or constraints that do not fit together.
+    /// A rectangle pin with no node inside.
+    #[error("--pin {},{},{},{}: no node of the body inside this rectangle", Num(*x0), Num(*y0), Num(*x1), Num(*y1))]
+    PinRect {
+        /// Left.
+        x0: f64,
+        /// Top.
+        y0: f64,
+        /// Right.
+        x1: f64,
+        /// Bottom.
+        y1: f64,
+    },
+    /// Meshes, bodies or pins that do not fit together.
     #[error("a simulation of {0}")]
     Inputs(String),
+    /// An equilibrium asked of a body nothing holds.
+    #[error("body {body} is held by no pin: a free body has no equilibrium (pin it, or simulate it falling)")]
+    Unheld {
+        /// The body (0-based, in drawing order).
+        body: usize,
+    },
+    /// The equilibrium solve did not converge.
+    #[error("no equilibrium found: after {iterations} iterations a force of {residual} m/s² per kg is left (the loads may exceed what the pins can hold)")]
+    NoEquilibrium {
+        /// Iterations made.
+        iterations: usize,
+        /// The residual left.
+        residual: f64,
+    },
     /// The simulation blew up.
-    #[error("the simulation blows up at frame {frame} (a vertex {how}): lower --gravity or raise --stiffness' stability with more --substeps")]
+    #[error("the simulation blows up at frame {frame} (a node {how}): give more --substeps, or a stiffer material")]
     BlowUp {
         /// The frame.
         frame: usize,
         /// What happened.
         how: &'static str,
     },
-}
-
-/// A distance constraint between two particles.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Link {
-    /// One end.
-    pub i: u32,
-    /// The other.
-    pub j: u32,
-    /// Rest length.
-    pub rest: f64,
-    /// Compliance α (1 / stiffness·mass).
-    pub compliance: f64,
-    /// Whether plasticity applies.
-    pub plastic: bool,
-}
-
-/// A running simulation.
-#[derive(Clone, Debug)]
-pub struct Sim {
-    /// Positions.
-    pub(crate) x: Vec<Point>,
-    /// Velocities.
-    pub(crate) v: Vec<Vec2>,
-    /// Masses (0 for pinned particles, which never move).
-    pub(crate) mass: Vec<f64>,
-    inv_mass: Vec<f64>,
-    /// The constraints, in the order they are solved.
-    pub(crate) links: Vec<Link>,
-    /// Body of each particle (contacts act between bodies).
-    body: Vec<u32>,
-    /// The bodies' boundary edges, interior on the left (for vertex-edge contacts).
-    boundary: Vec<[u32; 2]>,
-    settings: SimSettings,
-    /// Frames stepped so far.
-    pub(crate) frame: usize,
-    /// Where a particle may go before the run counts as blown up.
-    bounds: (Point, Point),
 }
 
 fn check(what: &'static str, value: f64, positive: bool) -> Result<(), SimError> {
@@ -166,24 +169,34 @@ fn check(what: &'static str, value: f64, positive: bool) -> Result<(), SimError>
 
 impl SimSettings {
     /// Refuses settings out of range.
+    ///
+    /// ```
+    /// use warpmorph_core::physics::SimSettings;
+    /// assert!(SimSettings::default().check().is_ok());
+    /// let bad = SimSettings { px_per_metre: 0.0, ..SimSettings::default() };
+    /// assert!(bad.check().unwrap_err().to_string().contains("--px-per-metre"));
+    /// ```
     pub fn check(&self) -> Result<(), SimError> {
-        check("--density", self.density, true)?;
-        check("--stiffness", self.stiffness, true)?;
-        check("--bend-stiffness", self.bend_stiffness, true)?;
+        self.material.check()?;
+        check("--px-per-metre", self.px_per_metre, true)?;
         check("--damping", self.damping, false)?;
+        check("--damping-stiffness", self.damping_stiffness, false)?;
         check("--friction", self.friction, false)?;
         check("--fps", self.fps, true)?;
+        check("the tolerance", self.tolerance, true)?;
         check(
             "--gravity",
             self.gravity.x.abs() + self.gravity.y.abs(),
             false,
         )?;
-        if self.substeps == 0 {
-            return Err(SimError::Setting {
-                what: "--substeps",
-                want: "a whole number of 1 or more",
-                value: 0.0,
-            });
+        if let Some(n) = self.substeps {
+            if !(1..=MAX_SUBSTEPS).contains(&n) {
+                return Err(SimError::Setting {
+                    what: "--substeps",
+                    want: "a whole number from 1 to 2000",
+                    value: n as f64,
+                });
+            }
         }
         if let Some(y) = self.plastic {
             check("--plastic", y, true)?;
@@ -205,132 +218,235 @@ impl SimSettings {
     }
 }
 
-impl Sim {
-    /// Particles at `x` with masses `mass` (0: pinned), bodies `body`, and constraints.
-    pub fn new(
-        x: Vec<Point>,
-        mass: Vec<f64>,
-        body: Vec<u32>,
-        links: Vec<Link>,
-        settings: SimSettings,
-        bounds: (Point, Point),
-    ) -> Result<Sim, SimError> {
-        settings.check()?;
-        let n = x.len();
-        if mass.len() != n || body.len() != n {
-            return Err(SimError::Inputs(format!(
-                "{n} particles, {} masses and {} body numbers",
-                mass.len(),
-                body.len()
-            )));
-        }
-        if let Some(k) =
-            (0..n).find(|&k| !(x[k].is_finite() && mass[k].is_finite() && mass[k] >= 0.0))
-        {
-            return Err(SimError::Inputs(format!(
-                "particle {k} at ({}, {}) of mass {}: positions finite, masses finite and at least 0",
-                x[k].x, x[k].y, mass[k]
-            )));
-        }
-        if let Some(l) = links.iter().find(|l| {
-            l.i as usize >= n || l.j as usize >= n || !(l.rest.is_finite() && l.compliance >= 0.0)
-        }) {
-            return Err(SimError::Inputs(format!(
-                "a link {} - {} (rest {}, compliance {}) among {n} particles",
-                l.i, l.j, l.rest, l.compliance
-            )));
-        }
-        let inv_mass = mass
-            .iter()
-            .map(|&m| if m > 0.0 { 1.0 / m } else { 0.0 })
-            .collect();
-        Ok(Sim {
-            v: vec![Vec2::new(0.0, 0.0); x.len()],
-            x,
-            mass,
-            inv_mass,
-            links,
-            body,
-            boundary: Vec::new(),
-            settings,
-            frame: 0,
-            bounds,
-        })
-    }
+/// What holds a body still.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Pin {
+    /// The vertex nearest the point (within two mesh sizes).
+    Point(Point),
+    /// Every node inside the rectangle (corners included): a clamped edge.
+    Rect {
+        /// Its top-left corner.
+        min: Point,
+        /// Its bottom-right corner.
+        max: Point,
+    },
+}
 
-    /// A body mesh (vertices of body `body[v]`) as particles: masses by `density` times the
-    /// lumped areas, structural links along the edges, shear-and-bending links between the far
-    /// vertices of every two triangles sharing an edge; `pins` fixed.
+/// How the solves of the last frame went.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveStats {
+    /// Substeps taken.
+    pub substeps: usize,
+    /// L-BFGS iterations, over all substeps.
+    pub iterations: usize,
+    /// Energy and gradient evaluations, over all substeps.
+    pub evaluations: usize,
+    /// The largest residual left (m/s²).
+    pub residual: f64,
+    /// Whether every substep reached the tolerance.
+    pub converged: bool,
+}
+
+/// A running simulation of elastic bodies.
+#[derive(Clone, Debug)]
+pub struct Sim {
+    fem: Fem,
+    settings: SimSettings,
+    /// Substeps per frame and their length (s).
+    substeps: usize,
+    h: f64,
+    /// Node positions (m), velocities (m/s), accelerations (m/s²).
+    x: Vec<Point>,
+    v: Vec<Vec2>,
+    a: Vec<Vec2>,
+    /// The positions in pixels (what frames draw).
+    pub(crate) px: Vec<Point>,
+    /// The rest positions in pixels and the triangles that draw the nodes.
+    rest_px: Vec<Point>,
+    triangles: Vec<[u32; 3]>,
+    fixed: Vec<bool>,
+    inv_mass: Vec<f64>,
+    body: Vec<u32>,
+    bodies: usize,
+    contact: Contact,
+    precond: std::sync::Arc<Precond>,
+    /// The step matrices of the halved steps, by level − 1 (made when first needed).
+    finer: Vec<std::sync::Arc<Precond>>,
+    /// Gravity, m/s².
+    gravity: Vec2,
+    /// The residual to reach, m/s².
+    tolerance: f64,
+    /// The largest move of a node in one iteration (m).
+    max_move: f64,
+    /// Frames stepped so far.
+    pub(crate) frame: usize,
+    /// Where a node may go (pixels) before the run counts as blown up.
+    bounds: (Point, Point),
+    stats: SolveStats,
+}
+
+/// The two-point Gauss rule on [0, 1] (each of weight 1/2).
+const GAUSS: [f64; 2] = [0.5 - 0.288_675_134_594_812_9, 0.5 + 0.288_675_134_594_812_9];
+
+/// How many times a substep may be halved when its solve does not converge.
+const HALVINGS: usize = 5;
+
+/// Contact stiffness as a multiple of E·t.
+const CONTACT_STIFFNESS: f64 = 4.0;
+
+impl Sim {
+    /// The bodies of `mesh` (vertex v in body `body[v]`), held by `pins`, as elastic sheets of
+    /// `settings.material`, at rest. `bounds` (pixels): where a node may go before the run
+    /// counts as blown up.
+    ///
+    /// ```
+    /// use warpmorph_core::geom::Point;
+    /// use warpmorph_core::physics::{BodyMesh, Pin, Sim, SimSettings};
+    /// let square = vec![vec![Point::new(0.0, 0.0), Point::new(40.0, 0.0), Point::new(40.0, 40.0), Point::new(0.0, 40.0)]];
+    /// let mesh = BodyMesh::from_polygons(&square, 10.0, &[]).unwrap();
+    /// let body = vec![0; mesh.points.len()];
+    /// let pins = [Pin::Rect { min: Point::new(-1.0, -1.0), max: Point::new(41.0, 1.0) }];
+    /// let bounds = (Point::new(-1e4, -1e4), Point::new(1e4, 1e4));
+    /// let mut sim = Sim::from_mesh(&mesh, body, &pins, SimSettings::default(), bounds).unwrap();
+    /// sim.step().unwrap();
+    /// // Hung by its top edge, the rubber square sags a little under its own weight.
+    /// let low = sim.positions().iter().map(|p| p.y).fold(0.0, f64::max);
+    /// assert!(low > 40.0 && low < 41.0, "{low}");
+    /// ```
     pub fn from_mesh(
         mesh: &BodyMesh,
         body: Vec<u32>,
-        pins: &[u32],
+        pins: &[Pin],
         settings: SimSettings,
         bounds: (Point, Point),
     ) -> Result<Sim, SimError> {
         settings.check()?;
-        let n = mesh.points.len();
         mesh.check().map_err(|e| SimError::Inputs(e.to_string()))?;
-        if let Some(p) = pins.iter().find(|&&p| p as usize >= n) {
+        if body.len() != mesh.points.len() {
             return Err(SimError::Inputs(format!(
-                "pin {p} on a mesh of {n} vertices"
+                "{} vertices and {} body numbers",
+                mesh.points.len(),
+                body.len()
             )));
         }
-        let mut mass = vec![0.0; n];
-        for t in &mesh.triangles {
-            let [a, b, c] = t.map(|i| mesh.points[i as usize]);
-            let area = (b - a).cross(c - a).abs() / 2.0;
-            for &i in t {
-                mass[i as usize] += settings.density * area / 3.0;
-            }
-        }
-        let mean = |i: u32, j: u32| (mass[i as usize] + mass[j as usize]) / 2.0;
-        let link = |i: u32, j: u32, k: f64, plastic: bool| Link {
-            i,
-            j,
-            rest: mesh.points[i as usize].distance(mesh.points[j as usize]),
-            compliance: 1.0 / (k * mean(i, j).max(1e-12)),
-            plastic,
-        };
-        let mut links: Vec<Link> = mesh
-            .edges()
-            .into_iter()
-            .map(|[i, j]| link(i, j, settings.stiffness, true))
+        let s = settings.px_per_metre;
+        let m = settings.material;
+        let metres: Vec<Point> = mesh
+            .points
+            .iter()
+            .map(|p| Point::new(p.x / s, p.y / s))
             .collect();
-        // Triangles sharing an edge: their far vertices (bending).
-        let mut by_edge: std::collections::BTreeMap<(u32, u32), Vec<u32>> = Default::default();
-        for t in &mesh.triangles {
+        let fem = Fem::new(
+            &metres,
+            &mesh.triangles,
+            m.energy_constants(),
+            m.density * m.thickness,
+        );
+        let n = fem.rest.len();
+        // Edge nodes belong to the body of their edge's ends.
+        let mut node_body = body.clone();
+        node_body.resize(n, 0);
+        for e in &fem.elements {
             for k in 0..3 {
-                let (a, b, o) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
-                by_edge.entry((a.min(b), a.max(b))).or_default().push(o);
+                node_body[e[3 + k] as usize] = body[e[k] as usize];
             }
         }
-        for far in by_edge.values() {
-            if let [p, q] = far[..] {
-                links.push(link(p.min(q), p.max(q), settings.bend_stiffness, true));
-            }
-        }
-        for &p in pins {
-            mass[p as usize] = 0.0;
-        }
-        let mut sim = Sim::new(mesh.points.clone(), mass, body, links, settings, bounds)?;
-        sim.boundary = contact::boundary_edges(&mesh.triangles);
-        Ok(sim)
+        let bodies = node_body.iter().map(|&b| b as usize + 1).max().unwrap_or(0);
+        let rest_px: Vec<Point> = fem
+            .rest
+            .iter()
+            .map(|p| Point::new(p.x * s, p.y * s))
+            .collect();
+        let fixed = pinned(mesh, &rest_px, pins)?;
+        let inv_mass: Vec<f64> = (0..n)
+            .map(|k| if fixed[k] { 0.0 } else { 1.0 / fem.mass[k] })
+            .collect();
+        let size = mean_edge(mesh) / s;
+        let mut contact = Contact::new(
+            fem.boundary_segments(),
+            node_body.clone(),
+            CONTACT_STIFFNESS * m.young * m.thickness,
+            settings.friction,
+            2.0 * size,
+        );
+        contact.ground = settings.ground.map(|g| g / s);
+        contact.walls = settings.walls.map(|(l, r)| (l / s, r / s));
+        let substeps = match settings.substeps {
+            Some(k) => k,
+            None => auto_substeps(
+                super::modes::lowest_frequency(&fem, &fixed, &node_body, bodies),
+                settings.fps,
+            ),
+        };
+        let h = 1.0 / (settings.fps * substeps as f64);
+        let gravity = settings.gravity * (1.0 / s);
+        let precond = dynamic_precond(&fem, &fixed, &settings, h)?;
+        let triangles = fem.drawing_triangles();
+        let x = fem.rest.clone();
+        let g_ref = if gravity.length() > 0.0 {
+            gravity.length()
+        } else {
+            9.81
+        };
+        Ok(Sim {
+            v: vec![Vec2::new(0.0, 0.0); n],
+            a: (0..n)
+                .map(|k| {
+                    if fixed[k] {
+                        Vec2::new(0.0, 0.0)
+                    } else {
+                        gravity
+                    }
+                })
+                .collect(),
+            px: rest_px.clone(),
+            x,
+            rest_px,
+            triangles,
+            fixed,
+            inv_mass,
+            body: node_body,
+            bodies,
+            contact,
+            precond: std::sync::Arc::new(precond),
+            finer: Vec::new(),
+            gravity,
+            tolerance: settings.tolerance * g_ref,
+            max_move: 0.5 * size,
+            frame: 0,
+            bounds,
+            stats: SolveStats::default(),
+            fem,
+            settings,
+            substeps,
+            h,
+        })
     }
 
-    /// The particles' positions.
+    /// Every node's position (pixels): the mesh's vertices in order, then one node per edge.
     pub fn positions(&self) -> &[Point] {
-        &self.x
+        &self.px
     }
 
-    /// The particles' velocities.
-    pub fn velocities(&self) -> &[Vec2] {
-        &self.v
+    /// Every node's rest position (pixels), in the order of [`Sim::positions`].
+    pub fn rest(&self) -> &[Point] {
+        &self.rest_px
     }
 
-    /// The constraints, in the order they are solved.
-    pub fn links(&self) -> &[Link] {
-        &self.links
+    /// The triangles over the nodes that draw the bodies (each quadratic element as four).
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// Every node's velocity (pixels/s).
+    pub fn velocities(&self) -> Vec<Vec2> {
+        let s = self.settings.px_per_metre;
+        self.v.iter().map(|v| *v * s).collect()
+    }
+
+    /// Which nodes are pinned.
+    pub fn fixed(&self) -> &[bool] {
+        &self.fixed
     }
 
     /// Frames stepped so far.
@@ -338,68 +454,76 @@ impl Sim {
         self.frame
     }
 
-    /// One frame: `substeps` XPBD substeps of 1/(fps·substeps).
-    pub fn step(&mut self) -> Result<(), SimError> {
-        let s = self.settings;
-        let h = 1.0 / (s.fps * s.substeps as f64);
-        let n = self.x.len();
-        let mut prev = self.x.clone();
-        for _ in 0..s.substeps {
-            prev.copy_from_slice(&self.x);
-            let keep = (1.0 - s.damping * h).max(0.0);
-            for k in 0..n {
-                if self.inv_mass[k] == 0.0 {
-                    continue;
-                }
-                self.v[k] = (self.v[k] + s.gravity * h) * keep;
-                self.x[k] = self.x[k] + self.v[k] * h;
-            }
-            let h2 = h * h;
-            for l in &mut self.links {
-                let (i, j) = (l.i as usize, l.j as usize);
-                let (wi, wj) = (self.inv_mass[i], self.inv_mass[j]);
-                if wi + wj == 0.0 {
-                    continue;
-                }
-                let d = self.x[i] - self.x[j];
-                let len = d.length();
-                if len <= 1e-12 {
-                    continue;
-                }
-                let c = len - l.rest;
-                let a = l.compliance / h2;
-                let dl = -c / (wi + wj + a);
-                let g = d * (1.0 / len);
-                self.x[i] += g * (dl * wi);
-                self.x[j] = self.x[j] - g * (dl * wj);
-                if let (true, Some(y)) = (l.plastic, s.plastic) {
-                    // A stretch beyond the yield is kept (part of it per substep): the body
-                    // drips and stays drawn out; compression stays elastic.
-                    let strain = c / l.rest.max(1e-12);
-                    if strain > y {
-                        l.rest += (strain - y) * l.rest * 0.5;
-                    }
-                }
-            }
-            self.contacts(&prev);
-            for (k, &before) in prev.iter().enumerate() {
-                if self.inv_mass[k] == 0.0 {
-                    continue;
-                }
-                self.limits(k, before);
-                self.v[k] = (self.x[k] - before) * (1.0 / h);
-            }
+    /// Substeps per frame (chosen, or as set).
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// How the last frame's solves went.
+    pub fn stats(&self) -> SolveStats {
+        self.stats
+    }
+
+    /// Kinetic + gravitational + elastic energy (joules; pinned nodes do not move).
+    pub fn energy(&self) -> f64 {
+        let mut e = self.fem.energy(&self.x);
+        for k in 0..self.x.len() {
+            let m = self.fem.mass[k];
+            e += 0.5 * m * self.v[k].dot(self.v[k]) - m * self.gravity.dot(self.x[k].to_vec2());
         }
+        e
+    }
+
+    /// Changes gravity (pixels/s²) from now on: the accelerations become those of the forces
+    /// at the present state (a body held in equilibrium by gravity, released, swings back).
+    pub fn set_gravity(&mut self, gravity: Vec2) {
+        self.gravity = gravity * (1.0 / self.settings.px_per_metre);
+        self.settings.gravity = gravity;
+        let n = self.x.len();
+        let mut g = vec![Vec2::new(0.0, 0.0); n];
+        self.fem.energy_gradient(&self.x, &mut g);
+        self.contact.energy_gradient(&self.x, &mut g);
+        for (k, gk) in g.iter().enumerate() {
+            self.a[k] = if self.fixed[k] {
+                Vec2::new(0.0, 0.0)
+            } else {
+                self.gravity - *gk * self.inv_mass[k]
+            };
+        }
+    }
+
+    /// One frame: the substeps of 1/(fps·substeps) s.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let mut stats = SolveStats {
+            converged: true,
+            ..SolveStats::default()
+        };
+        for _ in 0..self.substeps {
+            self.advance(0, &mut stats);
+        }
+        self.stats = stats;
         self.frame += 1;
+        self.update_pixels()
+    }
+
+    /// The positions in pixels; an error when a node is not a number or far away.
+    fn update_pixels(&mut self) -> Result<(), SimError> {
+        let s = self.settings.px_per_metre;
         let (lo, hi) = self.bounds;
-        for p in &self.x {
-            if !p.is_finite() {
+        for (k, (q, p)) in self.px.iter_mut().zip(&self.x).enumerate() {
+            // Pinned nodes stay exactly where they were drawn.
+            *q = if self.fixed[k] {
+                self.rest_px[k]
+            } else {
+                Point::new(p.x * s, p.y * s)
+            };
+            if !q.is_finite() {
                 return Err(SimError::BlowUp {
                     frame: self.frame,
                     how: "is not a number",
                 });
             }
-            if p.x < lo.x || p.y < lo.y || p.x > hi.x || p.y > hi.y {
+            if q.x < lo.x || q.y < lo.y || q.x > hi.x || q.y > hi.y {
                 return Err(SimError::BlowUp {
                     frame: self.frame,
                     how: "leaves a box 100 times the canvas",
@@ -409,88 +533,308 @@ impl Sim {
         Ok(())
     }
 
-    /// The ground and the walls: a particle beyond one is put back on it, and friction takes
-    /// back up to `friction` times the push of its slide along it.
-    fn limits(&mut self, k: usize, prev: Point) {
-        let s = self.settings;
-        let mut p = self.x[k];
-        if let Some(g) = s.ground {
-            if p.y > g {
-                let push = p.y - g;
-                p.y = g;
-                let slide = p.x - prev.x;
-                let back = (s.friction * push).min(slide.abs());
-                p.x -= back * slide.signum();
-            }
+    /// One substep of h/2^level: solved, and when the solve does not reach the tolerance
+    /// (an impact the step cannot resolve), taken again as two steps of half the length, down
+    /// to h/2^HALVINGS.
+    fn advance(&mut self, level: usize, stats: &mut SolveStats) {
+        let last = level == HALVINGS;
+        let (x, o) = self.solve(level, if last { 200 } else { 60 });
+        stats.iterations += o.iterations;
+        stats.evaluations += o.evaluations;
+        if o.converged || last {
+            stats.substeps += 1;
+            stats.residual = stats.residual.max(o.residual);
+            stats.converged &= o.converged;
+            self.commit(x, self.h / (1 << level) as f64);
+        } else {
+            self.advance(level + 1, stats);
+            self.advance(level + 1, stats);
         }
-        if let Some((l, r)) = s.walls {
-            for (wall, beyond) in [(l, p.x < l), (r, p.x > r)] {
-                if beyond {
-                    let push = (p.x - wall).abs();
-                    p.x = wall;
-                    let slide = p.y - prev.y;
-                    let back = (s.friction * push).min(slide.abs());
-                    p.y -= back * slide.signum();
+    }
+
+    /// The factored step matrix for steps of h/2^level (made when first needed).
+    fn precond_at(&mut self, level: usize) -> std::sync::Arc<Precond> {
+        while self.finer.len() < level {
+            let h = self.h / (1 << (self.finer.len() + 1)) as f64;
+            let p = dynamic_precond(&self.fem, &self.fixed, &self.settings, h)
+                .expect("a step matrix that was definite at h stays so at h/2");
+            self.finer.push(std::sync::Arc::new(p));
+        }
+        match level {
+            0 => self.precond.clone(),
+            l => self.finer[l - 1].clone(),
+        }
+    }
+
+    /// The end positions of one step of h/2^level by the average vector field rule (see the
+    /// module's notes), and how its solve went.
+    fn solve(&mut self, level: usize, max_iterations: usize) -> (Vec<Point>, Outcome) {
+        let precond = self.precond_at(level);
+        let h = self.h / (1 << level) as f64;
+        let n = self.x.len();
+        let s = self.settings;
+        let start = self.x.clone();
+        let (v0, a0) = (self.v.clone(), self.a.clone());
+        let at: Vec<[M2; 3]> = if s.damping_stiffness > 0.0 {
+            self.fem.deformations(&start)
+        } else {
+            Vec::new()
+        };
+        let turn = super::precond::node_rotations(&self.fem, &start);
+        let fem = &self.fem;
+        let contact = &self.contact;
+        let mass = &fem.mass;
+        let gravity = self.gravity;
+        let (alpha, beta) = (s.damping, s.damping_stiffness);
+        let base = fem.energy(&start);
+        let mut velocity = vec![Vec2::new(0.0, 0.0); n];
+        let mut inner = start.clone();
+        let mut part = vec![Vec2::new(0.0, 0.0); n];
+        let mut objective = |x: &[Point], g: &mut [Vec2]| -> f64 {
+            g.fill(Vec2::new(0.0, 0.0));
+            // Q(u) = ∫₀¹ (E(xₙ + σu) − E(xₙ))/σ dσ and ∇Q = ∫₀¹ ∇E(xₙ + σu) dσ, exact by the
+            // two-point Gauss rule (E is of degree 4 in the positions).
+            let mut phi = 0.0;
+            for sigma in GAUSS {
+                for k in 0..n {
+                    inner[k] = start[k] + (x[k] - start[k]) * sigma;
+                }
+                part.fill(Vec2::new(0.0, 0.0));
+                phi += 0.5 * (fem.energy_gradient(&inner, &mut part) - base) / sigma;
+                for (gk, pk) in g.iter_mut().zip(&part) {
+                    *gk = *gk + *pk * 0.5;
                 }
             }
-        }
-        self.x[k] = p;
-    }
-
-    /// Contacts between bodies: vertex against vertex, then vertex against boundary edge
-    /// (see [`super::contact`]).
-    fn contacts(&mut self, prev: &[Point]) {
-        let r = self.settings.radius;
-        if r <= 0.0 || self.body.iter().all(|&b| b == self.body[0]) {
-            return;
-        }
-        let mut p = Particles {
-            x: &mut self.x,
-            inv_mass: &self.inv_mass,
-            body: &self.body,
+            phi += contact.energy_gradient(x, g);
+            let c = 1.0 / (h * h);
+            for k in 0..n {
+                let m = mass[k];
+                let u = x[k] - start[k];
+                let d = u - v0[k] * h;
+                velocity[k] = u * (1.0 / h);
+                phi += c * m * d.dot(d) - m * gravity.dot(u);
+                g[k] = g[k] + d * (2.0 * c * m) - gravity * m;
+                if alpha > 0.0 {
+                    phi += 0.5 * h * alpha * m * velocity[k].dot(velocity[k]);
+                    g[k] = g[k] + velocity[k] * (alpha * m);
+                }
+            }
+            if beta > 0.0 {
+                part.fill(Vec2::new(0.0, 0.0));
+                phi += h * fem.viscous(&at, &velocity, beta, &mut part);
+                for (gk, vk) in g.iter_mut().zip(&part) {
+                    *gk = *gk + *vk;
+                }
+            }
+            phi
         };
-        let near = contact::near_other_bodies(&p, prev, 2.0 * r);
-        contact::vertex_vertex(&mut p, &near, r);
-        contact::vertex_edge(&mut p, prev, &near, &self.boundary, r);
+        let apply = |g: &[Vec2], out: &mut [Vec2]| precond.apply(g, out, &turn);
+        // Start from the step that keeps the acceleration, kept above the ground and between
+        // the walls.
+        let mut x: Vec<Point> = (0..n)
+            .map(|k| {
+                if self.fixed[k] {
+                    start[k]
+                } else {
+                    self.contact
+                        .clamp(start[k] + v0[k] * h + a0[k] * (0.5 * h * h))
+                }
+            })
+            .collect();
+        let outcome = lbfgs::minimize(
+            &mut x,
+            &mut objective,
+            &apply,
+            &self.inv_mass,
+            Goal {
+                tolerance: self.tolerance,
+                max_iterations,
+                history: 8,
+                max_move: self.max_move,
+                noise: self.fem.energy_noise(),
+            },
+        );
+        (x, outcome)
     }
 
-    /// Kinetic + gravitational + elastic energy (pinned particles excluded).
-    pub fn energy(&self) -> f64 {
-        let s = self.settings;
-        let mut e = 0.0;
-        for k in 0..self.x.len() {
-            let m = self.mass[k];
-            e += 0.5 * m * self.v[k].dot(self.v[k])
-                - m * s.gravity.dot(Vec2::new(self.x[k].x, self.x[k].y));
+    /// Takes a step of `h` to the end positions `x`: the velocities, friction, plastic flow.
+    fn commit(&mut self, x: Vec<Point>, h: f64) {
+        let start = std::mem::replace(&mut self.x, x);
+        for (k, s0) in start.iter().enumerate() {
+            if self.fixed[k] {
+                continue;
+            }
+            let v0 = self.v[k];
+            let v1 = (self.x[k] - *s0) * (2.0 / h) - v0;
+            self.a[k] = (v1 - v0) * (1.0 / h);
+            self.v[k] = v1;
         }
-        for l in &self.links {
-            let c = self.x[l.i as usize].distance(self.x[l.j as usize]) - l.rest;
-            e += 0.5 * c * c / l.compliance;
+        self.contact
+            .friction(&mut self.x, &mut self.v, &mut self.a, &self.inv_mass, h);
+        if let Some(y) = self.settings.plastic {
+            self.fem.flow(&self.x, y);
         }
-        e
     }
-}
 
-#[cfg(test)]
-mod tests;
+    /// The equilibrium under gravity, the pins, the ground and the walls (a static solve:
+    /// L-BFGS on the elastic energy on the factored rest stiffness, to the tolerance); every
+    /// body must be held by a pin. The state becomes the equilibrium, at rest.
+    pub fn settle(&mut self) -> Result<SolveStats, SimError> {
+        let n = self.x.len();
+        let mut held = vec![false; self.bodies];
+        for k in 0..n {
+            held[self.body[k] as usize] |= self.fixed[k];
+        }
+        if let Some(b) = held.iter().position(|h| !h) {
+            return Err(SimError::Unheld { body: b });
+        }
+        let pre = Precond::new(&self.fem, &self.fixed, 0.0, 1.0)
+            .ok_or_else(|| SimError::Inputs("a rest stiffness that is not definite".into()))?;
+        let fem = &self.fem;
+        let contact = &self.contact;
+        let gravity = self.gravity;
+        let rest = fem.rest.clone();
+        let mut objective = |x: &[Point], g: &mut [Vec2]| -> f64 {
+            g.fill(Vec2::new(0.0, 0.0));
+            let mut phi = fem.energy_gradient(x, g) + contact.energy_gradient(x, g);
+            for k in 0..n {
+                let m = fem.mass[k];
+                phi -= m * gravity.dot(x[k] - rest[k]);
+                g[k] = g[k] - gravity * m;
+            }
+            phi
+        };
+        let mut x = self.x.clone();
+        let hessian_times = |x: &[Point], _g: &[Vec2], v: &[Vec2], out: &mut [Vec2]| {
+            out.fill(Vec2::new(0.0, 0.0));
+            fem.hessian_times(x, v, out);
+            if contact.active() {
+                // The contacts' part by a difference of their gradients.
+                let longest = v.iter().map(|w| w.length()).fold(0.0, f64::max);
+                if longest > 0.0 {
+                    let scale = x
+                        .iter()
+                        .map(|p| p.x.abs().max(p.y.abs()))
+                        .fold(1.0, f64::max);
+                    let eps = 1e-7 * scale / longest;
+                    let moved: Vec<Point> = x.iter().zip(v).map(|(p, w)| *p + *w * eps).collect();
+                    let mut here = vec![Vec2::new(0.0, 0.0); n];
+                    let mut there = vec![Vec2::new(0.0, 0.0); n];
+                    contact.energy_gradient(x, &mut here);
+                    contact.energy_gradient(&moved, &mut there);
+                    for ((o, a), b) in out.iter_mut().zip(&there).zip(&here) {
+                        *o = *o + (*a - *b) * (1.0 / eps);
+                    }
+                }
+            }
+        };
+        let precondition = |x: &[Point], g: &[Vec2], out: &mut [Vec2]| {
+            pre.apply(g, out, &super::precond::node_rotations(fem, x))
+        };
+        let o = newton::minimize(
+            &mut x,
+            newton::Problem {
+                objective: &mut objective,
+                hessian_times: &hessian_times,
+                precondition: &precondition,
+            },
+            &self.inv_mass,
+            Goal {
+                tolerance: self.tolerance,
+                max_iterations: 200,
+                history: 0,
+                max_move: f64::INFINITY,
+                noise: self.fem.energy_noise(),
+            },
+        );
+        if !o.converged {
+            return Err(SimError::NoEquilibrium {
+                iterations: o.iterations,
+                residual: o.residual,
+            });
+        }
+        self.x = x;
+        self.v.fill(Vec2::new(0.0, 0.0));
+        self.a.fill(Vec2::new(0.0, 0.0));
+        self.stats = SolveStats {
+            substeps: 0,
+            iterations: o.iterations,
+            evaluations: o.evaluations,
+            residual: o.residual,
+            converged: true,
+        };
+        self.update_pixels()?;
+        Ok(self.stats)
+    }
 
-impl Sim {
-    /// The state that changes as it runs (positions, velocities, rest lengths, frame), as
-    /// bytes: a checkpoint.
+    /// A fingerprint (FNV-1a) of everything that decides how this simulation runs: the
+    /// program's version, every setting, the substeps, the nodes and elements, the pins, the
+    /// bodies and the present state.
+    pub fn fingerprint(&self) -> u64 {
+        use std::hash::Hasher;
+        let mut h = fnv::FnvHasher::default();
+        h.write(b"warpmorph-core ");
+        h.write(env!("CARGO_PKG_VERSION").as_bytes());
+        h.write(SNAPSHOT);
+        let st = &self.settings;
+        let m = &st.material;
+        let mut num = |v: f64| h.write(&v.to_bits().to_le_bytes());
+        for v in [
+            m.young,
+            m.poisson,
+            m.density,
+            m.thickness,
+            st.px_per_metre,
+            st.gravity.x,
+            st.gravity.y,
+            st.damping,
+            st.damping_stiffness,
+            st.friction,
+            st.fps,
+            st.tolerance,
+            self.substeps as f64,
+        ] {
+            num(v);
+        }
+        for v in [st.ground, st.plastic] {
+            num(v.map_or(f64::NAN, |v| v));
+        }
+        let (l, r) = st.walls.unwrap_or((f64::NAN, f64::NAN));
+        num(l);
+        num(r);
+        for p in &self.rest_px {
+            num(p.x);
+            num(p.y);
+        }
+        for e in &self.fem.elements {
+            for n in e {
+                h.write_u32(*n);
+            }
+        }
+        for (k, f) in self.fixed.iter().enumerate() {
+            h.write_u32(self.body[k] * 2 + u32::from(*f));
+        }
+        h.write(&self.snapshot());
+        h.finish()
+    }
+
+    /// The state that changes as it runs (positions, velocities, accelerations, plastic
+    /// deformation, frame), as bytes: a checkpoint.
     pub fn snapshot(&self) -> Vec<u8> {
-        let mut b = Vec::with_capacity(16 + 32 * self.x.len() + 8 * self.links.len());
-        b.extend_from_slice(b"WMSIM1\0\0");
+        let mut b = Vec::with_capacity(16 + 48 * self.x.len() + 96 * self.fem.plastic.len());
+        b.extend_from_slice(SNAPSHOT);
         b.extend_from_slice(&(self.frame as u64).to_le_bytes());
+        let mut put = |v: f64| b.extend_from_slice(&v.to_le_bytes());
         for p in &self.x {
-            b.extend_from_slice(&p.x.to_le_bytes());
-            b.extend_from_slice(&p.y.to_le_bytes());
+            put(p.x);
+            put(p.y);
         }
-        for v in &self.v {
-            b.extend_from_slice(&v.x.to_le_bytes());
-            b.extend_from_slice(&v.y.to_le_bytes());
+        for v in self.v.iter().chain(&self.a) {
+            put(v.x);
+            put(v.y);
         }
-        for l in &self.links {
-            b.extend_from_slice(&l.rest.to_le_bytes());
+        for q in self.fem.plastic.iter().flatten() {
+            q.iter().for_each(|&v| put(v));
         }
         b
     }
@@ -499,130 +843,109 @@ impl Sim {
     /// bytes are not one.
     pub fn restore(&mut self, b: &[u8]) -> bool {
         let n = self.x.len();
-        if b.len() != 16 + 32 * n + 8 * self.links.len() || &b[..8] != b"WMSIM1\0\0" {
+        let want = 16 + 48 * n + 96 * self.fem.plastic.len();
+        if b.len() != want || &b[..8] != SNAPSHOT {
             return false;
         }
-        let f = |k: usize| f64::from_le_bytes(b[k..k + 8].try_into().expect("8 bytes"));
-        self.frame = u64::from_le_bytes(b[8..16].try_into().expect("8 bytes")) as usize;
         let mut at = 16;
-        for p in &mut self.x {
-            *p = Point::new(f(at), f(at + 8));
-            at += 16;
-        }
-        for v in &mut self.v {
-            *v = Vec2::new(f(at), f(at + 8));
-            at += 16;
-        }
-        for l in &mut self.links {
-            l.rest = f(at);
+        let mut get = || {
+            let v = f64::from_le_bytes(b[at..at + 8].try_into().expect("8 bytes"));
             at += 8;
-        }
-        true
-    }
-}
-
-/// Checkpoint spacing, in frames.
-pub const CHECKPOINT_EVERY: usize = 24;
-
-/// A simulation's states by frame, computed in order as they are asked for (each frame's
-/// state depends on the one before), shared by the threads drawing frames; with a checkpoint
-/// store, every [`CHECKPOINT_EVERY`]th state is kept there, and a run asked for a later
-/// frame starts from the nearest checkpoint at or before it. Checkpoints hold the exact state,
-/// so the states are the same bytes either way.
-pub struct SimRun {
-    start: Sim,
-    inner: std::sync::Mutex<RunState>,
-}
-
-impl std::fmt::Debug for SimRun {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SimRun")
-            .field("start", &self.start)
-            .finish_non_exhaustive()
-    }
-}
-
-/// Where a [`SimRun`] keeps its checkpoints: the exact state of frame k as bytes
-/// ([`Sim::snapshot`]), kept by the caller (files in a folder, memory). A checkpoint that cannot
-/// be stored only costs a later run time, so storing reports nothing.
-pub trait CheckpointStore: Send + Sync {
-    /// The bytes stored for frame `frame`, if any.
-    fn load(&self, frame: usize) -> Option<Vec<u8>>;
-    /// Whether a checkpoint of `frame` is stored.
-    fn has(&self, frame: usize) -> bool;
-    /// Stores the bytes of frame `frame`.
-    fn save(&self, frame: usize, bytes: &[u8]);
-}
-
-#[derive(Default)]
-struct RunState {
-    states: Vec<Option<std::sync::Arc<Vec<Point>>>>,
-    current: Option<Sim>,
-    checkpoints: Option<std::sync::Arc<dyn CheckpointStore>>,
-}
-
-impl SimRun {
-    /// The run of `sim` from its rest state.
-    pub fn new(sim: Sim) -> SimRun {
-        SimRun {
-            start: sim,
-            inner: std::sync::Mutex::new(RunState::default()),
-        }
-    }
-
-    /// Writes and reads checkpoints (every [`CHECKPOINT_EVERY`] frames) through `store`.
-    pub fn use_checkpoints(&self, store: std::sync::Arc<dyn CheckpointStore>) {
-        self.lock().checkpoints = Some(store);
-    }
-
-    fn lock(&self) -> std::sync::MutexGuard<'_, RunState> {
-        self.inner.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
-    /// The positions after `k` frames (0: at rest).
-    pub fn positions(&self, k: usize) -> Result<std::sync::Arc<Vec<Point>>, SimError> {
-        let mut st = self.lock();
-        if let Some(Some(p)) = st.states.get(k) {
-            return Ok(p.clone());
-        }
-        // Where to start: the run so far when it is before k, a checkpoint nearer k, or rest.
-        let mut sim = match st.current.take() {
-            Some(s) if s.frame <= k => s,
-            _ => self.start.clone(),
+            v
         };
-        if let Some(store) = st.checkpoints.clone() {
-            let mut c = k / CHECKPOINT_EVERY * CHECKPOINT_EVERY;
-            while c > sim.frame {
-                if let Some(bytes) = store.load(c) {
-                    let mut s = self.start.clone();
-                    if s.restore(&bytes) && s.frame == c {
-                        sim = s;
-                        break;
-                    }
-                }
-                c -= CHECKPOINT_EVERY;
-            }
+        let x: Vec<Point> = (0..n).map(|_| Point::new(get(), get())).collect();
+        let v: Vec<Vec2> = (0..n).map(|_| Vec2::new(get(), get())).collect();
+        let a: Vec<Vec2> = (0..n).map(|_| Vec2::new(get(), get())).collect();
+        let plastic: Vec<[M2; 3]> = (0..self.fem.plastic.len())
+            .map(|_| std::array::from_fn(|_| std::array::from_fn(|_| get())))
+            .collect();
+        let finite = x.iter().all(|p| p.is_finite())
+            && v.iter()
+                .chain(&a)
+                .all(|q| q.x.is_finite() && q.y.is_finite());
+        if !finite {
+            return false;
         }
-        if st.states.len() <= k {
-            st.states.resize(k + 1, None);
-        }
-        if st.states[sim.frame].is_none() {
-            st.states[sim.frame] = Some(std::sync::Arc::new(sim.x.clone()));
-        }
-        while sim.frame < k {
-            sim.step()?;
-            let f = sim.frame;
-            st.states[f] = Some(std::sync::Arc::new(sim.x.clone()));
-            if f % CHECKPOINT_EVERY == 0 {
-                if let Some(store) = &st.checkpoints {
-                    if !store.has(f) {
-                        store.save(f, &sim.snapshot());
-                    }
-                }
-            }
-        }
-        let p = st.states[k].clone().expect("state k was just computed");
-        st.current = Some(sim);
-        Ok(p)
+        (self.x, self.v, self.a, self.fem.plastic) = (x, v, a, plastic);
+        self.frame = u64::from_le_bytes(b[8..16].try_into().expect("8 bytes")) as usize;
+        self.update_pixels().is_ok()
     }
 }
+
+const SNAPSHOT: &[u8; 8] = b"WMSIM2\0\0";
+
+/// The default substeps for a slowest vibration of ω₁ (rad/s) at `fps`: enough that ω₁h ≤ 0.4
+/// when the frames can show it (ω₁ up to the frames' Nyquist rate π·fps: at most 8), else 2
+/// (a vibration faster than the frames alias away; the step stays stable, it only does not
+/// follow each swing).
+pub fn auto_substeps(omega: Option<f64>, fps: f64) -> usize {
+    match omega {
+        Some(w) if w <= std::f64::consts::PI * fps => {
+            ((w / (0.4 * fps)).ceil() as usize).clamp(2, 8)
+        }
+        _ => 2,
+    }
+}
+
+/// The factored Hessian of a step's potential at rest: (2/h² + α/h) M + (1/2 + β/h) K₀.
+fn dynamic_precond(
+    fem: &Fem,
+    fixed: &[bool],
+    s: &SimSettings,
+    h: f64,
+) -> Result<Precond, SimError> {
+    let a = 2.0 / (h * h) + s.damping / h;
+    let b = 0.5 + s.damping_stiffness / h;
+    Precond::new(fem, fixed, a, b)
+        .ok_or_else(|| SimError::Inputs("a step matrix that is not definite".into()))
+}
+
+/// The mean edge length of a mesh.
+fn mean_edge(mesh: &BodyMesh) -> f64 {
+    let edges = mesh.edges();
+    let total: f64 = edges
+        .iter()
+        .map(|[a, b]| mesh.points[*a as usize].distance(mesh.points[*b as usize]))
+        .sum();
+    total / edges.len().max(1) as f64
+}
+
+/// Which nodes `pins` hold: a point pin the vertex nearest it (within two mesh sizes), a
+/// rectangle every node inside.
+fn pinned(mesh: &BodyMesh, nodes: &[Point], pins: &[Pin]) -> Result<Vec<bool>, SimError> {
+    let size = mean_edge(mesh);
+    let mut fixed = vec![false; nodes.len()];
+    for pin in pins {
+        match *pin {
+            Pin::Point(p) => {
+                let (k, d) = mesh.nearest(p).unwrap_or((0, f64::INFINITY));
+                if d.is_nan() || d > 2.0 * size {
+                    return Err(SimError::Pin {
+                        x: p.x,
+                        y: p.y,
+                        within: 2.0 * size,
+                    });
+                }
+                fixed[k as usize] = true;
+            }
+            Pin::Rect { min, max } => {
+                let (x0, x1) = (min.x.min(max.x), min.x.max(max.x));
+                let (y0, y1) = (min.y.min(max.y), min.y.max(max.y));
+                let mut any = false;
+                for (f, q) in fixed.iter_mut().zip(nodes) {
+                    if (x0..=x1).contains(&q.x) && (y0..=y1).contains(&q.y) {
+                        *f = true;
+                        any = true;
+                    }
+                }
+                if !any {
+                    return Err(SimError::PinRect { x0, y0, x1, y1 });
+                }
+            }
+        }
+    }
+    Ok(fixed)
+}
+
+#[cfg(test)]
+mod tests;
