@@ -287,7 +287,7 @@ mod tests {
     fn simulations_and_rubber_sheets_mesh_their_bodies() {
         let c = compiled(
             "canvas 512 512\nframes 4\nimage p \"../astronaut.png\"\n\
-             simulate s on p pin 0 0 pin 0 500 20 511 material cloth young 1e6 mesh-size 32 substeps 4 from frame 1\n",
+             simulate s on p pin 0 0 pin 0 0 512 1 material cloth young 1e6 mesh-size 32 substeps 4 from frame 1\n",
         );
         let DeformKind::Simulate { mesh, from, .. } = &c.scene.deformers[0].kind else {
             panic!("a simulation");
