@@ -52,9 +52,16 @@ const IDENTITY: M2 = [1.0, 0.0, 0.0, 1.0];
 /// F = Σ x_i ⊗ ∇N_i over an element's nodes.
 #[inline]
 fn deformation(x: &[Point], e: &[u32; 6], q: &Qp) -> M2 {
+    nodal_gradient(e, q, |n| x[n].to_vec2())
+}
+
+/// Σ v_i ⊗ ∇N_i over an element's nodes, of the nodal vectors `v(node)`: the gradient of a
+/// displacement, a velocity or positions at a quadrature point.
+#[inline]
+fn nodal_gradient(e: &[u32; 6], q: &Qp, v: impl Fn(usize) -> Vec2) -> M2 {
     let mut f = [0.0; 4];
     for (&n, g) in e.iter().zip(&q.grad) {
-        let p = x[n as usize];
+        let p = v(n as usize);
         f[0] += p.x * g.x;
         f[1] += p.x * g.y;
         f[2] += p.y * g.x;
@@ -224,14 +231,7 @@ impl Fem {
                     let qp = &self.quad[k][q];
                     let fp = &self.plastic[k][q];
                     let f = mul(&deformation(x, e, qp), fp);
-                    let mut df = [0.0; 4];
-                    for (&n, d) in e.iter().zip(&qp.grad) {
-                        let v = dx[n as usize];
-                        df[0] += v.x * d.x;
-                        df[1] += v.x * d.y;
-                        df[2] += v.y * d.x;
-                        df[3] += v.y * d.y;
-                    }
+                    let df = nodal_gradient(e, qp, |n| dx[n]);
                     let dp = mul_t(&self.energy.stress_derivative(&f, &mul(&df, fp)), fp);
                     for (gi, d) in g.iter_mut().zip(&qp.grad) {
                         gi.x += qp.weight * (dp[0] * d.x + dp[1] * d.y);
@@ -327,15 +327,7 @@ impl Fem {
                 let mut d = 0.0;
                 for (q, qp) in self.quad[k].iter().enumerate() {
                     let f = &at[k][q];
-                    let mut fd = [0.0; 4];
-                    for (&n, dn) in e.iter().zip(&qp.grad) {
-                        let u = v[n as usize];
-                        fd[0] += u.x * dn.x;
-                        fd[1] += u.x * dn.y;
-                        fd[2] += u.y * dn.x;
-                        fd[3] += u.y * dn.y;
-                    }
-                    let fd = mul(&fd, &self.plastic[k][q]);
+                    let fd = mul(&nodal_gradient(e, qp, |n| v[n]), &self.plastic[k][q]);
                     // Fᵀ Ḟ, its symmetric part ε̇ and the stress σ = 2μ ε̇ + λ tr ε̇ I.
                     let a = [
                         f[0] * fd[0] + f[2] * fd[2],
